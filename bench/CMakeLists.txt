@@ -1,0 +1,15 @@
+find_package(benchmark REQUIRED)
+find_package(meshoptimizer REQUIRED)
+find_package(OpenMesh REQUIRED)
+find_package(glm REQUIRED)
+# Each bench/bench_*.cpp is one Google Benchmark executable; peers are measured in the same run.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+file(GLOB bench_support CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+foreach(src ${bench_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(semisimp_${name} ${src} ${bench_support})
+  target_include_directories(semisimp_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(semisimp_${name} PRIVATE SEMISIMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(semisimp_${name} PRIVATE semisimp_authoring semisimp_runtime benchmark::benchmark
+    meshoptimizer::meshoptimizer OpenMeshCore OpenMeshTools glm::glm semisimp_warnings)
+endforeach()

@@ -1,0 +1,7 @@
+// Version reporting of the .lodh layout.
+#include "semisimp/format.h"
+
+
+namespace semisimp::format {
+const char* version_string() { return "1.0"; }
+}  // namespace semisimp::format

@@ -1,0 +1,10 @@
+find_package(embree 3 REQUIRED)
+file(GLOB SEMISIMP_RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(semisimp_runtime ${SEMISIMP_RUNTIME_SOURCES})
+add_library(semisimp::runtime ALIAS semisimp_runtime)
+set_target_properties(semisimp_runtime PROPERTIES EXPORT_NAME runtime OUTPUT_NAME semisimp_runtime)
+target_include_directories(semisimp_runtime PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(semisimp_runtime PUBLIC semisimp_format PRIVATE embree $<BUILD_INTERFACE:semisimp_warnings>)
+install(TARGETS semisimp_runtime EXPORT semisimpTargets)
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

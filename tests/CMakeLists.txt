@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(SEMISIMP_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+# glTF-Validator is an npm library; tests/tools/validate_gltf.mjs wraps it (scripts/setup.sh installs it).
+set(SEMISIMP_GLTF_VALIDATOR_DIR ${PROJECT_SOURCE_DIR}/.tools/node_modules/gltf-validator)
+
+# One test executable per library (tests/<lib>/*.cpp), plus end-to-end CLI tests.
+foreach(suite format runtime authoring cli)
+  file(GLOB suite_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/*.cpp)
+  if(NOT suite_sources)
+    continue()
+  endif()
+  add_executable(semisimp_${suite}_tests ${suite_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+  target_include_directories(semisimp_${suite}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(semisimp_${suite}_tests PRIVATE
+    SEMISIMP_TEST_DATA_DIR="${SEMISIMP_TEST_DATA_DIR}"
+    SEMISIMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SEMISIMP_GLTF_VALIDATOR_DIR="${SEMISIMP_GLTF_VALIDATOR_DIR}")
+  target_link_libraries(semisimp_${suite}_tests PRIVATE GTest::gtest_main semisimp_warnings)
+  if(suite STREQUAL "format")
+    target_link_libraries(semisimp_${suite}_tests PRIVATE semisimp_format)
+  elseif(suite STREQUAL "runtime")
+    target_link_libraries(semisimp_${suite}_tests PRIVATE semisimp_runtime semisimp_authoring)
+  else()
+    target_link_libraries(semisimp_${suite}_tests PRIVATE semisimp_authoring)
+  endif()
+  if(suite STREQUAL "cli" AND TARGET semisimp)
+    add_dependencies(semisimp_${suite}_tests semisimp)
+    target_compile_definitions(semisimp_${suite}_tests PRIVATE SEMISIMP_CLI="$<TARGET_FILE:semisimp>")
+  endif()
+  gtest_discover_tests(semisimp_${suite}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()

@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(nlohmann_json REQUIRED)
 include(GoogleTest)
 
 set(SEMISIMP_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
@@ -17,7 +18,7 @@ foreach(suite format runtime authoring cli)
     SEMISIMP_TEST_DATA_DIR="${SEMISIMP_TEST_DATA_DIR}"
     SEMISIMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SEMISIMP_GLTF_VALIDATOR_DIR="${SEMISIMP_GLTF_VALIDATOR_DIR}")
-  target_link_libraries(semisimp_${suite}_tests PRIVATE GTest::gtest_main semisimp_warnings)
+  target_link_libraries(semisimp_${suite}_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json semisimp_warnings)
   if(suite STREQUAL "format")
     target_link_libraries(semisimp_${suite}_tests PRIVATE semisimp_format)
   elseif(suite STREQUAL "runtime")

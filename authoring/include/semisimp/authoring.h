@@ -214,6 +214,46 @@ void write_file_atomic(const std::string& path, const void* bytes, size_t size);
 std::vector<uint8_t> read_file(const std::string& path);
 
 // ---------------------------------------------------------------------------------------
+// Export details and discrete LOD chains (export*.cpp)
+// ---------------------------------------------------------------------------------------
+// What each format holds (export_mesh above):
+//  * .obj + .mtl: positions, one UV set (uv0, else uv1), normals; one `usemtl` group per
+//    material (material names made unique and whitespace-free); .mtl with Kd, d, Pm, Pr,
+//    map_Kd. Colours as `v x y z r g b [a]` when each vertex's wedges share one colour;
+//    no skinning. Floats are printed as the shortest decimal that reads back bit-exactly.
+//  * .ply (binary little-endian): one PLY vertex per wedge (x y z, nx ny nz, s t, red green
+//    blue alpha, all float32), faces `list uchar int vertex_indices` plus `int
+//    material_index` when there are several materials; header comments
+//    `comment material M NAME` and `comment texture M URI`. No uv1 or skinning.
+//  * .gltf / .glb: everything. One primitive per material, each with only the wedges it
+//    uses. UVs are written with glTF's top-left origin (v' = 1 - v; the Mesh, like OBJ
+//    and PLY, has its origin at the bottom-left). Values glTF forbids are repaired as
+//    little as possible: non-unit normals renormalized (zero ones become +Z), skinning
+//    weights made non-negative, duplicate joints merged and the sum normalized to 1.
+//    JOINTS_0/WEIGHTS_0 are written only when the mesh has both. A .gltf gets its buffer
+//    in NAME.bin (or a data URI with embed_textures).
+// Textures: a texture_uri is referenced relative to the output's directory (absolute in
+// OBJ/PLY when no relative path exists, embedded in glTF); embedded texture_data is
+// embedded again in glTF (GLB buffer view, or data URI with embed_textures) and otherwise
+// written beside the output as NAME_texM.png/.jpg (M = material index).
+
+/// Writes a discrete LOD chain as one glTF 2.0 file (.gltf or .glb) using the MSFT_lod
+/// extension: node 0 (the only node of the scene) holds lods[0] and
+/// `extensions.MSFT_lod.ids` lists the nodes holding lods[1], lods[2], ...;
+/// `extras.MSFT_screencoverage` on node 0 holds `screen_coverage` — for each LOD the
+/// smallest fraction of the screen's area the object must cover for that LOD to be shown
+/// (below the last value nothing is drawn). A single LOD is written as a plain mesh with
+/// the extras and no MSFT_lod extension. Each LOD is its own glTF mesh; all LODs share
+/// lods[0]'s materials and textures, so every LOD must have the same number of materials
+/// (face_material indexes that shared list). Same format rules and atomicity as
+/// export_mesh. Throws Error{kUnsupported} for another extension, Error{kInvalidArgument}
+/// when lods is empty, screen_coverage.size() != lods.size(), the thresholds are not
+/// finite, >= 0 and strictly decreasing, or the material counts differ, Error{kInvalidData}
+/// for a structurally broken mesh, Error{kIo} when a file cannot be written.
+void export_lod_chain(const std::vector<Mesh>& lods, const std::vector<float>& screen_coverage,
+                      const std::string& path, const ExportOptions& options = {});
+
+// ---------------------------------------------------------------------------------------
 // Surface distance (measure.cpp)
 // ---------------------------------------------------------------------------------------
 
@@ -240,6 +280,180 @@ SurfaceDistance measure_distance(const Mesh& a, const Mesh& b, const MeasureOpti
 // ---------------------------------------------------------------------------------------
 // Simplification hierarchy (simplify_*.cpp, hierarchy*.cpp)
 // ---------------------------------------------------------------------------------------
-// SECTION-HIERARCHY: declarations of the hierarchy builder, cuts and extraction go here.
+// The builder runs greedy quadric edge collapse (Garland & Heckbert 1997, with Hoppe 1999
+// attribute quadrics) to completion and records every collapse: the result is the
+// simplification hierarchy of Li & Watson §5.1, a binary forest with one root per
+// connected component, plus the automatic order list. See docs/hierarchy.md for the
+// arrays, the wedge hierarchy, face death and the error bound.
+
+/// Options of build_hierarchy. The defaults suit models with or without attributes.
+/// Attribute weights say how much one unit of attribute difference costs, measured as a
+/// displacement of that fraction of the model's bounding-box diagonal: with uv_weight 0.5,
+/// moving a UV by 0.01 costs as much as moving the surface by 0.5% of the diagonal. A
+/// weight of 0 ignores the attribute in the cost (interior wedges still get values).
+struct BuildOptions {
+  float normal_weight = 0.05f;  ///< per unit of normal difference (unit vectors); >= 0
+  float uv_weight = 0.5f;       ///< per unit of uv0 and uv1 difference; >= 0
+  float color_weight = 0.1f;    ///< per unit of RGBA difference (0..1 channels); >= 0
+  /// Weight of the planes through each boundary edge (and non-manifold edge), perpendicular
+  /// to its faces (Garland & Heckbert 1997 §6.2), relative to the area weight of a face: a
+  /// plane gets boundary_weight × edge length². Large values pin the outline. >= 0.
+  float boundary_weight = 2.0f;
+  /// The same for seam edges (UV seams, normal creases, material borders: an interior edge
+  /// whose two sides use different wedges at an endpoint). Holds the seam's geometry so
+  /// texture charts keep their outline. >= 0.
+  float seam_weight = 1.0f;
+  /// Veto a collapse that would turn a surviving face's normal by more than acos(flip_min_dot)
+  /// or make it degenerate (Garland & Heckbert 1997 §7 "mesh inversion").
+  bool prevent_flips = true;
+  float flip_min_dot = 0.0f;  ///< in [-1, 1); 0 rejects turns beyond 90°
+  /// Veto a collapse whose node would have more than this many neighbours (0: no limit).
+  /// Keeps fans from forming around one node, at some cost in error.
+  uint32_t max_valence = 0;
+  /// Called with the fraction of collapses done; return false to abort (Error{kAborted}).
+  ProgressFn progress;
+};
+
+/// The simplification hierarchy and its automatic order list, as flat arrays.
+///
+/// Nodes: ids [0, leaf_count) are the leaves, one per Mesh vertex (NodeId(v) is
+/// VertexId(v)); interior nodes follow in the order the builder created them, so a parent's
+/// id is always greater than its children's. Wedges mirror nodes: ids [0, leaf_wedge_count)
+/// are the Mesh's wedges, interior wedges follow, a wedge's parent id is greater than its own.
+/// A collapse (a, b) -> p gives p one wedge per group of a's and b's wedges that met in a
+/// face removed by the collapse (union-find); a group none of whose wedges is still used by
+/// a surviving face is *retired* instead (wedge_parent invalid): above that node, faces that
+/// reach it in some other cut keep its attributes. No wedge ever joins two wedges of one
+/// node unless nothing else can be collapsed, so seams and charts stay apart.
+///
+/// Per node, sizes per element: children 2 (invalid for leaves), parent 1 (invalid for
+/// roots), position 3, quadric 10, qslim_error, error_bound, sphere 4, cone 4,
+/// faces_removed 1. Per wedge: wedge_node, wedge_parent, and the attribute arrays of the
+/// mask `attributes` with the Mesh's layout. Per original face: face_death.
+///
+/// Immutable once built except through the editing functions; safe to read from many
+/// threads at once.
+struct Hierarchy {
+  uint32_t leaf_count = 0;        ///< = mesh.vertex_count()
+  uint32_t leaf_wedge_count = 0;  ///< = mesh.wedge_count()
+  uint32_t face_count = 0;        ///< = mesh.face_count()
+  uint32_t attributes = 0;        ///< = mesh.attributes
+
+  std::vector<NodeId> children;  ///< 2 per node
+  std::vector<NodeId> parent;    ///< 1 per node
+  std::vector<float> position;   ///< 3 per node, model units
+  /// 10 per node: the geometric quadric (face planes and boundary/seam constraint planes of
+  /// the node's leaves; no attribute terms) as a00 a01 a02 a11 a12 a22 b0 b1 b2 c in model
+  /// coordinates; Q(x) = xᵀAx + 2bᵀx + c, in area × length².
+  std::vector<double> quadric;
+  /// The cost that ordered the collapse creating the node (geometric plus weighted
+  /// attribute quadric error at `position`, area × length²); 0 for leaves. Not monotone.
+  std::vector<float> qslim_error;
+  /// Conservative, monotone (a parent's is >= its children's) bound on how far any leaf
+  /// below the node is from the node's position: under any cut, a point of an original face
+  /// moves by at most the largest error_bound among the cut nodes of the face's three
+  /// corners (model units). See docs/hierarchy.md.
+  std::vector<float> error_bound;
+  /// 4 per node: centre and radius of a sphere holding the node's leaves and the positions
+  /// of every node of its subtree (so the position of any cut node below it).
+  std::vector<float> sphere;
+  /// 4 per node: unit axis and cos(half-angle) of a cone holding the unit normals of the
+  /// original faces around the node's leaves; cos = -1 means "no culling" (all directions).
+  std::vector<float> cone;
+  std::vector<uint32_t> faces_removed;  ///< per node: faces whose death is that node
+
+  /// Per original face: the node whose collapse removes it (the lowest of the pairwise
+  /// lowest common ancestors of its corners' leaves). A face is in a cut exactly when its
+  /// death node is not applied. A face whose corners repeat a vertex dies at that leaf and
+  /// is in no cut; invalid only when its corners lie in different trees (never, once built).
+  std::vector<NodeId> face_death;
+
+  std::vector<NodeId> wedge_node;     ///< per wedge: its node
+  std::vector<WedgeId> wedge_parent;  ///< per wedge: the wedge of parent(node) it joins, or invalid
+  std::vector<float> normals;         ///< 3 per wedge when kAttrNormal (unit length)
+  std::vector<float> uv0;             ///< 2 per wedge when kAttrUV0
+  std::vector<float> uv1;             ///< 2 per wedge when kAttrUV1
+  std::vector<float> colors;          ///< 4 per wedge when kAttrColor
+  std::vector<uint16_t> joints;       ///< 4 per wedge when kAttrJoints
+  std::vector<float> weights;         ///< 4 per wedge when kAttrWeights
+
+  /// The automatic order list: every interior node once, children before parents.
+  std::vector<NodeId> order;
+
+  uint32_t node_count() const { return uint32_t(parent.size()); }
+  uint32_t interior_count() const { return node_count() - leaf_count; }
+  uint32_t wedge_count() const { return uint32_t(wedge_node.size()); }
+  bool is_leaf(NodeId n) const { return n.value < leaf_count; }
+};
+
+/// Builds the hierarchy of `mesh` (validated first) by greedy quadric edge collapse run to
+/// completion: every connected component ends as one root (an isolated vertex is a leaf
+/// that is its own root). Collapse legality, in order of precedence: a collapse that joins
+/// two wedges of one node (crossing a seam), breaks the link condition (would pinch the
+/// surface or its boundary), flips a face or exceeds max_valence is vetoed; when no legal
+/// collapse is left anywhere the vetoes are lifted one class at a time, flips first and
+/// seams last, for as long as needed. Deterministic: the same input and options give the
+/// same hierarchy. Single-threaded. Throws Error{kInvalidData} for a broken mesh,
+/// Error{kInvalidArgument} for an option out of range, Error{kAborted} from progress.
+Hierarchy build_hierarchy(const Mesh& mesh, const BuildOptions& options = {});
+
+/// Recomputes error_bound, sphere and cone of every node from the positions, children and
+/// the original faces of `mesh` (the builder calls it; editing calls it after moving
+/// nodes). O(nodes + faces).
+void compute_bounds(Hierarchy& h, const Mesh& mesh);
+
+/// Checks that `order` is an order list of `h`: every interior node exactly once, each
+/// after both of its children. Returns "" when it is, else a one-line description of the
+/// first violation ("order[12]: node 40 before its child 37").
+std::string check_order(const Hierarchy& h, const std::vector<NodeId>& order);
+
+/// Checks the structural invariants of a hierarchy (array sizes, ids in range, parent and
+/// children agree, parents after children, wedges follow their nodes, h.order valid). For
+/// decoded or edited hierarchies. Returns "" or the first violation.
+std::string check_hierarchy(const Hierarchy& h);
+
+/// Face count at every LOD position of `order`: element k is the number of faces in the
+/// cut after the first k collapses (size order.size() + 1, non-increasing).
+std::vector<uint32_t> face_counts(const Hierarchy& h, const std::vector<NodeId>& order);
+
+/// The smallest LOD position of h.order whose face count is <= target_faces
+/// (h.order.size() if none is).
+uint32_t position_for_face_count(const Hierarchy& h, uint32_t target_faces);
+
+/// The largest LOD position k of h.order such that each of the first k collapses has
+/// error_bound <= max_error (the order need not be sorted by error: this is the longest
+/// such prefix).
+uint32_t position_for_error(const Hierarchy& h, float max_error);
+
+/// Which nodes are applied: one byte per node, 1 when the collapse creating it is performed.
+/// Leaves count as applied whatever their byte says. A cut is valid when it is downward
+/// closed; the cut nodes are the applied nodes whose parent is not applied.
+using AppliedSet = std::vector<uint8_t>;
+
+/// The applied set of LOD position k of `order` (k <= order.size()).
+AppliedSet applied_at_position(const Hierarchy& h, const std::vector<NodeId>& order, uint32_t k);
+
+/// Returns "" when `applied` has one byte per node and is downward closed, else the first
+/// violation ("node 40 applied but its child 37 is not").
+std::string check_cut(const Hierarchy& h, const AppliedSet& applied);
+
+/// Where each element of an extracted mesh came from.
+struct CutMapping {
+  std::vector<NodeId> vertex_node;   ///< per output vertex: its cut node
+  std::vector<WedgeId> wedge_source;  ///< per output wedge: its hierarchy wedge
+  std::vector<FaceId> face_source;   ///< per output face: the original face
+};
+
+/// The mesh of a cut: one vertex per cut node used by a surviving face, one wedge per
+/// hierarchy wedge reached from a surviving face's corners, faces in original order with
+/// their materials; materials and source_path copied from `source` (the mesh the hierarchy
+/// was built from). Throws Error{kInvalidArgument} when `applied` is not a valid cut or
+/// `source` does not match `h`. O(nodes + wedges + faces).
+Mesh extract_cut(const Hierarchy& h, const Mesh& source, const AppliedSet& applied,
+                 CutMapping* mapping = nullptr);
+
+/// extract_cut at LOD position k of h.order (k clamped to the order's length).
+Mesh extract_cut_at_position(const Hierarchy& h, const Mesh& source, uint32_t k,
+                             CutMapping* mapping = nullptr);
 
 }  // namespace semisimp

@@ -1,0 +1,122 @@
+// Peak-memory accounting for the benchmarks: the global operator new/delete family is
+// replaced (for the whole executable, shared libraries included, since the executable's
+// definitions win symbol resolution) by malloc/free wrappers that add and subtract
+// malloc_usable_size() of every block. OpenMesh and our library allocate through new;
+// meshoptimizer takes its allocator from meshopt_setAllocator, which is pointed here too.
+// Not seen: direct malloc calls (Embree's and TBB's own allocators, C code), which none of
+// the measured simplifiers uses for its working set.
+//
+// Usable size rather than requested size because it is what the process actually holds
+// and because free() gets no size; both ends therefore agree exactly.
+#include <malloc.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <new>
+
+#include <meshoptimizer.h>
+
+#include "bench_support.h"
+
+namespace semisimp::bench {
+namespace {
+
+std::atomic<int64_t> g_current{0};
+std::atomic<int64_t> g_peak{0};
+
+void note_alloc(void* p) {
+  if (!p) return;
+  int64_t now = g_current.fetch_add(int64_t(malloc_usable_size(p)), std::memory_order_relaxed) +
+                int64_t(malloc_usable_size(p));
+  int64_t peak = g_peak.load(std::memory_order_relaxed);
+  while (now > peak && !g_peak.compare_exchange_weak(peak, now, std::memory_order_relaxed)) {
+  }
+}
+
+void note_free(void* p) {
+  if (p) g_current.fetch_sub(int64_t(malloc_usable_size(p)), std::memory_order_relaxed);
+}
+
+void* counted_malloc(size_t size) {
+  void* p = std::malloc(size ? size : 1);
+  note_alloc(p);
+  return p;
+}
+
+void* counted_aligned(size_t size, size_t alignment) {
+  if (alignment < sizeof(void*)) alignment = sizeof(void*);
+  void* p = nullptr;
+  if (posix_memalign(&p, alignment, size ? size : 1) != 0) return nullptr;
+  note_alloc(p);
+  return p;
+}
+
+void counted_free(void* p) {
+  note_free(p);
+  std::free(p);
+}
+
+void* throwing(void* p) {
+  if (!p) throw std::bad_alloc();
+  return p;
+}
+
+}  // namespace
+
+int64_t allocated_bytes() { return g_current.load(std::memory_order_relaxed); }
+void reset_peak() { g_peak.store(g_current.load(std::memory_order_relaxed), std::memory_order_relaxed); }
+int64_t peak_allocated_bytes() { return g_peak.load(std::memory_order_relaxed); }
+
+void install_allocation_counting() { meshopt_setAllocator(counted_malloc, counted_free); }
+
+namespace {
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+}  // namespace
+
+CoreScope::CoreScope(CoreStats* stats) : stats_(stats), base_(allocated_bytes()), start_(now_seconds()) {
+  reset_peak();
+}
+
+void CoreScope::restart_clock() { start_ = now_seconds(); }
+
+void CoreScope::finish() {
+  if (!stats_) return;
+  stats_->seconds = now_seconds() - start_;
+  stats_->peak_bytes = peak_allocated_bytes() - base_;
+}
+
+}  // namespace semisimp::bench
+
+using semisimp::bench::counted_aligned;
+using semisimp::bench::counted_free;
+using semisimp::bench::counted_malloc;
+using semisimp::bench::throwing;
+
+void* operator new(size_t size) { return throwing(counted_malloc(size)); }
+void* operator new[](size_t size) { return throwing(counted_malloc(size)); }
+void* operator new(size_t size, const std::nothrow_t&) noexcept { return counted_malloc(size); }
+void* operator new[](size_t size, const std::nothrow_t&) noexcept { return counted_malloc(size); }
+void* operator new(size_t size, std::align_val_t al) { return throwing(counted_aligned(size, size_t(al))); }
+void* operator new[](size_t size, std::align_val_t al) { return throwing(counted_aligned(size, size_t(al))); }
+void* operator new(size_t size, std::align_val_t al, const std::nothrow_t&) noexcept {
+  return counted_aligned(size, size_t(al));
+}
+void* operator new[](size_t size, std::align_val_t al, const std::nothrow_t&) noexcept {
+  return counted_aligned(size, size_t(al));
+}
+
+void operator delete(void* p) noexcept { counted_free(p); }
+void operator delete[](void* p) noexcept { counted_free(p); }
+void operator delete(void* p, size_t) noexcept { counted_free(p); }
+void operator delete[](void* p, size_t) noexcept { counted_free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { counted_free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { counted_free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { counted_free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { counted_free(p); }
+void operator delete(void* p, size_t, std::align_val_t) noexcept { counted_free(p); }
+void operator delete[](void* p, size_t, std::align_val_t) noexcept { counted_free(p); }
+void operator delete(void* p, std::align_val_t, const std::nothrow_t&) noexcept { counted_free(p); }
+void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcept { counted_free(p); }

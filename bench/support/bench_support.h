@@ -1,0 +1,103 @@
+// Shared machinery of the simplification benchmarks: the meshes they run on (test models
+// and a Loop-subdivided bunny generated at run time), the allocation counter behind the
+// peak-memory figures, and one adapter per simplifier so every method is driven the same
+// way (input: a semisimp::Mesh; output: a semisimp::Mesh with `target` faces or close).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "semisimp/authoring.h"
+
+namespace semisimp::bench {
+
+// ---- meshes ----------------------------------------------------------------------------
+
+/// A benchmark input: the imported mesh plus the flat index buffer (3 welded vertex ids per
+/// face) that the peers take.
+struct BenchMesh {
+  std::string name;
+  Mesh mesh;
+  std::vector<uint32_t> indices;
+  uint32_t faces() const { return mesh.face_count(); }
+};
+
+/// Absolute path of a file in tests/data.
+std::string data_path(const std::string& file);
+
+/// The named benchmark mesh, loaded (or generated) on first use and cached for the process.
+/// Names: the files of tests/data ("cow.obj", ...), and "bunny-loop2" (stanford-bunny.obj
+/// Loop-subdivided twice, about 1.1M triangles).
+const BenchMesh& bench_mesh(const std::string& name);
+
+/// A mesh of positions and vertex-index triangles, one wedge per vertex, one material.
+Mesh indexed_mesh(const std::vector<float>& positions, const std::vector<uint32_t>& indices);
+
+/// Loop subdivision (Loop 1987, "Smooth subdivision surfaces based on triangles"), `levels`
+/// times, of the mesh's positions and faces. Boundary edges and edges with more than two
+/// faces are treated as creases (cubic B-spline rule); vertices on more than two crease
+/// edges stay put. Attributes are dropped. Each level multiplies the face count by 4.
+Mesh loop_subdivide(const Mesh& mesh, uint32_t levels);
+
+// ---- allocation counting ---------------------------------------------------------------
+
+/// Bytes currently allocated through global operator new (and meshoptimizer's allocator,
+/// which install_allocation_counting() routes here). Sizes are malloc_usable_size().
+int64_t allocated_bytes();
+/// Forgets the running peak: from now on peak_allocated_bytes() >= allocated_bytes().
+void reset_peak();
+int64_t peak_allocated_bytes();
+/// Points meshoptimizer's allocator at the counter. Call once before any meshopt call.
+void install_allocation_counting();
+
+/// What an adapter measured about its own work, without converting its input or output.
+struct CoreStats {
+  /// Wall time of the algorithm proper (OpenMesh: without building its TriMesh).
+  double seconds = 0;
+  /// Peak bytes allocated above the level at the start of the method's work, up to the
+  /// end of its core: the method's working set plus its result, including the structures
+  /// a peer needs to run at all (meshopt's destination index buffer, OpenMesh's TriMesh).
+  int64_t peak_bytes = 0;
+};
+
+/// Times a region and records its allocation peak into a CoreStats (when not null).
+class CoreScope {
+ public:
+  explicit CoreScope(CoreStats* stats);
+  /// Restarts the clock only (memory keeps counting): for set-up that is counted in memory
+  /// but not in time.
+  void restart_clock();
+  /// Records seconds and peak bytes; later calls overwrite.
+  void finish();
+
+ private:
+  CoreStats* stats_;
+  int64_t base_;
+  double start_;
+};
+
+// ---- the simplifiers -------------------------------------------------------------------
+
+/// meshopt_simplify on the welded positions, no error limit, to `target_faces`.
+Mesh meshopt_simplify_to(const BenchMesh& input, uint32_t target_faces, CoreStats* stats = nullptr);
+
+/// OpenMesh's Decimater with ModQuadric (no error limit) to `target_faces`.
+Mesh openmesh_decimate_to(const BenchMesh& input, uint32_t target_faces, CoreStats* stats = nullptr);
+
+/// Our hierarchy, built once, from which any face count is extracted. Hidden behind an
+/// adapter so that the harness depends on the hierarchy API in one place only.
+class OursHierarchy {
+ public:
+  virtual ~OursHierarchy() = default;
+  /// The LOD position whose cut has the face count closest to `target_faces`, extracted.
+  virtual Mesh extract(uint32_t target_faces) const = 0;
+};
+/// False until the hierarchy builder is part of the library; then true.
+bool ours_available();
+/// semisimp::build_hierarchy run to completion on the input.
+std::unique_ptr<OursHierarchy> ours_build(const BenchMesh& input, CoreStats* stats = nullptr);
+
+}  // namespace semisimp::bench

@@ -15,7 +15,8 @@
 //
 // Flags (besides Google Benchmark's own): --threads=N caps TBB for the measured methods
 // (default 1: the single-threaded figure the issue asks for); --report-only skips part 1;
-// --no-report skips part 2; --quick leaves the generated 1M-triangle mesh out.
+// --no-report skips part 2; --quick leaves the generated 1M-triangle mesh out; --wall
+// reports wall time even single-threaded (see reported_seconds).
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -37,6 +38,14 @@ using namespace semisimp::bench;
 
 uint32_t g_threads = 1;
 bool g_quick = false;
+bool g_wall = false;
+
+/// The time a benchmark reports: single-threaded runs use the calling thread's CPU time
+/// (the machine this runs on is shared, and wall time there includes waiting for a core);
+/// multi-threaded runs, or --wall, use wall time.
+double reported_seconds(const CoreStats& s) {
+  return g_threads == 1 && !g_wall ? s.thread_cpu_seconds : s.seconds;
+}
 
 const char* kBigMesh = "bunny-loop2";  // the bunny Loop-subdivided twice: 1,111,216 triangles
 
@@ -73,7 +82,7 @@ void bm_ours_build(benchmark::State& state, const std::string& mesh) {
   for (auto _ : state) {
     CoreStats s;
     auto h = ours_build(m, &s);
-    state.SetIterationTime(s.seconds);
+    state.SetIterationTime(reported_seconds(s));
     benchmark::DoNotOptimize(h.get());
   }
   set_counters(state, m, 0);
@@ -86,7 +95,7 @@ void bm_meshopt(benchmark::State& state, const std::string& mesh, const Target& 
   for (auto _ : state) {
     CoreStats s;
     out_faces = meshopt_simplify_to(m, target.for_mesh(m), &s).face_count();
-    state.SetIterationTime(s.seconds);
+    state.SetIterationTime(reported_seconds(s));
   }
   set_counters(state, m, out_faces);
 }
@@ -98,7 +107,7 @@ void bm_openmesh(benchmark::State& state, const std::string& mesh, const Target&
   for (auto _ : state) {
     CoreStats s;
     out_faces = openmesh_decimate_to(m, target.for_mesh(m), &s).face_count();
-    state.SetIterationTime(s.seconds);
+    state.SetIterationTime(reported_seconds(s));
   }
   set_counters(state, m, out_faces);
 }
@@ -140,7 +149,8 @@ class RecordingReporter : public benchmark::ConsoleReporter {
 };
 
 void print_throughput_summary(const RecordingReporter& rep) {
-  std::printf("\nthroughput summary (Mtri/s of input, threads=%u; ours = full hierarchy build)\n", g_threads);
+  std::printf("\nthroughput summary (Mtri/s of input, threads=%u, %s time; ours = full hierarchy build)\n", g_threads,
+              g_threads == 1 && !g_wall ? "thread CPU" : "wall");
   std::printf("%-15s %10s %12s %11s %13s %12s %14s %14s\n", "mesh", "ours_build", "meshopt/10%", "meshopt/1%",
               "openmesh/10%", "openmesh/1%", "ours/meshopt", "ours/openmesh");
   for (const auto& [name, ours] : rep.rate) {
@@ -167,13 +177,14 @@ struct Row {
   uint32_t in_faces = 0, target_faces = 0, out_faces = 0;
   SurfaceDistance d;
   double bytes_per_tri = 0;
+  uint32_t refused = 0;
 };
 
 void print_row(const Row& r) {
-  std::printf("%-8s %-15s %-4s %8u %7u %8u %12.6e %10.3e %12.6e %10.3e %8.1f\n", r.method.c_str(), r.mesh.c_str(),
-              r.target.c_str(), r.in_faces, r.target_faces, r.out_faces, r.d.hausdorff,
+  std::printf("%-8s %-15s %-4s %8u %7u %8u %12.6e %10.3e %12.6e %10.3e %8.1f %7u\n", r.method.c_str(),
+              r.mesh.c_str(), r.target.c_str(), r.in_faces, r.target_faces, r.out_faces, r.d.hausdorff,
               r.d.diagonal > 0 ? r.d.hausdorff / r.d.diagonal : 0.0, r.d.rms,
-              r.d.diagonal > 0 ? r.d.rms / r.d.diagonal : 0.0, r.bytes_per_tri);
+              r.d.diagonal > 0 ? r.d.rms / r.d.diagonal : 0.0, r.bytes_per_tri, r.refused);
   std::fflush(stdout);
 }
 
@@ -188,6 +199,7 @@ Row make_row(const char* method, const BenchMesh& m, const Target& t, const Mesh
   // Measured with every core: measure_distance is deterministic whatever the thread count.
   r.d = measure_distance(m.mesh, out);
   r.bytes_per_tri = double(s.peak_bytes) / m.faces();
+  r.refused = s.refused_faces;
   return r;
 }
 
@@ -197,8 +209,8 @@ void run_quality_report() {
   if (!g_quick) meshes.push_back(kBigMesh);
 
   std::printf("\nquality report (threads=%u; distances by measure_distance, default options, seed 1)\n", g_threads);
-  std::printf("%-8s %-15s %-4s %8s %7s %8s %12s %10s %12s %10s %8s\n", "method", "mesh", "tgt", "in_faces", "target",
-              "out_fc", "hausdorff", "hd/diag", "rms", "rms/diag", "B/tri");
+  std::printf("%-8s %-15s %-4s %8s %7s %8s %12s %10s %12s %10s %8s %7s\n", "method", "mesh", "tgt", "in_faces",
+              "target", "out_fc", "hausdorff", "hd/diag", "rms", "rms/diag", "B/tri", "refused");
   std::vector<Row> rows;
   for (const std::string& name : meshes) {
     const BenchMesh& m = bench_mesh(name);
@@ -206,15 +218,24 @@ void run_quality_report() {
     if (name == "cow.obj") targets.push_back({"588", 0, 588});  // the paper's figure 9
 
     if (ours_available()) {
-      CoreStats s;
-      std::unique_ptr<OursHierarchy> h;
-      {
-        auto limit = limit_threads();
-        h = ours_build(m, &s);
-      }
-      for (const Target& t : targets) {
-        rows.push_back(make_row("ours", m, t, h->extract(t.for_mesh(m)), s));
-        print_row(rows.back());
+      // "ours" gets the model as imported (attributes weigh in the collapse cost, as they
+      // do for a user); "ours-pos" gets what the peers get, positions only, so the two rows
+      // separate the price of attribute preservation from the geometric quality. The
+      // verdict below uses "ours".
+      BenchMesh positions_only{m.name, indexed_mesh(m.mesh.positions, m.indices), m.indices};
+      const bool has_attributes = m.mesh.attributes != 0 || m.mesh.wedge_count() != m.mesh.vertex_count();
+      for (const BenchMesh* input : {&m, static_cast<const BenchMesh*>(&positions_only)}) {
+        if (input == &positions_only && !has_attributes) break;
+        CoreStats s;
+        std::unique_ptr<OursHierarchy> h;
+        {
+          auto limit = limit_threads();
+          h = ours_build(*input, &s);
+        }
+        for (const Target& t : targets) {
+          rows.push_back(make_row(input == &m ? "ours" : "ours-pos", m, t, h->extract(t.for_mesh(m)), s));
+          print_row(rows.back());
+        }
       }
     } else {
       std::printf("%-8s %-15s n/a: the hierarchy builder is not in the library yet\n", "ours", short_name(name).c_str());
@@ -267,9 +288,14 @@ void run_quality_report() {
     };
     const char* hd_met = verdict(ours && ours->d.hausdorff <= peer_hd->d.hausdorff);
     const char* rms_met = verdict(ours && ours->d.rms <= peer_rms->d.rms);
-    std::printf("%-15s %-4s %12.6e %-8s %12.6e %-4s %12.6e %-8s %12.6e %-4s\n", a.mesh.c_str(), a.target.c_str(),
-                peer_hd->d.hausdorff, peer_hd->method.c_str(), ours ? ours->d.hausdorff : 0.0, hd_met,
-                peer_rms->d.rms, peer_rms->method.c_str(), ours ? ours->d.rms : 0.0, rms_met);
+    auto figure = [&](double v) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%12.6e", v);
+      return ours ? std::string(text) : std::string(12 - 1, ' ') + "-";
+    };
+    std::printf("%-15s %-4s %12.6e %-8s %s %-4s %12.6e %-8s %s %-4s\n", a.mesh.c_str(), a.target.c_str(),
+                peer_hd->d.hausdorff, peer_hd->method.c_str(), figure(ours ? ours->d.hausdorff : 0).c_str(), hd_met,
+                peer_rms->d.rms, peer_rms->method.c_str(), figure(ours ? ours->d.rms : 0).c_str(), rms_met);
   }
   std::printf("error targets met: %u of %u\n", met, checked);
 }
@@ -286,6 +312,8 @@ int main(int argc, char** argv) {
       timing = false;
     } else if (std::strcmp(argv[i], "--no-report") == 0) {
       report = false;
+    } else if (std::strcmp(argv[i], "--wall") == 0) {
+      g_wall = true;
     } else if (std::strcmp(argv[i], "--quick") == 0) {
       g_quick = true;
     } else {

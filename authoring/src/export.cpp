@@ -76,21 +76,29 @@ TextureSource resolve_texture(const Mesh& mesh, uint32_t m, const std::string& o
   if (!mat.texture_data.empty()) {
     t.kind = TextureSource::Kind::kData;
     t.data = &mat.texture_data;
-    t.mime = mat.texture_mime.empty() ? sniff_image_mime(mat.texture_data) : mat.texture_mime;
+    // The bytes decide (a validator checks them against the declared type).
+    t.mime = sniff_image_mime(mat.texture_data);
+    if (t.mime.empty()) t.mime = mat.texture_mime;
     return t;
   }
   if (mat.texture_uri.empty()) return t;
   t.kind = TextureSource::Kind::kFile;
+  // A URL ("https://...") is not a path: it is passed through unchanged and never read.
+  if (mat.texture_uri.find("://") != std::string::npos) {
+    t.file = t.relative = mat.texture_uri;
+    t.verbatim = true;
+    return t;
+  }
+  std::error_code ec_src, ec_out;
   fs::path src(mat.texture_uri);
   if (src.is_relative()) src = fs::path(mesh.source_path).parent_path() / src;
-  src = fs::absolute(src).lexically_normal();
+  src = fs::absolute(src, ec_src).lexically_normal();
   t.file = src.string();
   // Compare canonical forms so symlinked directories (/tmp -> /private/tmp) do not
   // produce a wrong "../../" chain; weakly_canonical tolerates missing files.
-  std::error_code ec;
-  fs::path from = fs::weakly_canonical(fs::absolute(fs::path(output_path)).parent_path(), ec);
-  fs::path to = ec ? src : fs::weakly_canonical(src, ec);
-  if (!ec) t.relative = to.lexically_relative(from).string();
+  fs::path from = fs::weakly_canonical(fs::absolute(fs::path(output_path), ec_out).parent_path(), ec_out);
+  fs::path to = fs::weakly_canonical(src, ec_src);
+  if (!ec_src && !ec_out) t.relative = to.lexically_relative(from).string();
   std::string ext = lower_extension(t.file);
   if (ext == ".png") t.mime = "image/png";
   if (ext == ".jpg" || ext == ".jpeg") t.mime = "image/jpeg";

@@ -24,9 +24,11 @@
 //
 // Containers: .glb holds one binary buffer (images embedded as buffer views). .gltf writes
 // the buffer to NAME.bin beside it, or as a data URI when ExportOptions::embed_textures is
-// set. Textures are referenced by a URI relative to the output, or embedded (GLB buffer
-// view, or data URI in .gltf) when embed_textures is set or no relative path exists;
-// embedded texture bytes of a .gltf without embed_textures become NAME_texM.png/jpg.
+// set. Texture files are referenced by a URI relative to the output, or embedded (GLB
+// buffer view, or data URI in .gltf) when embed_textures is set or no relative path
+// exists; URLs are always referenced as given. Embedded texture bytes stay embedded, except
+// in a .gltf without embed_textures, which gets them as NAME_texM.png/jpg. Only PNG and
+// JPEG (recognized by their bytes) can be embedded: glTF core knows no other image type.
 //
 // export_lod_chain writes several Meshes as the MSFT_lod chain: node 0 (the only scene
 // node) holds lods[0] and `extensions.MSFT_lod.ids` lists the nodes of lods[1..];
@@ -121,7 +123,7 @@ class GltfWriter {
 
   // Materials, textures and images of `mesh` (glTF material i = Mesh material i).
   void add_materials(const Mesh& mesh) {
-    materials_ = &mesh;
+    material_count_ = uint32_t(mesh.materials.size());
     texcoord_.assign(mesh.materials.size(), -1);
     for (uint32_t m = 0; m < mesh.materials.size(); ++m) {
       const Material& src = mesh.materials[m];
@@ -149,7 +151,7 @@ class GltfWriter {
 
   // One glTF mesh for `mesh` (whose face materials index the list given to add_materials).
   int add_mesh(const Mesh& mesh, const std::string& name) {
-    const uint32_t nm = uint32_t(materials_->materials.size());
+    const uint32_t nm = material_count_;
     tinygltf::Mesh out;
     out.name = name;
     // Faces by material, keeping their order (counting sort).
@@ -321,46 +323,53 @@ class GltfWriter {
   // The image of material m's texture, or -1 when it has none. Images are shared between
   // materials that name the same file.
   int add_image(const Mesh& mesh, uint32_t m) {
+    using Kind = TextureSource::Kind;
     TextureSource t = export_detail::resolve_texture(mesh, m, path_);
-    if (t.kind == TextureSource::Kind::kNone) return -1;
-    if (t.kind == TextureSource::Kind::kFile) {
+    if (t.kind == Kind::kNone) return -1;
+    if (t.kind == Kind::kFile) {
       auto it = file_images_.find(t.file);
       if (it != file_images_.end()) return it->second;
     }
-    tinygltf::Image image;
-    image.name = mesh.materials[m].name;
-    const bool embed = options_.embed_textures || container_ == Container::kGltfEmbedded ||
-                       (t.kind == TextureSource::Kind::kFile && t.relative.empty());
+    const std::string what = path_ + ": the texture of material '" + mesh.materials[m].name + "'";
+    // A file is referenced unless embedding is asked for or no relative path reaches it;
+    // a URL is always referenced. Embedded bytes stay embedded.
+    const bool embed =
+        t.kind == Kind::kData || (!t.verbatim && (options_.embed_textures || t.relative.empty()));
     std::vector<uint8_t> file_bytes;
     const std::vector<uint8_t>* bytes = t.data;
-    if (t.kind == TextureSource::Kind::kFile && embed) {
+    if (t.kind == Kind::kFile && embed) {
       try {
         file_bytes = read_file(t.file);
       } catch (const Error& e) {
-        throw Error(ErrorCode::kIo, path_ + ": cannot embed the texture of material '" + mesh.materials[m].name +
-                                        "': " + e.what());
+        throw Error(ErrorCode::kIo, what + " cannot be embedded: " + e.what());
       }
       bytes = &file_bytes;
-      std::string sniffed = export_detail::sniff_image_mime(file_bytes);
-      if (!sniffed.empty()) t.mime = sniffed;
+      t.mime = export_detail::sniff_image_mime(file_bytes);
     }
-    if (t.kind == TextureSource::Kind::kFile && !embed) {
-      image.uri = export_detail::uri_encode(t.relative);
-    } else if (container_ == Container::kGlb) {
-      image.bufferView = add_view(bytes->data(), bytes->size(), 0);
-      image.mimeType = t.mime.empty() ? "image/png" : t.mime;
-    } else if (embed) {
-      image.uri = "data:" + (t.mime.empty() ? std::string("image/png") : t.mime) + ";base64," +
-                  base64(bytes->data(), bytes->size());
-    } else {
-      // Embedded bytes in a .gltf that references files: write them as an image file.
+
+    tinygltf::Image image;
+    image.name = mesh.materials[m].name;
+    if (!embed) {
+      image.uri = t.verbatim ? t.relative : export_detail::uri_encode(t.relative);
+    } else if (container_ == Container::kGltfSeparate && t.kind == Kind::kData) {
+      // A .gltf that references files gets its embedded textures as image files too.
       std::string name = export_detail::embedded_texture_name(path_, m, export_detail::image_extension(t.mime, *bytes));
       sidecars_.push_back({export_detail::sibling_path(path_, name), *bytes});
       image.uri = export_detail::uri_encode(name);
+    } else {
+      if (t.mime != "image/png" && t.mime != "image/jpeg")
+        throw Error(ErrorCode::kUnsupported, what + " is " + (t.mime.empty() ? "of an unknown format" : t.mime) +
+                                                 "; glTF embeds only PNG and JPEG images");
+      if (container_ == Container::kGlb) {
+        image.bufferView = add_view(bytes->data(), bytes->size(), 0);
+        image.mimeType = t.mime;
+      } else {
+        image.uri = "data:" + t.mime + ";base64," + base64(bytes->data(), bytes->size());
+      }
     }
     model_.images.push_back(std::move(image));
     int index = int(model_.images.size()) - 1;
-    if (t.kind == TextureSource::Kind::kFile) file_images_[t.file] = index;
+    if (t.kind == Kind::kFile) file_images_[t.file] = index;
     return index;
   }
 
@@ -370,7 +379,7 @@ class GltfWriter {
   tinygltf::Model model_;
   std::vector<uint8_t> bin_;
   std::vector<OutputFile> sidecars_;
-  const Mesh* materials_ = nullptr;
+  uint32_t material_count_ = 0;
   std::vector<int> texcoord_;  ///< per material: the UV set its texture samples, -1 if none
   std::map<std::string, int> file_images_;
 };

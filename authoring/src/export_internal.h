@@ -32,6 +32,7 @@ struct TextureSource {
   std::string relative;        ///< kFile: path from the output's directory ("" if impossible)
   const std::vector<uint8_t>* data = nullptr;  ///< kData: the embedded bytes
   std::string mime;            ///< "image/png", "image/jpeg" or "" when unknown
+  bool verbatim = false;       ///< kFile: a URL, written as given and never read
 };
 /// Resolves material `m` of `mesh` for an output written to `output_path`: texture_data
 /// wins over texture_uri; a relative texture_uri is relative to Mesh::source_path's

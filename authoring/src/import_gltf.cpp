@@ -9,6 +9,7 @@
 //  * Attributes: POSITION, NORMAL, TEXCOORD_0/1, COLOR_0 (vec3/vec4), JOINTS_0, WEIGHTS_0,
 //    in every component type the specification (and KHR_mesh_quantization) allows,
 //    normalised integers decoded by the spec's formulas. Others are skipped with a warning.
+//    glTF's UV origin is the top-left, the Mesh's the bottom-left: v becomes 1 - v.
 //  * Materials (per primitive, numbered in order of first use): name, baseColorFactor,
 //    metallic/roughness factors, doubleSided, and the base-colour texture as its URI (as
 //    written, relative to the file) or its embedded bytes and MIME type, with its texCoord.
@@ -165,7 +166,7 @@ View Reader::view(int index, const std::string& role, std::initializer_list<int>
                                                             " (stride " + std::to_string(v.stride) + ") exceed buffer view " +
                                                             std::to_string(a.bufferView) + " (" + std::to_string(bv.byteLength) + " bytes)");
   }
-  v.data = buf.data.data() + bv.byteOffset + a.byteOffset;
+  if (v.count > 0) v.data = buf.data.data() + bv.byteOffset + a.byteOffset;
   return v;
 }
 
@@ -334,6 +335,8 @@ void Reader::emit_mesh(int mesh_index, const glm::dmat4& world) {
       else if (a->bit == kAttrColor) a->v = view(accessor, role, {TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4}, unorm, false);
       else if (a->bit == kAttrJoints) a->v = view(accessor, role, {TINYGLTF_TYPE_VEC4}, {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT}, false);
       else a->v = view(accessor, role, {TINYGLTF_TYPE_VEC4}, unorm, false);
+      // Integer colours and weights are always normalised (spec 3.7.2.1), flag or not.
+      if ((a->bit == kAttrColor || a->bit == kAttrWeights) && a->v.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT) a->v.normalized = true;
       if (a->v.count != n)
         fail_accessor(ErrorCode::kMalformed, accessor, role, std::to_string(a->v.count) + " elements, POSITION has " + std::to_string(n));
     }
@@ -344,7 +347,7 @@ void Reader::emit_mesh(int mesh_index, const glm::dmat4& world) {
     for (const Attr& a : attrs)
       if (a.accessor >= 0) mask |= a.bit;
     for (size_t i = 0; i < n; ++i) {
-      if ((i & 0xffff) == 0) b_.progress(0.5f);
+      if ((i & 0xffff) == 0) b_.progress(0.9f * float(i) / float(n));
       float p[3];
       read_floats(pos, pos_it->second, "POSITION", where, i, p);
       glm::dvec4 w = world * glm::dvec4(p[0], p[1], p[2], 1.0);
@@ -363,8 +366,14 @@ void Reader::emit_mesh(int mesh_index, const glm::dmat4& world) {
             c.values.normal[0] = float(t.x), c.values.normal[1] = float(t.y), c.values.normal[2] = float(t.z);
             break;
           }
-          case kAttrUV0: read_floats(a.v, a.accessor, a.name, where, i, c.values.uv0); break;
-          case kAttrUV1: read_floats(a.v, a.accessor, a.name, where, i, c.values.uv1); break;
+          case kAttrUV0:
+            read_floats(a.v, a.accessor, a.name, where, i, c.values.uv0);
+            c.values.uv0[1] = 1.0f - c.values.uv0[1];
+            break;
+          case kAttrUV1:
+            read_floats(a.v, a.accessor, a.name, where, i, c.values.uv1);
+            c.values.uv1[1] = 1.0f - c.values.uv1[1];
+            break;
           case kAttrColor: read_floats(a.v, a.accessor, a.name, where, i, c.values.color); break;
           case kAttrWeights: read_floats(a.v, a.accessor, a.name, where, i, c.values.weights); break;
           case kAttrJoints:

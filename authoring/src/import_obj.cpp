@@ -14,6 +14,7 @@
 // Positions are welded as they are read (so NaN/Inf errors carry their line number);
 // faces are stored as index triples and built once the whole file is known.
 #include <cmath>
+#include <cstdio>
 #include <string_view>
 #include <unordered_map>
 #include <unordered_set>
@@ -33,6 +34,7 @@ struct FaceRecord {
 
 struct ObjData {
   std::vector<VertexId> vertices;  // welded vertex of each v line
+  bool has_colors = false;
   std::vector<float> colors;       // 4 per v line once any v line had a colour
   std::vector<float> uvs;          // 2 per vt
   std::vector<float> normals;      // 3 per vn
@@ -206,8 +208,8 @@ void read_obj(const std::vector<uint8_t>& bytes, MeshBuilder& b) {
         b.fail(ErrorCode::kMalformed, "vertex with " + std::to_string(n) + " numbers (expected x y z [w] or x y z r g b [a])",
                {"line", line});
       obj.vertices.push_back(b.add_position(v[0], v[1], v[2], {"line", line}));
-      if (n >= 6 && obj.colors.empty()) obj.colors.assign((obj.vertices.size() - 1) * 4, 1.0f);
-      if (!obj.colors.empty()) obj.colors.insert(obj.colors.end(), {n >= 6 ? v[3] : 1.0f, n >= 6 ? v[4] : 1.0f, n >= 6 ? v[5] : 1.0f, n == 7 ? v[6] : 1.0f});
+      if (n >= 6 && !obj.has_colors) obj.colors.assign((obj.vertices.size() - 1) * 4, 1.0f), obj.has_colors = true;
+      if (obj.has_colors) obj.colors.insert(obj.colors.end(), {n >= 6 ? v[3] : 1.0f, n >= 6 ? v[4] : 1.0f, n >= 6 ? v[5] : 1.0f, n == 7 ? v[6] : 1.0f});
     } else if (key == "vt") {
       float v[3] = {0, 0, 0};
       if (read_floats(q, e, v, 3, b, line) < 1) b.fail(ErrorCode::kMalformed, "texture coordinate without numbers", {"line", line});
@@ -287,7 +289,7 @@ void read_obj(const std::vector<uint8_t>& bytes, MeshBuilder& b) {
 
   const size_t counts[3] = {obj.vertices.size(), obj.uvs.size() / 2, obj.normals.size() / 3};
   static const char* kinds[3] = {"vertex", "texture coordinate", "normal"};
-  const bool colors = !obj.colors.empty();
+  const bool colors = obj.has_colors;
   std::vector<Corner> poly;
   for (size_t fi = 0; fi < obj.faces.size(); ++fi) {
     const FaceRecord& f = obj.faces[fi];

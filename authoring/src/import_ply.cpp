@@ -9,6 +9,8 @@
 //    optional per-corner texcoord list (MeshLab's wedge UVs);
 //  * tristrips: vertex_indices with -1 restarts, alternate triangles flipped so that all
 //    keep the strip's winding; triangles that repeat an index stitch strips and are skipped;
+//  * header comments "comment material M NAME" / "comment texture M URI" (written by
+//    semisimp's PLY exporter) name material M and give its texture;
 //  * any other element or property, of any type, is read and ignored.
 // The body is never trusted: every binary read is bounds-checked, each element's record
 // count is checked against the bytes left before anything is reserved, list lengths are
@@ -188,6 +190,7 @@ void read_element(In& in, const Element& e, PlyData& d, MeshBuilder& b, float pr
   in.check_records(e);
   const char* kind = e.kind == Kind::kVertex ? "vertex" : e.kind == Kind::kFace ? "face" : e.kind == Kind::kStrips ? "tristrips" : e.name.c_str();
   if (e.kind == Kind::kVertex) {
+    b.reserve(size_t(e.count), size_t(e.count) * 2);  // closed meshes have about 2 faces per vertex
     d.vertices.reserve(size_t(e.count));
     if (d.has_normals) d.normals.reserve(size_t(e.count) * 3);
     if (d.has_uv) d.uvs.reserve(size_t(e.count) * 2);
@@ -273,11 +276,25 @@ void read_ply(const std::vector<uint8_t>& bytes, MeshBuilder& b) {
 
   enum class Format { kNone, kAscii, kLittle, kBig } format = Format::kNone;
   std::vector<Element> elements;
+  std::map<int64_t, std::string> comment_names, comment_uris;
   bool ended = false;
   while (!header.at_end()) {
     std::string_view key = header.token_in_line();
     Where w{"line", header.line()};
-    if (key.empty() || key == "comment" || key == "obj_info") {
+    if (key == "comment") {
+      // semisimp's own exporter records materials as "comment material M NAME" and
+      // "comment texture M URI"; other comments are ignored.
+      std::string_view what = header.token_in_line();
+      int64_t m = -1;
+      if ((what == "material" || what == "texture") && parse_int(header.token_in_line(), m) && m >= 0) {
+        std::string value(header.rest_of_line());
+        (what == "material" ? comment_names : comment_uris)[m] = value;
+      } else {
+        header.skip_line();
+      }
+      continue;
+    }
+    if (key.empty() || key == "obj_info") {
       header.skip_line();
       continue;
     }
@@ -394,22 +411,25 @@ void read_ply(const std::vector<uint8_t>& bytes, MeshBuilder& b) {
     run(in);
   }
 
-  // Materials: one per distinct material_index value, ascending; else one default.
+  // Materials: one per distinct material_index value and per material comment,
+  // ascending (so an exported mesh keeps its material ids); else one default, which takes
+  // the name and texture of comment material 0 when there is one.
   std::map<int64_t, MaterialId> material_of;
   MaterialId default_material;
+  auto make_material = [&](int64_t index, const char* fallback) {
+    Material m;
+    auto name = comment_names.find(index);
+    m.name = name != comment_names.end() ? name->second : fallback ? std::string(fallback) : "material_" + std::to_string(index);
+    auto uri = comment_uris.find(index);
+    if (uri != comment_uris.end()) m.texture_uri = uri->second;
+    return b.add_material(std::move(m));
+  };
   if (d.has_material && !d.face_material.empty()) {
     for (int64_t m : d.face_material) material_of.emplace(m, MaterialId());
-    for (auto& [index, id] : material_of) {
-      Material m;
-      m.name = "material_" + std::to_string(index);
-      id = b.add_material(std::move(m));
-    }
+    for (auto& [index, name] : comment_names) material_of.emplace(index, MaterialId());
+    for (auto& [index, id] : material_of) id = make_material(index, nullptr);
   }
-  if (material_of.empty() || !d.strip_indices.empty()) {
-    Material m;
-    m.name = "default";
-    default_material = b.add_material(std::move(m));
-  }
+  if (material_of.empty() || !d.strip_indices.empty()) default_material = make_material(material_of.empty() ? 0 : -1, "default");
 
   auto corner_of = [&](uint32_t v) {
     Corner c;

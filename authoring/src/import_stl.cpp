@@ -4,8 +4,9 @@
 // solids per file allowed, loops of more than three vertices fanned).
 // A file is binary when its size is exactly 84 + 50 * count, unless it also starts with
 // "solid" and ends with an "endsolid" line (some binary writers start their header with
-// "solid", and an ascii file can have the binary size by chance). A file that starts with
-// "solid" is otherwise ascii; anything else is a binary file of the wrong size (truncated).
+// "solid", and an ascii file can have the binary size by chance). Otherwise a file that
+// starts with "solid" and has no control bytes in its first 512 is ascii; anything else is
+// a binary file of the wrong size (truncated).
 // STL is a triangle soup: welding bit-equal positions is what makes it a connected surface.
 // Facet normals are ignored, so the result is smooth and has a single wedge per vertex.
 #include <algorithm>
@@ -21,6 +22,13 @@ bool starts_with_solid(const std::vector<uint8_t>& bytes) {
   size_t i = 0;
   while (i < bytes.size() && is_blank(char(bytes[i]))) ++i;
   return bytes.size() - i >= 5 && std::memcmp(&bytes[i], "solid", 5) == 0;
+}
+
+bool looks_textual(const std::vector<uint8_t>& bytes) {
+  size_t n = std::min<size_t>(bytes.size(), 512);
+  for (size_t i = 0; i < n; ++i)
+    if (bytes[i] < 9 || (bytes[i] > 13 && bytes[i] < 32)) return false;
+  return true;
 }
 
 bool ends_with_endsolid(const std::vector<uint8_t>& bytes) {
@@ -116,7 +124,7 @@ void read_stl(const std::vector<uint8_t>& bytes, MeshBuilder& b) {
       return;
     }
   }
-  if (solid) {
+  if (solid && looks_textual(bytes)) {
     read_ascii(bytes, b);
     return;
   }

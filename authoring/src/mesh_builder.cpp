@@ -112,6 +112,7 @@ void MeshBuilder::progress(float fraction) {
 
 void MeshBuilder::reserve(size_t positions, size_t faces) {
   positions_.reserve(positions * 3);
+  vertex_last_wedge_.reserve(positions);
   position_index_.reserve(positions);
   wedges_.reserve(positions);
   wedge_index_.reserve(positions);
@@ -132,7 +133,10 @@ VertexId MeshBuilder::add_position(float x, float y, float z, Where where) {
     return float_bits(positions_[3 * item]) == key[0] && float_bits(positions_[3 * item + 1]) == key[1] &&
            float_bits(positions_[3 * item + 2]) == key[2];
   });
-  if (found == next) positions_.insert(positions_.end(), {x == 0.0f ? 0.0f : x, y == 0.0f ? 0.0f : y, z == 0.0f ? 0.0f : z});
+  if (found == next) {
+    positions_.insert(positions_.end(), {x == 0.0f ? 0.0f : x, y == 0.0f ? 0.0f : y, z == 0.0f ? 0.0f : z});
+    vertex_last_wedge_.push_back(~0u);
+  }
   return VertexId(found);
 }
 
@@ -159,6 +163,10 @@ uint32_t MeshBuilder::wedge_for(const Corner& corner, MaterialId material, Where
   if (a & kAttrJoints) std::copy(in.joints, in.joints + 4, w.values.joints);
   wedge_attributes_ |= a;
 
+  // Most corners repeat the latest wedge of their vertex (one wedge per vertex away from
+  // seams): compare with it before hashing.
+  uint32_t& last = vertex_last_wedge_[w.vertex.value];
+  if (last != ~0u && std::memcmp(&wedges_[last], &w, sizeof(w)) == 0) return last;
   uint32_t words[sizeof(WedgeRecord) / 4];
   std::memcpy(words, &w, sizeof(w));
   uint32_t next = uint32_t(wedges_.size());
@@ -166,6 +174,7 @@ uint32_t MeshBuilder::wedge_for(const Corner& corner, MaterialId material, Where
     return std::memcmp(&wedges_[item], &w, sizeof(w)) == 0;
   });
   if (found == next) wedges_.push_back(w);
+  last = found;
   return found;
 }
 

@@ -124,6 +124,7 @@ class MeshBuilder {
 
   std::vector<float> positions_;
   FlatIndex position_index_;
+  std::vector<uint32_t> vertex_last_wedge_;  // per vertex: its most recent wedge, or ~0u
   std::vector<WedgeRecord> wedges_;
   FlatIndex wedge_index_;
   uint32_t wedge_attributes_ = 0;

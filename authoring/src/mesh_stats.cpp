@@ -4,8 +4,8 @@
 // incident faces whose corners at one of its endpoints use different wedges. Edges with one
 // face are boundary edges, with three or more non-manifold; edges of a face that repeats a
 // vertex are not edges. Components are found with union-find over the vertices of faces,
-// so vertices no face uses are not components. Both functions are linear apart from one
-// sort of the 3F edge records.
+// so vertices no face uses are not components. Both functions are linear: edge records
+// are bucketed by their smaller vertex, and only each vertex's few records are sorted.
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -133,7 +133,20 @@ MeshStats compute_stats(const Mesh& m) {
   for (uint32_t v = 0; v < s.vertices; ++v)
     if (used[v] && find_root(parent, v) == v) ++s.components;
 
-  std::sort(edges.begin(), edges.end(), [](const EdgeRecord& x, const EdgeRecord& y) { return x.key < y.key; });
+  // Bucket the records by their smaller vertex (counting sort), then sort each short
+  // bucket: linear in practice, where one std::sort of 3F records was not.
+  std::vector<uint32_t> start(size_t(s.vertices) + 1, 0);
+  for (const EdgeRecord& e : edges) ++start[(e.key >> 32) + 1];
+  for (uint32_t v = 0; v < s.vertices; ++v) start[v + 1] += start[v];
+  std::vector<EdgeRecord> sorted(edges.size());
+  {
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (const EdgeRecord& e : edges) sorted[fill[e.key >> 32]++] = e;
+  }
+  edges.swap(sorted);
+  for (uint32_t v = 0; v < s.vertices; ++v)
+    std::sort(edges.begin() + start[v], edges.begin() + start[v + 1],
+              [](const EdgeRecord& x, const EdgeRecord& y) { return x.key < y.key; });
   for (size_t i = 0; i < edges.size();) {
     size_t j = i + 1;
     while (j < edges.size() && edges[j].key == edges[i].key) ++j;

@@ -90,7 +90,11 @@ struct Quadric {
 /// the edge, else the minimiser along the segment uv; and both endpoints. An endpoint wins
 /// any near tie: keeping an original position exactly is what holds corners, and in flat
 /// regions (where everything ties at zero) it keeps vertices on the input's lattice.
-inline double place(const Quadric& q, const double u[3], const double v[3], double out[3]) {
+/// A computed point is rounded to a multiple of `grid` (a power of two far below the
+/// model's size): where planes meet at an original vertex, the solve's last-bit noise
+/// would otherwise leave 1e-17 where the input had exactly 0, and the exact copy made
+/// later by another collapse would lose the tie against it.
+inline double place(const Quadric& q, const double u[3], const double v[3], double out[3], double grid) {
   double eu = q.eval(u), ev = q.eval(v);
   double d[3] = {v[0] - u[0], v[1] - u[1], v[2] - u[2]};
   double len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
@@ -121,6 +125,7 @@ inline double place(const Quadric& q, const double u[3], const double v[3], doub
     double t = dad > 0 ? std::clamp(-lin / dad, 0.0, 1.0) : 0.5;
     x[0] = u[0] + t * d[0], x[1] = u[1] + t * d[1], x[2] = u[2] + t * d[2];
   }
+  for (int k = 0; k < 3; ++k) x[k] = std::nearbyint(x[k] / grid) * grid;
   double ex = q.eval(x);
   if (ex < ebest_end - tol) {
     best[0] = x[0], best[1] = x[1], best[2] = x[2];

@@ -8,9 +8,14 @@
 //
 // Usable size rather than requested size because it is what the process actually holds
 // and because free() gets no size; both ends therefore agree exactly.
+//
+// Counts are kept per thread: a block is charged to the thread that allocates or frees it.
+// Other threads (TBB workers winding down after a parallel measure, the benchmark
+// library) otherwise add a few hundred bytes of noise to a peak; the measured methods all
+// run on the calling thread when TBB is capped at one thread, which is how peaks are taken.
 #include <malloc.h>
+#include <time.h>
 
-#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <new>
@@ -22,20 +27,18 @@
 namespace semisimp::bench {
 namespace {
 
-std::atomic<int64_t> g_current{0};
-std::atomic<int64_t> g_peak{0};
+// Plain integers: constant-initialised thread_locals cost one TLS access, no guard.
+thread_local int64_t t_current = 0;
+thread_local int64_t t_peak = 0;
 
 void note_alloc(void* p) {
   if (!p) return;
-  int64_t now = g_current.fetch_add(int64_t(malloc_usable_size(p)), std::memory_order_relaxed) +
-                int64_t(malloc_usable_size(p));
-  int64_t peak = g_peak.load(std::memory_order_relaxed);
-  while (now > peak && !g_peak.compare_exchange_weak(peak, now, std::memory_order_relaxed)) {
-  }
+  t_current += int64_t(malloc_usable_size(p));
+  if (t_current > t_peak) t_peak = t_current;
 }
 
 void note_free(void* p) {
-  if (p) g_current.fetch_sub(int64_t(malloc_usable_size(p)), std::memory_order_relaxed);
+  if (p) t_current -= int64_t(malloc_usable_size(p));
 }
 
 void* counted_malloc(size_t size) {
@@ -64,9 +67,9 @@ void* throwing(void* p) {
 
 }  // namespace
 
-int64_t allocated_bytes() { return g_current.load(std::memory_order_relaxed); }
-void reset_peak() { g_peak.store(g_current.load(std::memory_order_relaxed), std::memory_order_relaxed); }
-int64_t peak_allocated_bytes() { return g_peak.load(std::memory_order_relaxed); }
+int64_t allocated_bytes() { return t_current; }
+void reset_peak() { t_peak = t_current; }
+int64_t peak_allocated_bytes() { return t_peak; }
 
 void install_allocation_counting() { meshopt_setAllocator(counted_malloc, counted_free); }
 
@@ -74,17 +77,27 @@ namespace {
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
 }  // namespace
 
-CoreScope::CoreScope(CoreStats* stats) : stats_(stats), base_(allocated_bytes()), start_(now_seconds()) {
+CoreScope::CoreScope(CoreStats* stats)
+    : stats_(stats), base_(allocated_bytes()), start_(now_seconds()), start_cpu_(thread_cpu_seconds()) {
   reset_peak();
 }
 
-void CoreScope::restart_clock() { start_ = now_seconds(); }
+void CoreScope::restart_clock() {
+  start_ = now_seconds();
+  start_cpu_ = thread_cpu_seconds();
+}
 
 void CoreScope::finish() {
   if (!stats_) return;
   stats_->seconds = now_seconds() - start_;
+  stats_->thread_cpu_seconds = thread_cpu_seconds() - start_cpu_;
   stats_->peak_bytes = peak_allocated_bytes() - base_;
 }
 

@@ -44,10 +44,11 @@ Mesh loop_subdivide(const Mesh& mesh, uint32_t levels);
 
 // ---- allocation counting ---------------------------------------------------------------
 
-/// Bytes currently allocated through global operator new (and meshoptimizer's allocator,
-/// which install_allocation_counting() routes here). Sizes are malloc_usable_size().
+/// Net bytes the calling thread has allocated through global operator new (and
+/// meshoptimizer's allocator, which install_allocation_counting() routes here) minus what
+/// it freed. Sizes are malloc_usable_size(). Per thread: see allocation_counter.cpp.
 int64_t allocated_bytes();
-/// Forgets the running peak: from now on peak_allocated_bytes() >= allocated_bytes().
+/// Forgets the calling thread's running peak: from now on peak >= allocated_bytes().
 void reset_peak();
 int64_t peak_allocated_bytes();
 /// Points meshoptimizer's allocator at the counter. Call once before any meshopt call.
@@ -57,10 +58,16 @@ void install_allocation_counting();
 struct CoreStats {
   /// Wall time of the algorithm proper (OpenMesh: without building its TriMesh).
   double seconds = 0;
+  /// CPU time of the calling thread over the same region. With TBB capped at one thread
+  /// all the work runs on the calling thread, so this is the single-threaded cost without
+  /// the waits a shared, loaded machine adds to wall time.
+  double thread_cpu_seconds = 0;
   /// Peak bytes allocated above the level at the start of the method's work, up to the
   /// end of its core: the method's working set plus its result, including the structures
   /// a peer needs to run at all (meshopt's destination index buffer, OpenMesh's TriMesh).
   int64_t peak_bytes = 0;
+  /// Input faces the method could not take (OpenMesh refuses non-manifold ones).
+  uint32_t refused_faces = 0;
 };
 
 /// Times a region and records its allocation peak into a CoreStats (when not null).
@@ -76,7 +83,7 @@ class CoreScope {
  private:
   CoreStats* stats_;
   int64_t base_;
-  double start_;
+  double start_, start_cpu_;
 };
 
 // ---- the simplifiers -------------------------------------------------------------------
@@ -92,10 +99,11 @@ Mesh openmesh_decimate_to(const BenchMesh& input, uint32_t target_faces, CoreSta
 class OursHierarchy {
  public:
   virtual ~OursHierarchy() = default;
-  /// The LOD position whose cut has the face count closest to `target_faces`, extracted.
+  /// The cut at the first LOD position with at most `target_faces` faces, extracted.
   virtual Mesh extract(uint32_t target_faces) const = 0;
 };
-/// False until the hierarchy builder is part of the library; then true.
+/// Whether the hierarchy builder is part of the library (the harness prints "n/a" rows
+/// for our method otherwise).
 bool ours_available();
 /// semisimp::build_hierarchy run to completion on the input.
 std::unique_ptr<OursHierarchy> ours_build(const BenchMesh& input, CoreStats* stats = nullptr);

@@ -1,20 +1,34 @@
 // Our method behind the same adapter shape as the peers: the full simplification hierarchy
-// is built once (that build is what the throughput figure times), and each face target is
-// then a cut extracted at an LOD position. This file is the only place the harness touches
-// the hierarchy API.
-//
-// The hierarchy builder is not yet part of authoring.h; until it is, ours_available() is
-// false and the harness prints "n/a" rows for our method.
-#include <stdexcept>
-
+// is built once with default BuildOptions (that build is what the throughput figure
+// times: every collapse, to one root per component), and each face target is then the cut
+// at the first LOD position of the automatic order with at most that many faces. This
+// file is the only place the harness touches the hierarchy API.
 #include "bench_support.h"
 
 namespace semisimp::bench {
+namespace {
 
-bool ours_available() { return false; }
+class Built final : public OursHierarchy {
+ public:
+  Built(Hierarchy h, const Mesh& source) : h_(std::move(h)), source_(source) {}
+  Mesh extract(uint32_t target_faces) const override {
+    return extract_cut_at_position(h_, source_, position_for_face_count(h_, target_faces));
+  }
 
-std::unique_ptr<OursHierarchy> ours_build(const BenchMesh&, double*) {
-  throw std::logic_error("ours_build: the hierarchy builder is not in the library yet");
+ private:
+  Hierarchy h_;
+  const Mesh& source_;  // the BenchMesh's mesh, cached for the whole process
+};
+
+}  // namespace
+
+bool ours_available() { return true; }
+
+std::unique_ptr<OursHierarchy> ours_build(const BenchMesh& input, CoreStats* stats) {
+  CoreScope scope(stats);
+  Hierarchy h = build_hierarchy(input.mesh);
+  scope.finish();
+  return std::make_unique<Built>(std::move(h), input.mesh);
 }
 
 }  // namespace semisimp::bench

@@ -6,6 +6,7 @@
 // garbage collection): building the TriMesh is left out of the time, in the peer's favour,
 // but counted in its memory, since OpenMesh cannot decimate without it.
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
+#include <OpenMesh/Core/System/omstream.hh>
 #include <OpenMesh/Tools/Decimater/DecimaterT.hh>
 #include <OpenMesh/Tools/Decimater/ModQuadricT.hh>
 
@@ -19,6 +20,8 @@ using OMesh = OpenMesh::TriMesh_ArrayKernelT<>;
 }  // namespace
 
 Mesh openmesh_decimate_to(const BenchMesh& input, uint32_t target_faces, CoreStats* stats) {
+  // add_face prints one line per refused face; the count is reported instead.
+  omerr().disable();
   CoreScope scope(stats);
   OMesh om;
   const uint32_t nv = input.mesh.vertex_count();
@@ -26,8 +29,10 @@ Mesh openmesh_decimate_to(const BenchMesh& input, uint32_t target_faces, CoreSta
   std::vector<OMesh::VertexHandle> handles(nv);
   const float* p = input.mesh.positions.data();
   for (uint32_t v = 0; v < nv; ++v) handles[v] = om.add_vertex(OMesh::Point(p[3 * v], p[3 * v + 1], p[3 * v + 2]));
+  uint32_t refused = 0;
   for (uint32_t f = 0; f < input.faces(); ++f)
-    om.add_face(handles[input.indices[3 * f]], handles[input.indices[3 * f + 1]], handles[input.indices[3 * f + 2]]);
+    refused += !om.add_face(handles[input.indices[3 * f]], handles[input.indices[3 * f + 1]],
+                            handles[input.indices[3 * f + 2]]).is_valid();
   scope.restart_clock();
 
   OpenMesh::Decimater::DecimaterT<OMesh> decimater(om);
@@ -38,6 +43,7 @@ Mesh openmesh_decimate_to(const BenchMesh& input, uint32_t target_faces, CoreSta
   decimater.decimate_to_faces(0, target_faces);
   om.garbage_collection();
   scope.finish();
+  if (stats) stats->refused_faces = refused;
 
   std::vector<float> positions(3 * size_t(om.n_vertices()));
   for (auto v : om.vertices()) {

@@ -239,6 +239,12 @@ Status make_section(uint32_t type, std::span<const uint8_t> raw, bool compress, 
 
 // ---- shared small sections (sections.cpp) ----------------------------------------------
 
+/// Checks the section types of a file against its layout: required sections present,
+/// known sections of the other layout absent, flags allowed for each. Unknown types pass
+/// (they are skipped). `quantized` is the file flag.
+Status check_sections(const Container& container, bool flat, bool quantized, uint32_t attributes);
+bool is_known_section(uint32_t type);
+
 /// INFO: the counts both layouts declare first.
 struct Info {
   uint32_t leaf_count = 0, node_count = 0, mesh_wedge_count = 0, wedge_count = 0;
@@ -261,6 +267,8 @@ Status read_textures(std::span<const uint8_t> bytes, const std::vector<uint64_t>
 std::vector<uint8_t> write_partitions(const std::vector<Partition>& partitions);
 Status read_partitions(std::span<const uint8_t> bytes, std::vector<Partition>* out);
 bool has_textures(const std::vector<Material>& materials);
+/// META, MATL, TEXS, PART, JOUR of a complete file into *a (META and MATL are required).
+Status read_common_sections(const Container& c, const DecodeOptions& o, uint32_t material_count, Asset* a);
 
 /// Components of attribute `bit` (3, 2, 2, 4, 4, 4), and the bit order used everywhere.
 inline constexpr uint32_t kAttributeBits[6] = {kAttrNormal, kAttrUV0, kAttrUV1, kAttrColor, kAttrJoints, kAttrWeights};
@@ -317,9 +325,11 @@ bool decode_scalar(uint32_t code, uint32_t mantissa_bits, float* v);
 /// Octahedral map of a unit vector to two `bits`-bit codes, and back (normalized).
 void oct_encode(const float n[3], uint32_t bits, uint32_t* u, uint32_t* v);
 void oct_decode(uint32_t u, uint32_t v, uint32_t bits, float n[3]);
-/// Cone cosine as int16 (q / 32767), rounded down so the cone only widens.
-int32_t encode_cone_cos(double c);
-inline float decode_cone_cos(int32_t q) { return float(q) / 32767.0f; }
+/// Cone cosine as a 16-bit code of sin(θ/2), rounded so the cone only widens; the code
+/// kConeCodeMax decodes to exactly -1 (no culling), 0 to exactly 1.
+inline constexpr uint32_t kConeCodeMax = 65535;
+uint32_t encode_cone_cos(double c);
+float decode_cone_cos(uint32_t q);
 /// The widened cosine that covers the original cone around the decoded axis.
 double widen_cone(const float axis[3], float cos_half, const float decoded_axis[3]);
 

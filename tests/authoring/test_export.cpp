@@ -585,8 +585,8 @@ TEST(ExportGltf, InvalidValuesAreRepairedForTheValidator) {
   // Wedge 1: a long normal; all-zero weights.
   m.normals[3] = 0, m.normals[4] = 3, m.normals[5] = 4;
   std::fill_n(&m.weights[4], 4, 0.0f);
-  // Wedge 2: weights 0.7 0.2 0.1 whose float sum misses 1 by more than the tolerance? Either
-  // way the result must validate.
+  // Wedge 2: 0.7 0.2 0.1, a sum the validator's float accumulation may find off by an ulp:
+  // kept or renormalized, the result must validate.
   m.weights[8] = 0.7f, m.weights[9] = 0.2f, m.weights[10] = 0.1f, m.weights[11] = 0.0f;
   export_mesh(m, dir + "/r.gltf");
   EXPECT_TRUE(ValidGltf(dir + "/r.gltf"));
@@ -636,6 +636,38 @@ TEST(ExportGltf, MissingTextureFileCannotBeEmbedded) {
   EXPECT_TRUE(list_dir(dir).empty());
   export_mesh(m, dir + "/g.gltf");  // referencing needs no file
   EXPECT_EQ(load_gltf(dir + "/g.gltf").j["images"][0]["uri"], "nothere.png");
+}
+
+TEST(ExportGltf, OnlyPngAndJpegAreEmbedded) {
+  std::string dir = temp_dir();
+  Mesh m = test::make_grid(1);
+  m.materials[0].texture_data = {'B', 'M', 1, 2, 3, 4};  // a BMP header: not embeddable in glTF
+  m.materials[0].texture_mime = "image/bmp";
+  expect_error(ErrorCode::kUnsupported, "image/bmp", [&] { export_mesh(m, dir + "/g.glb"); });
+  ExportOptions embed;
+  embed.embed_textures = true;
+  expect_error(ErrorCode::kUnsupported, "PNG and JPEG", [&] { export_mesh(m, dir + "/g.gltf", embed); });
+  EXPECT_TRUE(list_dir(dir).empty());
+  export_mesh(m, dir + "/g.gltf");  // referencing files: the bytes become a sidecar
+  EXPECT_EQ(list_dir(dir), (std::vector<std::string>{"g.bin", "g.gltf", "g_tex0.bin"}));
+  // A declared type is overridden by the bytes.
+  m.materials[0].texture_data = kRedPng;
+  m.materials[0].texture_mime = "image/jpeg";
+  export_mesh(m, dir + "/p.glb");
+  EXPECT_EQ(load_gltf(dir + "/p.glb").j["images"][0]["mimeType"], "image/png");
+  EXPECT_TRUE(ValidGltf(dir + "/p.glb"));
+}
+
+TEST(ExportGltf, UrlTexturesArePassedThroughUnchanged) {
+  std::string dir = temp_dir();
+  Mesh m = test::make_grid(1);
+  m.materials[0].texture_uri = "https://example.com/tex%201.png";
+  ExportOptions embed;
+  embed.embed_textures = true;
+  export_mesh(m, dir + "/g.glb", embed);  // a URL cannot be embedded: it stays a reference
+  EXPECT_EQ(load_gltf(dir + "/g.glb").j["images"][0]["uri"], "https://example.com/tex%201.png");
+  export_mesh(m, dir + "/g.obj");
+  EXPECT_NE(read_text(dir + "/g.mtl").find("map_Kd https://example.com/tex%201.png\n"), std::string::npos);
 }
 
 // =======================================================================================
@@ -765,7 +797,9 @@ void expect_round_trip(const Mesh& a, const Mesh& b, const std::string& ext, con
         const std::vector<float>& ub = bit == kAttrUV0 ? b.uv0 : b.uv1;
         for (int c = 0; c < 2; ++c) {
           float x = ua[2 * wa + c], y = ub[2 * wb + c];
-          check(gltf ? std::abs(x - y) <= 1.2e-7f * std::max(1.0f, std::abs(x)) : same_bits(x, y), "uv", fb);
+          bool ok = gltf ? std::abs(x - y) <= 1.2e-7f * std::max(1.0f, std::abs(x)) : same_bits(x, y);
+          if (!ok && bad < 5) ADD_FAILURE() << "uv component " << c << " was " << x << ", is " << y;
+          check(ok, "uv", fb);
         }
       }
       if (b.attributes & kAttrColor)
@@ -838,6 +872,21 @@ TEST(ExportRoundTrip, FullMeshThroughEveryFormat) {
       EXPECT_EQ(read_file(resolved_texture(b, 0)), kRedPng) << ext;
     }
   }
+}
+
+TEST(ExportRoundTrip, PlyKeepsMaterialNamesAndTextures) {
+  // PLY has no materials of its own: names and texture URIs travel in the header comments
+  // `comment material M NAME` / `comment texture M URI`, which the importer must read back.
+  std::string dir = temp_dir();
+  Mesh a = make_full_mesh(dir + "/src");
+  fs::create_directories(dir + "/out");
+  export_mesh(a, dir + "/out/full.ply");
+  Mesh b = import_mesh(dir + "/out/full.ply");
+  ASSERT_EQ(b.materials.size(), 2u);
+  EXPECT_EQ(b.materials[0].name, "skin A");
+  EXPECT_EQ(b.materials[1].name, "metal");
+  EXPECT_EQ(b.materials[0].texture_uri, "full_tex0.png");
+  EXPECT_EQ(resolved_texture(b, 1), resolved_texture(a, 1));
 }
 
 TEST(ExportRoundTrip, SpotKeepsItsTexture) {

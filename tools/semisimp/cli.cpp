@@ -51,7 +51,7 @@ Mesh load_mesh(const Globals& g, const std::string& path, ImportReport* report) 
     note(g, path + ": dropped " + std::to_string(r.degenerate_faces_dropped) + " degenerate face(s)");
   if (r.duplicate_faces_dropped)
     note(g, path + ": dropped " + std::to_string(r.duplicate_faces_dropped) + " duplicate face(s)");
-  for (const std::string& w : r.warnings) note(g, path + ": warning: " + w);
+  for (const std::string& w : r.warnings) note(g, "warning: " + w);  // w names the file
   return mesh;
 }
 

@@ -26,6 +26,8 @@ using Action = std::function<int()>;
 void add_info_command(CLI::App& app, Globals& g, Action& action);
 void add_convert_command(CLI::App& app, Globals& g, Action& action);
 void add_measure_command(CLI::App& app, Globals& g, Action& action);
+void add_simplify_command(CLI::App& app, Globals& g, Action& action);
+void add_lods_command(CLI::App& app, Globals& g, Action& action);
 
 /// A progress bar on stderr: drawn only when stderr is a terminal and not --quiet.
 /// Returns an empty ProgressFn when disabled, so libraries skip reporting entirely.

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   add_info_command(app, g, action);
   add_convert_command(app, g, action);
   add_measure_command(app, g, action);
+  add_simplify_command(app, g, action);
+  add_lods_command(app, g, action);
 
   try {
     app.parse(argc, argv);

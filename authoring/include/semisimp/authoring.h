@@ -233,9 +233,11 @@ std::vector<uint8_t> read_file(const std::string& path);
 //    JOINTS_0/WEIGHTS_0 are written only when the mesh has both. A .gltf gets its buffer
 //    in NAME.bin (or a data URI with embed_textures).
 // Textures: a texture_uri is referenced relative to the output's directory (absolute in
-// OBJ/PLY when no relative path exists, embedded in glTF); embedded texture_data is
-// embedded again in glTF (GLB buffer view, or data URI with embed_textures) and otherwise
-// written beside the output as NAME_texM.png/.jpg (M = material index).
+// OBJ/PLY when no relative path exists, embedded in glTF); a URL (containing "://") is
+// passed through unchanged. Embedded texture_data is embedded again in glTF (GLB buffer
+// view, or data URI with embed_textures) and otherwise written beside the output as
+// NAME_texM.png/.jpg (M = material index). glTF can embed only PNG and JPEG images
+// (recognized by their bytes); embedding anything else throws Error{kUnsupported}.
 
 /// Writes a discrete LOD chain as one glTF 2.0 file (.gltf or .glb) using the MSFT_lod
 /// extension: node 0 (the only node of the scene) holds lods[0] and

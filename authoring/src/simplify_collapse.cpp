@@ -1,0 +1,1091 @@
+// The hierarchy builder: greedy quadric-error edge collapse run to completion.
+//
+// Method. Garland & Heckbert 1997 ("Surface Simplification Using Quadric Error Metrics"):
+// every vertex carries the sum of the area-weighted squared-distance quadrics of its faces'
+// planes; collapsing an edge adds the endpoints' quadrics and places the new node at the
+// quadric's minimiser (detail::place: the 3x3 solve when well conditioned, else the best
+// point of the segment; an endpoint wins ties). Boundary and non-manifold edges add planes
+// through the edge perpendicular to each incident face (GH97 §6.2), seam edges likewise
+// with their own weight. Attributes follow Hoppe 1999 ("New Quadric Metric for Simplifying
+// Meshes with Appearance Attributes"): each wedge carries, per attribute channel j, the
+// accumulated area-weighted linear fits s_j(x) = g_j·x + d_j of its faces; the channel
+// values are eliminated in closed form (s_j = (G_j·x + D_j)/area), which leaves an extra
+// 3x3 quadric per wedge that is added to the geometric one before the placement solve, and
+// gives the new wedge's attribute values at the chosen position. Li & Watson §4–5: the
+// history of collapses run to completion is the simplification hierarchy; the order of
+// collapses is the automatic order list.
+//
+// Invariants kept by the loop:
+//  * Node and wedge ids grow with creation: parent > child, wedge_parent > wedge.
+//  * The cost of an edge depends only on its two endpoint nodes, which are immutable once
+//    created (quadrics, wedges, the faces shared by both). So a heap entry stays exact until
+//    an endpoint dies, and "both endpoints alive" is the whole staleness test — no version
+//    stamps. Legality (flips, link condition, valence) depends on the neighbourhood and is
+//    checked when an entry is popped; a rejected edge is marked on both endpoints and
+//    re-evaluated when a collapse next touches either endpoint's one-ring.
+//  * Per live node: the live faces around it and its neighbours (edges of the current
+//    mesh plus edges left by faces that died, so a component stays connected to the end).
+//  * A wedge group never joins two wedges of one node while any other collapse is possible,
+//    so no face ever mixes charts or materials (import splits wedges by material).
+//  * No allocation in the loop beyond amortised growth of reused buffers: list pools are
+//    compacted in place, stale heap entries purged in place.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <string>
+
+#include "quadric.h"
+#include "semisimp/authoring.h"
+
+namespace semisimp {
+namespace {
+
+using detail::Quadric;
+
+constexpr uint32_t kNone = ~0u;
+constexpr uint32_t kDeferred = 1u << 31;  // mark on a neighbour-list entry: edge was rejected
+constexpr uint32_t kIdMask = ~kDeferred;
+
+// Vetoes are lifted in this order when nothing legal is left (see Builder::run).
+enum Level : int {
+  kStrict = 0,     // everything checked
+  kNoFlip = 1,     // flips and valence allowed
+  kNoLink = 2,     // topology changes (link condition, pinches) allowed too
+  kAnything = 3,   // seam crossing allowed too: always succeeds
+};
+
+// The candidate queue: a 4-ary min-heap of (cost bits << 32 | u, v). Non-negative floats
+// order like their bit patterns, so one integer compare orders by cost and breaks ties by
+// the lower endpoint id, the second word by the other id: deterministic. Entries are never
+// updated in place: an entry whose endpoint died is dropped when popped or purged (lazy
+// deletion); the endpoints live in the entry so that test needs no extra indirection.
+class CandidateHeap {
+ public:
+  void reserve(size_t n) { e_.reserve(n); }
+  bool empty() const { return e_.empty(); }
+  size_t size() const { return e_.size(); }
+
+  void push(double cost, uint32_t u, uint32_t v) {
+    float c = float(cost);
+    uint32_t bits;
+    std::memcpy(&bits, &c, 4);
+    if (!(c >= 0)) bits = 0x7f800000u;  // NaN sorts last, as +inf
+    Entry x{uint64_t(bits) << 32 | u, v};
+    size_t i = e_.size();
+    e_.push_back(x);
+    while (i > 0) {
+      size_t parent = (i - 1) / 4;
+      if (!less(x, e_[parent])) break;
+      e_[i] = e_[parent];
+      i = parent;
+    }
+    e_[i] = x;
+  }
+
+  void pop(uint32_t* u, uint32_t* v) {
+    *u = uint32_t(e_[0].key), *v = uint32_t(e_[0].v);
+    Entry last = e_.back();
+    e_.pop_back();
+    if (!e_.empty()) sift_down(0, last);
+  }
+
+  // Drops the entries `dead(u, v)` says are stale and restores the heap.
+  template <class Dead>
+  void purge(Dead dead) {
+    e_.erase(std::remove_if(e_.begin(), e_.end(), [&](const Entry& x) { return dead(uint32_t(x.key), uint32_t(x.v)); }),
+             e_.end());
+    for (size_t i = e_.size() / 4 + 1; i-- > 0;)
+      if (i < e_.size()) sift_down(i, e_[i]);
+  }
+
+ private:
+  struct Entry {
+    uint64_t key;  // cost bits << 32 | u
+    uint64_t v;
+  };
+  static bool less(const Entry& a, const Entry& b) { return a.key != b.key ? a.key < b.key : a.v < b.v; }
+
+  void sift_down(size_t i, Entry x) {
+    const size_t n = e_.size();
+    for (;;) {
+      size_t c = 4 * i + 1;
+      if (c >= n) break;
+      size_t best = c;
+      size_t end = std::min(c + 4, n);
+      for (size_t j = c + 1; j < end; ++j)
+        if (less(e_[j], e_[best])) best = j;
+      if (!less(e_[best], x)) break;
+      e_[i] = e_[best];
+      i = best;
+    }
+    e_[i] = x;
+  }
+
+  std::vector<Entry> e_;
+};
+
+// Variable-length per-node lists in one array. A node's list is written once, when the
+// node is created, and afterwards only shrinks, so lists lie in the array in node-id order
+// and compaction is a single in-place forward sweep over the live nodes.
+struct ListPool {
+  std::vector<uint32_t> data;
+  std::vector<uint32_t> off, cnt;
+  size_t used = 0;
+
+  uint32_t* at(uint32_t n) { return data.data() + off[n]; }
+  const uint32_t* at(uint32_t n) const { return data.data() + off[n]; }
+
+  // Space for `size` entries of the new node `node`; nodes with parent set are dead.
+  uint32_t* allocate(uint32_t node, uint32_t size, const std::vector<NodeId>& parent) {
+    if (used + size > data.size()) {
+      size_t w = 0;
+      for (uint32_t n = 0; n < node; ++n) {
+        if (parent[n].valid()) continue;
+        if (cnt[n]) std::memmove(data.data() + w, data.data() + off[n], cnt[n] * sizeof(uint32_t));
+        off[n] = uint32_t(w);
+        w += cnt[n];
+      }
+      used = w;
+      if (used + size > data.size() / 2) data.resize(std::max(data.size() * 2, used + size + 1024));
+    }
+    off[node] = uint32_t(used);
+    cnt[node] = size;
+    used += size;
+    return data.data() + off[node];
+  }
+};
+
+struct EdgeFace {
+  uint32_t face;
+  uint8_t ku, kv;  // corner index of u and of v in the face
+};
+
+// One attribute array taking part in the attribute quadric.
+struct Channel {
+  const std::vector<float>* src;  // the Mesh's array
+  std::vector<float>* dst;        // the Hierarchy's array
+  uint32_t width;                 // floats per wedge
+  uint32_t first;                 // index of its first component among all components
+  bool normalize, clamp01;
+};
+
+class Builder {
+ public:
+  Builder(const Mesh& mesh, const BuildOptions& options) : m_(mesh), opt_(options) {}
+  Hierarchy run();
+
+ private:
+  // Setup.
+  void setup();
+  void setup_channels();
+  void add_face_quadrics();
+  void add_edge_constraints_and_neighbours();
+  // The loop.
+  void gather_edge_faces(uint32_t u, uint32_t v);
+  uint32_t local_wedge(uint32_t node, uint32_t wedge) const;
+  void group_wedges(uint32_t u, uint32_t v);
+  uint32_t find(uint32_t i);
+  double evaluate(uint32_t u, uint32_t v, double p[3], bool* seam_veto);
+  double estimate(uint32_t u, uint32_t v);
+  bool legal(uint32_t u, uint32_t v, const double p[3], bool seam_veto, int level);
+  bool on_boundary(uint32_t n);
+  bool flips(uint32_t n, uint32_t other, const double p[3]);
+  void collapse(uint32_t u, uint32_t v, const double p[3], double cost);
+  void push(CandidateHeap& heap, uint32_t u, uint32_t v);
+  void defer(uint32_t u, uint32_t v);
+  void clear_mark(uint32_t n, uint32_t m);
+  void retry_deferred(uint32_t n);
+  uint32_t next_stamp();
+  Quadric reduce(const double* block) const;
+  void finish();
+
+  const Mesh& m_;
+  const BuildOptions& opt_;
+  Hierarchy h_;
+
+  uint32_t V_ = 0, F_ = 0, nodes_ = 0;
+  double center_[3] = {0, 0, 0};
+  double diag_ = 1;
+  double grid_ = 0;                  // placement rounding step (see detail::place)
+
+  std::vector<double> pos_;          // 3 per node, centred coordinates
+  std::vector<Quadric> qg_, qc_;     // per node: geometric; geometric + wedge attribute terms
+  Quadric* qcost_ = nullptr;         // qc_, or qg_ itself when there are no attribute terms
+  std::vector<uint32_t> fnode_;      // 3 per face: current node of each corner
+  std::vector<uint32_t> fwedge_;     // 3 per face: current wedge of each corner
+  std::vector<uint8_t> falive_;      // per face
+  ListPool faces_, nbrs_;            // per node: live faces; neighbours (| kDeferred)
+  std::vector<uint32_t> woff_, wcnt_, wlist_;  // per node: its wedges, wlist_[woff..+wcnt]
+  std::vector<uint8_t> deferred_;    // per node: some neighbour entry carries kDeferred
+
+  // Attribute quadrics (Hoppe 1999), one block of K doubles per wedge:
+  // A(6) b(3) c(1) weighted by ω_j², area(1), then G_j (3 per component), D_j (1 per
+  // component) unweighted, so the values can be recovered even when a weight is 0.
+  std::vector<Channel> channels_;
+  uint32_t comps_ = 0, K_ = 0;
+  bool blocks_ = false;              // any wedge data to keep: attribute channels or skinning
+  std::vector<double> w2_;           // per component: ω_j²
+  std::vector<double> wq_;           // K per wedge
+  std::vector<Quadric> wr_;          // per wedge: its block reduced to a position quadric
+
+  CandidateHeap heap_, forced_;
+  uint64_t live_edges_ = 0;
+
+  // Scratch, reused by every evaluation and collapse.
+  std::vector<EdgeFace> ef_;
+  std::vector<uint32_t> uf_, cu_, cv_, live_, newid_, tmp_faces_, tmp_nbrs_;
+  std::vector<double> block_;
+  std::vector<uint32_t> mark_, count_;
+  uint32_t stamp_ = 0;
+};
+
+uint32_t Builder::next_stamp() {
+  if (++stamp_ == 0) {
+    std::fill(mark_.begin(), mark_.end(), 0u);
+    stamp_ = 1;
+  }
+  return stamp_;
+}
+
+void Builder::setup_channels() {
+  struct Spec {
+    uint32_t bit;
+    const std::vector<float>* src;
+    std::vector<float>* dst;
+    uint32_t width;
+    float weight;
+    bool normalize, clamp01;
+  };
+  const Spec specs[] = {
+      {kAttrNormal, &m_.normals, &h_.normals, 3, opt_.normal_weight, true, false},
+      {kAttrUV0, &m_.uv0, &h_.uv0, 2, opt_.uv_weight, false, false},
+      {kAttrUV1, &m_.uv1, &h_.uv1, 2, opt_.uv_weight, false, false},
+      {kAttrColor, &m_.colors, &h_.colors, 4, opt_.color_weight, false, true},
+  };
+  for (const Spec& s : specs) {
+    if (!(m_.attributes & s.bit)) continue;
+    channels_.push_back({s.src, s.dst, s.width, comps_, s.normalize, s.clamp01});
+    double w = double(s.weight) * diag_;
+    for (uint32_t j = 0; j < s.width; ++j) w2_.push_back(w * w);
+    comps_ += s.width;
+  }
+  blocks_ = comps_ > 0 || (m_.attributes & (kAttrJoints | kAttrWeights));
+  K_ = blocks_ ? 11 + 4 * comps_ : 0;
+}
+
+Quadric Builder::reduce(const double* b) const {
+  Quadric q;
+  q.a00 = b[0], q.a01 = b[1], q.a02 = b[2], q.a11 = b[3], q.a12 = b[4], q.a22 = b[5];
+  q.b0 = b[6], q.b1 = b[7], q.b2 = b[8], q.c = b[9];
+  double area = b[10];
+  if (!(area > 0)) return Quadric{};
+  const double* G = b + 11;
+  const double* D = b + 11 + 3 * comps_;
+  for (uint32_t j = 0; j < comps_; ++j) {
+    double s = w2_[j] / area;
+    const double* g = G + 3 * j;
+    q.a00 -= s * g[0] * g[0], q.a01 -= s * g[0] * g[1], q.a02 -= s * g[0] * g[2];
+    q.a11 -= s * g[1] * g[1], q.a12 -= s * g[1] * g[2], q.a22 -= s * g[2] * g[2];
+    q.b0 -= s * D[j] * g[0], q.b1 -= s * D[j] * g[1], q.b2 -= s * D[j] * g[2];
+    q.c -= s * D[j] * D[j];
+  }
+  return q;
+}
+
+void Builder::setup() {
+  V_ = m_.vertex_count();
+  F_ = m_.face_count();
+  const uint32_t W = m_.wedge_count();
+  if (V_ >= (1u << 30))
+    throw Error(ErrorCode::kInvalidArgument, "mesh: too many vertices for a hierarchy (limit 2^30)");
+
+  // Centre on a float so leaf coordinates convert to double and back exactly.
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  for (uint32_t v = 0; v < V_; ++v)
+    for (int k = 0; k < 3; ++k) {
+      float x = m_.positions[3 * v + k];
+      if (v == 0 || x < lo[k]) lo[k] = x;
+      if (v == 0 || x > hi[k]) hi[k] = x;
+    }
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    center_[k] = double(float(0.5 * (double(lo[k]) + double(hi[k]))));
+    d2 += (double(hi[k]) - lo[k]) * (double(hi[k]) - lo[k]);
+  }
+  diag_ = d2 > 0 ? std::sqrt(d2) : 1.0;
+  grid_ = std::ldexp(1.0, std::ilogb(diag_) - 36);
+
+  const uint32_t max_nodes = V_ ? 2 * V_ - 1 : 0;
+  pos_.assign(3 * size_t(max_nodes), 0.0);
+  for (uint32_t v = 0; v < V_; ++v)
+    for (int k = 0; k < 3; ++k) pos_[3 * v + k] = double(m_.positions[3 * v + k]) - center_[k];
+  qg_.assign(max_nodes, Quadric{});
+  deferred_.assign(max_nodes, 0);
+  mark_.assign(max_nodes, 0);
+  count_.assign(max_nodes, 0);
+
+  h_.leaf_count = V_;
+  h_.leaf_wedge_count = W;
+  h_.face_count = F_;
+  h_.attributes = m_.attributes;
+  h_.children.assign(2 * size_t(max_nodes), NodeId());
+  h_.parent.assign(max_nodes, NodeId());
+  h_.qslim_error.assign(max_nodes, 0.0f);
+  h_.faces_removed.assign(max_nodes, 0u);
+  h_.face_death.assign(F_, NodeId());
+
+  // Faces: current corners, and which are live (three distinct vertices).
+  fnode_.resize(3 * size_t(F_));
+  fwedge_.resize(3 * size_t(F_));
+  falive_.assign(F_, 0);
+  for (uint32_t f = 0; f < F_; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      fwedge_[3 * f + k] = m_.corners[3 * f + k].value;
+      fnode_[3 * f + k] = m_.wedge_vertex[fwedge_[3 * f + k]].value;
+    }
+    uint32_t a = fnode_[3 * f], b = fnode_[3 * f + 1], c = fnode_[3 * f + 2];
+    if (a != b && b != c && a != c) {
+      falive_[f] = 1;
+    } else {
+      // Dead from the start: it dies "at" the repeated leaf, which is always applied.
+      h_.face_death[f] = NodeId(a == b || a == c ? a : b);
+    }
+  }
+
+  // Vertex -> faces (the leaves' face lists), in the pool.
+  faces_.off.assign(max_nodes, 0);
+  faces_.cnt.assign(max_nodes, 0);
+  for (uint32_t f = 0; f < F_; ++f)
+    if (falive_[f])
+      for (int k = 0; k < 3; ++k) faces_.cnt[fnode_[3 * f + k]]++;
+  size_t total = 0;
+  for (uint32_t v = 0; v < V_; ++v) faces_.off[v] = uint32_t(total), total += faces_.cnt[v];
+  faces_.data.assign(2 * total + 1024, 0);
+  faces_.used = total;
+  std::vector<uint32_t> fill(V_, 0);
+  for (uint32_t f = 0; f < F_; ++f)
+    if (falive_[f])
+      for (int k = 0; k < 3; ++k) {
+        uint32_t v = fnode_[3 * f + k];
+        faces_.data[faces_.off[v] + fill[v]++] = f;
+      }
+
+  // Vertex -> wedges.
+  woff_.assign(max_nodes, 0);
+  wcnt_.assign(max_nodes, 0);
+  for (uint32_t w = 0; w < W; ++w) wcnt_[m_.wedge_vertex[w].value]++;
+  total = 0;
+  for (uint32_t v = 0; v < V_; ++v) woff_[v] = uint32_t(total), total += wcnt_[v];
+  wlist_.assign(total, 0);
+  wlist_.reserve(3 * size_t(W) + 64);
+  std::fill(fill.begin(), fill.end(), 0u);
+  for (uint32_t w = 0; w < W; ++w) {
+    uint32_t v = m_.wedge_vertex[w].value;
+    wlist_[woff_[v] + fill[v]++] = w;
+  }
+
+  // Leaf wedges: copies of the Mesh's.
+  h_.wedge_node.reserve(2 * size_t(W) + 64);
+  h_.wedge_parent.reserve(2 * size_t(W) + 64);
+  for (uint32_t w = 0; w < W; ++w) {
+    h_.wedge_node.push_back(NodeId(m_.wedge_vertex[w].value));
+    h_.wedge_parent.push_back(WedgeId());
+  }
+  auto copy = [&](uint32_t bit, const auto& src, auto& dst) {
+    if (m_.attributes & bit) {
+      dst.reserve(2 * src.size() + 64);
+      dst.assign(src.begin(), src.end());
+    }
+  };
+  copy(kAttrNormal, m_.normals, h_.normals);
+  copy(kAttrUV0, m_.uv0, h_.uv0);
+  copy(kAttrUV1, m_.uv1, h_.uv1);
+  copy(kAttrColor, m_.colors, h_.colors);
+  copy(kAttrJoints, m_.joints, h_.joints);
+  copy(kAttrWeights, m_.weights, h_.weights);
+
+  setup_channels();
+  wq_.assign(size_t(K_) * W, 0.0);
+  wq_.reserve(size_t(K_) * (2 * size_t(W) + 64));
+  if (comps_ > 0) {
+    wr_.assign(W, Quadric{});
+    wr_.reserve(2 * size_t(W) + 64);
+  }
+  block_.assign(K_, 0.0);
+
+  add_face_quadrics();
+  add_edge_constraints_and_neighbours();
+
+  if (comps_ > 0) {
+    for (uint32_t w = 0; w < W; ++w) wr_[w] = reduce(&wq_[size_t(K_) * w]);
+    qc_.assign(max_nodes, Quadric{});
+    for (uint32_t v = 0; v < V_; ++v) {
+      qc_[v] = qg_[v];
+      for (uint32_t i = 0; i < wcnt_[v]; ++i) qc_[v] += wr_[wlist_[woff_[v] + i]];
+    }
+    qcost_ = qc_.data();
+  } else {
+    qcost_ = qg_.data();
+  }
+  nodes_ = V_;
+}
+
+// Face planes into the vertices' quadrics (GH97 §5, area weighted) and the faces' linear
+// attribute fits into the corner wedges' blocks (Hoppe 1999 §4).
+void Builder::add_face_quadrics() {
+  std::vector<double> fb(K_);
+  for (uint32_t f = 0; f < F_; ++f) {
+    if (!falive_[f]) continue;
+    const uint32_t* c = &fnode_[3 * f];
+    const double* p0 = &pos_[3 * c[0]];
+    const double* p1 = &pos_[3 * c[1]];
+    const double* p2 = &pos_[3 * c[2]];
+    double e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+    double e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+    double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0)) continue;  // zero area: no plane, no weight
+    double area = 0.5 * len;
+    n[0] /= len, n[1] /= len, n[2] /= len;
+    double d = -(n[0] * p0[0] + n[1] * p0[1] + n[2] * p0[2]);
+    Quadric q = Quadric::plane(n, d, area);
+    for (int k = 0; k < 3; ++k) qg_[c[k]] += q;
+
+    if (!blocks_) continue;
+    if (comps_ == 0) {
+      for (int k = 0; k < 3; ++k) wq_[size_t(K_) * fwedge_[3 * f + k] + 10] += area;  // for skinning
+      continue;
+    }
+    // s(x) = g·x + d interpolating the corner values, constant along n: g = a e1 + b e2.
+    double g11 = e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2];
+    double g12 = e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2];
+    double g22 = e2[0] * e2[0] + e2[1] * e2[1] + e2[2] * e2[2];
+    double det = g11 * g22 - g12 * g12;
+    if (!(det > 0)) continue;
+    std::fill(fb.begin(), fb.end(), 0.0);
+    double* A = fb.data();
+    double* G = fb.data() + 11;
+    double* D = fb.data() + 11 + 3 * comps_;
+    fb[10] = area;
+    const uint32_t* w = &fwedge_[3 * f];
+    for (const Channel& ch : channels_) {
+      for (uint32_t j = 0; j < ch.width; ++j) {
+        uint32_t comp = ch.first + j;
+        double s0 = (*ch.src)[ch.width * w[0] + j];
+        double s1 = (*ch.src)[ch.width * w[1] + j];
+        double s2 = (*ch.src)[ch.width * w[2] + j];
+        double r1 = s1 - s0, r2 = s2 - s0;
+        double a = (g22 * r1 - g12 * r2) / det, b = (g11 * r2 - g12 * r1) / det;
+        double g[3] = {a * e1[0] + b * e2[0], a * e1[1] + b * e2[1], a * e1[2] + b * e2[2]};
+        double dd = s0 - (g[0] * p0[0] + g[1] * p0[1] + g[2] * p0[2]);
+        double wa = area * w2_[comp];
+        A[0] += wa * g[0] * g[0], A[1] += wa * g[0] * g[1], A[2] += wa * g[0] * g[2];
+        A[3] += wa * g[1] * g[1], A[4] += wa * g[1] * g[2], A[5] += wa * g[2] * g[2];
+        A[6] += wa * dd * g[0], A[7] += wa * dd * g[1], A[8] += wa * dd * g[2];
+        A[9] += wa * dd * dd;
+        G[3 * comp] = area * g[0], G[3 * comp + 1] = area * g[1], G[3 * comp + 2] = area * g[2];
+        D[comp] = area * dd;
+      }
+    }
+    for (int k = 0; k < 3; ++k) {
+      double* dst = &wq_[size_t(K_) * w[k]];
+      for (uint32_t i = 0; i < K_; ++i) dst[i] += fb[i];
+    }
+  }
+}
+
+// Classifies the edges of the input (boundary, non-manifold, seam), adds their constraint
+// planes, and lays out the leaves' neighbour lists.
+void Builder::add_edge_constraints_and_neighbours() {
+  struct E {
+    uint32_t lo, hi, face;
+    uint8_t klo, khi;
+  };
+  // Counting sort by the lower endpoint, then by (hi, face) within each (short) bucket.
+  std::vector<uint32_t> start(V_ + 1, 0);
+  for (uint32_t f = 0; f < F_; ++f)
+    if (falive_[f])
+      for (int k = 0; k < 3; ++k) start[std::min(fnode_[3 * f + k], fnode_[3 * f + (k + 1) % 3]) + 1]++;
+  for (uint32_t v = 0; v < V_; ++v) start[v + 1] += start[v];
+  std::vector<E> edges(start[V_]);
+  {
+    std::vector<uint32_t> at(start.begin(), start.end() - 1);
+    for (uint32_t f = 0; f < F_; ++f) {
+      if (!falive_[f]) continue;
+      for (uint8_t k = 0; k < 3; ++k) {
+        uint8_t k2 = uint8_t((k + 1) % 3);
+        uint32_t a = fnode_[3 * f + k], b = fnode_[3 * f + k2];
+        edges[at[std::min(a, b)]++] = a < b ? E{a, b, f, k, k2} : E{b, a, f, k2, k};
+      }
+    }
+  }
+  for (uint32_t v = 0; v < V_; ++v)
+    std::sort(edges.begin() + start[v], edges.begin() + start[v + 1],
+              [](const E& x, const E& y) { return x.hi != y.hi ? x.hi < y.hi : x.face < y.face; });
+
+  auto constraint = [&](const E& e, double weight) {
+    if (!(weight > 0)) return;
+    const uint32_t* c = &fnode_[3 * e.face];
+    const double* p0 = &pos_[3 * c[0]];
+    const double* p1 = &pos_[3 * c[1]];
+    const double* p2 = &pos_[3 * c[2]];
+    double e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
+    double e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
+    double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const double* a = &pos_[3 * e.lo];
+    const double* b = &pos_[3 * e.hi];
+    double t[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+    double m[3] = {t[1] * n[2] - t[2] * n[1], t[2] * n[0] - t[0] * n[2], t[0] * n[1] - t[1] * n[0]};
+    double ml = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
+    if (!(ml > 0)) return;
+    m[0] /= ml, m[1] /= ml, m[2] /= ml;
+    double len2 = t[0] * t[0] + t[1] * t[1] + t[2] * t[2];
+    double d = -(m[0] * a[0] + m[1] * a[1] + m[2] * a[2]);
+    Quadric q = Quadric::plane(m, d, weight * len2);
+    qg_[e.lo] += q;
+    qg_[e.hi] += q;
+  };
+
+  nbrs_.off.assign(qg_.size(), 0);
+  nbrs_.cnt.assign(qg_.size(), 0);
+  std::vector<uint32_t> pairs;  // unique (lo, hi), flattened
+  pairs.reserve(edges.size());
+  for (size_t i = 0; i < edges.size();) {
+    size_t j = i;
+    while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
+    size_t n = j - i;
+    double weight = 0;
+    if (n != 2) {
+      weight = opt_.boundary_weight;  // boundary or non-manifold
+    } else {
+      const E& x = edges[i];
+      const E& y = edges[i + 1];
+      // Manifold edges are traversed in opposite directions by their two faces.
+      bool x_fwd = (x.klo + 1) % 3 == x.khi, y_fwd = (y.klo + 1) % 3 == y.khi;
+      if (x_fwd == y_fwd) {
+        weight = opt_.boundary_weight;  // inconsistent orientation: a fold, held like a border
+      } else if (fwedge_[3 * x.face + x.klo] != fwedge_[3 * y.face + y.klo] ||
+                 fwedge_[3 * x.face + x.khi] != fwedge_[3 * y.face + y.khi] ||
+                 m_.face_material[x.face] != m_.face_material[y.face]) {
+        weight = opt_.seam_weight;
+      }
+    }
+    if (weight > 0)
+      for (size_t k = i; k < j; ++k) constraint(edges[k], weight);
+    pairs.push_back(edges[i].lo);
+    pairs.push_back(edges[i].hi);
+    nbrs_.cnt[edges[i].lo]++;
+    nbrs_.cnt[edges[i].hi]++;
+    i = j;
+  }
+  live_edges_ = pairs.size() / 2;
+  size_t total = 0;
+  for (uint32_t v = 0; v < V_; ++v) nbrs_.off[v] = uint32_t(total), total += nbrs_.cnt[v];
+  nbrs_.data.assign(2 * total + 1024, 0);
+  nbrs_.used = total;
+  std::vector<uint32_t> fill(V_, 0);
+  for (size_t i = 0; i < pairs.size(); i += 2) {
+    uint32_t a = pairs[i], b = pairs[i + 1];
+    nbrs_.data[nbrs_.off[a] + fill[a]++] = b;
+    nbrs_.data[nbrs_.off[b] + fill[b]++] = a;
+  }
+}
+
+// The faces containing both u and v (scan the shorter face list).
+void Builder::gather_edge_faces(uint32_t u, uint32_t v) {
+  ef_.clear();
+  bool swap = faces_.cnt[v] < faces_.cnt[u];
+  uint32_t a = swap ? v : u, b = swap ? u : v;
+  const uint32_t* fl = faces_.at(a);
+  for (uint32_t i = 0, n = faces_.cnt[a]; i < n; ++i) {
+    uint32_t f = fl[i];
+    const uint32_t* c = &fnode_[3 * f];
+    int ka = c[0] == a ? 0 : c[1] == a ? 1 : 2;
+    int kb = c[0] == b ? 0 : c[1] == b ? 1 : c[2] == b ? 2 : -1;
+    if (kb < 0) continue;
+    EdgeFace e{f, uint8_t(swap ? kb : ka), uint8_t(swap ? ka : kb)};
+    ef_.push_back(e);
+  }
+}
+
+uint32_t Builder::local_wedge(uint32_t node, uint32_t wedge) const {
+  const uint32_t* wl = &wlist_[woff_[node]];
+  for (uint32_t i = 0, n = wcnt_[node]; i < n; ++i)
+    if (wl[i] == wedge) return i;
+  return 0;  // unreachable: a face's corner wedge is always one of its node's wedges
+}
+
+uint32_t Builder::find(uint32_t i) {
+  while (uf_[i] != i) i = uf_[i] = uf_[uf_[i]];
+  return i;
+}
+
+// Union-find over the wedges of u (local 0..nu) and v (nu..nu+nv): wedges meeting in a
+// face of the edge join. Fills uf_, cu_/cv_ (per root: members from u / from v).
+void Builder::group_wedges(uint32_t u, uint32_t v) {
+  uint32_t nu = wcnt_[u], n = nu + wcnt_[v];
+  uf_.resize(n);
+  std::iota(uf_.begin(), uf_.end(), 0u);
+  for (const EdgeFace& e : ef_) {
+    uint32_t a = find(local_wedge(u, fwedge_[3 * e.face + e.ku]));
+    uint32_t b = find(nu + local_wedge(v, fwedge_[3 * e.face + e.kv]));
+    if (a != b) uf_[std::max(a, b)] = std::min(a, b);  // root = lowest member: deterministic
+  }
+  cu_.assign(n, 0);
+  cv_.assign(n, 0);
+  for (uint32_t i = 0; i < n; ++i) (i < nu ? cu_ : cv_)[find(i)]++;
+}
+
+// Cost and position of collapsing (u, v); *seam_veto when two wedges of one node would join.
+double Builder::evaluate(uint32_t u, uint32_t v, double p[3], bool* seam_veto) {
+  gather_edge_faces(u, v);
+  group_wedges(u, v);
+  uint32_t n = wcnt_[u] + wcnt_[v];
+  bool veto = false;
+  Quadric q = qcost_[u] + qcost_[v];
+  for (uint32_t r = 0; r < n; ++r) {
+    if (uf_[r] != r) continue;
+    if (cu_[r] > 1 || cv_[r] > 1) veto = true;
+    if (comps_ == 0 || cu_[r] + cv_[r] < 2) continue;
+    // A joined group: its attribute quadric is that of the summed block, not the sum of
+    // the members' reduced quadrics (the members now share one attribute value).
+    std::fill(block_.begin(), block_.end(), 0.0);
+    for (uint32_t i = r; i < n; ++i) {
+      if (find(i) != r) continue;
+      uint32_t w = i < wcnt_[u] ? wlist_[woff_[u] + i] : wlist_[woff_[v] + i - wcnt_[u]];
+      const double* b = &wq_[size_t(K_) * w];
+      for (uint32_t k = 0; k < K_; ++k) block_[k] += b[k];
+      q -= wr_[w];
+    }
+    q += reduce(block_.data());
+  }
+  *seam_veto = veto;
+  return detail::place(q, &pos_[3 * u], &pos_[3 * v], p, grid_);
+}
+
+// The cost alone, for queueing. Most nodes have one wedge: then no group can hold two
+// wedges of one node, and without attributes there is nothing to correct, so the edge's
+// faces need not even be looked at. Otherwise the full evaluation.
+double Builder::estimate(uint32_t u, uint32_t v) {
+  double p[3];
+  if (comps_ == 0 && wcnt_[u] == 1 && wcnt_[v] == 1)
+    return detail::place(qcost_[u] + qcost_[v], &pos_[3 * u], &pos_[3 * v], p, grid_);
+  bool veto;
+  return evaluate(u, v, p, &veto);
+}
+
+// An edge of a live face with a face count other than 2 makes the node a boundary node.
+bool Builder::on_boundary(uint32_t n) {
+  uint32_t s = next_stamp();
+  const uint32_t* fl = faces_.at(n);
+  uint32_t nf = faces_.cnt[n];
+  for (uint32_t i = 0; i < nf; ++i)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t x = fnode_[3 * fl[i] + k];
+      if (x == n) continue;
+      if (mark_[x] != s) mark_[x] = s, count_[x] = 0;
+      count_[x]++;
+    }
+  for (uint32_t i = 0; i < nf; ++i)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t x = fnode_[3 * fl[i] + k];
+      if (x != n && count_[x] != 2) return true;
+    }
+  return false;
+}
+
+// Would moving node n (collapsing with `other`) to p turn a surviving face too far?
+bool Builder::flips(uint32_t n, uint32_t other, const double p[3]) {
+  const uint32_t* fl = faces_.at(n);
+  double min_dot = opt_.flip_min_dot;
+  for (uint32_t i = 0, nf = faces_.cnt[n]; i < nf; ++i) {
+    const uint32_t* c = &fnode_[3 * fl[i]];
+    if (c[0] == other || c[1] == other || c[2] == other) continue;  // dies
+    int k = c[0] == n ? 0 : c[1] == n ? 1 : 2;
+    const double* a = &pos_[3 * c[(k + 1) % 3]];
+    const double* b = &pos_[3 * c[(k + 2) % 3]];
+    const double* o = &pos_[3 * n];
+    double ea[3] = {a[0] - o[0], a[1] - o[1], a[2] - o[2]};
+    double eb[3] = {b[0] - o[0], b[1] - o[1], b[2] - o[2]};
+    double n0[3] = {ea[1] * eb[2] - ea[2] * eb[1], ea[2] * eb[0] - ea[0] * eb[2], ea[0] * eb[1] - ea[1] * eb[0]};
+    double fa[3] = {a[0] - p[0], a[1] - p[1], a[2] - p[2]};
+    double fb[3] = {b[0] - p[0], b[1] - p[1], b[2] - p[2]};
+    double n1[3] = {fa[1] * fb[2] - fa[2] * fb[1], fa[2] * fb[0] - fa[0] * fb[2], fa[0] * fb[1] - fa[1] * fb[0]};
+    double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
+    if (!(l0 > 0)) continue;  // already degenerate: it has no orientation to lose
+    double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
+    double dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
+    if (!(l1 > 0) || dot <= min_dot * std::sqrt(l0 * l1)) return true;
+  }
+  return false;
+}
+
+// Collapse legality, by level (what each level still checks):
+//
+//   rule                                   | kStrict | kNoFlip | kNoLink | kAnything
+//   two wedges of one node join (seam)     |  veto   |  veto   |  veto   |    -
+//   link condition (common neighbours are  |  veto   |  veto   |    -    |    -
+//     exactly the edge's opposite corners) |         |         |         |
+//   boundary pinch (both ends on boundary, |  veto   |  veto   |    -    |    -
+//     edge interior or dangling)           |         |         |         |
+//   face flip / degenerate face            |  veto   |    -    |    -    |    -
+//   valence above max_valence              |  veto   |    -    |    -    |    -
+//
+// Edges along a boundary, along a seam (each side's wedges pair up) and interior edges are
+// all legal; their constraint planes, not rules, keep features in place.
+bool Builder::legal(uint32_t u, uint32_t v, const double p[3], bool seam_veto, int level) {
+  if (level >= kAnything) return true;
+  if (seam_veto) return false;
+  if (level >= kNoLink) return true;
+  // ef_ holds the edge's faces (from evaluate).
+  uint32_t s = next_stamp();
+  const uint32_t* nu = nbrs_.at(u);
+  const uint32_t* nv = nbrs_.at(v);
+  for (uint32_t i = 0; i < nbrs_.cnt[u]; ++i) mark_[nu[i] & kIdMask] = s;
+  uint32_t common = 0;
+  for (uint32_t i = 0; i < nbrs_.cnt[v]; ++i) common += mark_[nv[i] & kIdMask] == s;
+  uint32_t s2 = next_stamp(), opposite = 0;
+  for (const EdgeFace& e : ef_) {
+    uint32_t x = fnode_[3 * e.face + 3 - e.ku - e.kv];
+    if (mark_[x] != s2) mark_[x] = s2, ++opposite;
+  }
+  if (common != opposite) return false;
+  if (ef_.size() != 1 && ef_.size() < 3 && on_boundary(u) && on_boundary(v)) return false;
+  if (level >= kNoFlip) return true;
+  if (opt_.max_valence && nbrs_.cnt[u] + nbrs_.cnt[v] - 2 - common > opt_.max_valence) return false;
+  if (opt_.prevent_flips && (flips(u, v, p) || flips(v, u, p))) return false;
+  return true;
+}
+
+void Builder::push(CandidateHeap& heap, uint32_t u, uint32_t v) {
+  heap.push(estimate(u, v), std::min(u, v), std::max(u, v));
+}
+
+void Builder::defer(uint32_t u, uint32_t v) {
+  for (int side = 0; side < 2; ++side) {
+    uint32_t n = side ? v : u, m = side ? u : v;
+    uint32_t* l = nbrs_.at(n);
+    for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i)
+      if ((l[i] & kIdMask) == m) l[i] |= kDeferred;
+    deferred_[n] = 1;
+  }
+}
+
+void Builder::clear_mark(uint32_t n, uint32_t m) {
+  uint32_t* l = nbrs_.at(n);
+  for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i)
+    if ((l[i] & kIdMask) == m) l[i] = m;
+}
+
+// n's neighbourhood changed: its rejected edges may be legal now.
+void Builder::retry_deferred(uint32_t n) {
+  deferred_[n] = 0;
+  uint32_t* l = nbrs_.at(n);
+  for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
+    if (!(l[i] & kDeferred)) continue;
+    uint32_t m = l[i] & kIdMask;
+    l[i] = m;
+    clear_mark(m, n);
+    push(heap_, n, m);
+  }
+}
+
+// Performs the collapse (u, v) -> p at pp; requires that evaluate(u, v) ran last.
+void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) {
+  const uint32_t p = nodes_++;
+  NodeId P(p);
+  h_.parent[u] = P;
+  h_.parent[v] = P;
+  h_.children[2 * p] = NodeId(u);
+  h_.children[2 * p + 1] = NodeId(v);
+  h_.qslim_error[p] = float(cost);
+  pos_[3 * p] = pp[0], pos_[3 * p + 1] = pp[1], pos_[3 * p + 2] = pp[2];
+  qg_[p] = qg_[u] + qg_[v];
+
+  // ef_, uf_ still hold the edge's faces and wedge groups from the evaluation that chose
+  // this collapse (legal() leaves them alone).
+  const uint32_t nu = wcnt_[u], nw = nu + wcnt_[v];
+  auto wedge_at = [&](uint32_t i) { return i < nu ? wlist_[woff_[u] + i] : wlist_[woff_[v] + i - nu]; };
+
+  // The edge's faces die here; their third corners lose them.
+  for (const EdgeFace& e : ef_) {
+    falive_[e.face] = 0;
+    h_.face_death[e.face] = P;
+    h_.faces_removed[p]++;
+    uint32_t x = fnode_[3 * e.face + 3 - e.ku - e.kv];
+    uint32_t* l = faces_.at(x);
+    for (uint32_t i = 0; i < faces_.cnt[x]; ++i)
+      if (l[i] == e.face) {
+        l[i] = l[--faces_.cnt[x]];
+        break;
+      }
+  }
+
+  // Survivors, and which wedge groups they keep alive.
+  live_.assign(nw, 0);
+  tmp_faces_.clear();
+  for (int side = 0; side < 2; ++side) {
+    uint32_t n = side ? v : u;
+    const uint32_t* fl = faces_.at(n);
+    for (uint32_t i = 0; i < faces_.cnt[n]; ++i) {
+      uint32_t f = fl[i];
+      if (!falive_[f]) continue;
+      tmp_faces_.push_back(f);
+      const uint32_t* c = &fnode_[3 * f];
+      int k = c[0] == n ? 0 : c[1] == n ? 1 : 2;
+      uint32_t li = local_wedge(n, fwedge_[3 * f + k]) + (side ? nu : 0);
+      live_[find(li)] = 1;
+    }
+  }
+
+  // p's wedges: one per live group, in order of the group's lowest member.
+  newid_.assign(nw, kNone);
+  woff_[p] = uint32_t(wlist_.size());
+  wcnt_[p] = 0;
+  Quadric qc = qg_[p];
+  for (uint32_t r = 0; r < nw; ++r) {
+    if (uf_[r] != r || !live_[r]) continue;
+    uint32_t w = uint32_t(h_.wedge_node.size());
+    newid_[r] = w;
+    h_.wedge_node.push_back(P);
+    h_.wedge_parent.push_back(WedgeId());
+    wlist_.push_back(w);
+    wcnt_[p]++;
+    if (!blocks_) continue;
+    std::fill(block_.begin(), block_.end(), 0.0);
+    uint32_t heaviest = kNone;
+    double heaviest_area = -1;
+    for (uint32_t i = r; i < nw; ++i) {
+      if (find(i) != r) continue;
+      uint32_t c = wedge_at(i);
+      const double* b = &wq_[size_t(K_) * c];
+      for (uint32_t k = 0; k < K_; ++k) block_[k] += b[k];
+      if (b[10] > heaviest_area) heaviest_area = b[10], heaviest = c;
+    }
+    wq_.insert(wq_.end(), block_.begin(), block_.end());
+    if (comps_ > 0) {
+      Quadric r_w = reduce(block_.data());
+      wr_.push_back(r_w);
+      qc += r_w;
+    }
+    // Attribute values at p: s_j = (G_j·p + D_j) / area, from the group's own fits.
+    double area = block_[10];
+    const double* G = block_.data() + 11;
+    const double* D = block_.data() + 11 + 3 * comps_;
+    for (const Channel& ch : channels_) {
+      float val[4];
+      for (uint32_t j = 0; j < ch.width; ++j) {
+        uint32_t comp = ch.first + j;
+        val[j] = area > 0 ? float((G[3 * comp] * pp[0] + G[3 * comp + 1] * pp[1] + G[3 * comp + 2] * pp[2] + D[comp]) / area)
+                          : (*ch.dst)[ch.width * heaviest + j];
+        if (!std::isfinite(val[j])) val[j] = (*ch.dst)[ch.width * heaviest + j];
+        if (ch.clamp01) val[j] = std::clamp(val[j], 0.0f, 1.0f);
+      }
+      if (ch.normalize) {
+        double l = std::sqrt(double(val[0]) * val[0] + double(val[1]) * val[1] + double(val[2]) * val[2]);
+        if (l > 1e-12) {
+          for (int j = 0; j < 3; ++j) val[j] = float(val[j] / l);
+        } else {
+          for (int j = 0; j < 3; ++j) val[j] = (*ch.dst)[3 * heaviest + j];
+        }
+      }
+      for (uint32_t j = 0; j < ch.width; ++j) ch.dst->push_back(val[j]);
+    }
+    // Skinning is not interpolable: take the heaviest member's joints and weights together.
+    if (m_.attributes & kAttrJoints) {
+      uint16_t j4[4];
+      std::copy_n(&h_.joints[4 * size_t(heaviest)], 4, j4);
+      h_.joints.insert(h_.joints.end(), j4, j4 + 4);
+    }
+    if (m_.attributes & kAttrWeights) {
+      float w4[4];
+      std::copy_n(&h_.weights[4 * size_t(heaviest)], 4, w4);
+      h_.weights.insert(h_.weights.end(), w4, w4 + 4);
+    }
+  }
+  if (comps_ > 0) qc_[p] = qc;
+  for (uint32_t i = 0; i < nw; ++i) {
+    uint32_t id = newid_[find(i)];
+    h_.wedge_parent[wedge_at(i)] = id == kNone ? WedgeId() : WedgeId(id);
+  }
+
+  // Survivors now have a corner at p.
+  for (uint32_t f : tmp_faces_)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t c = fnode_[3 * f + k];
+      if (c == u || c == v) {
+        fnode_[3 * f + k] = p;
+        fwedge_[3 * f + k] = h_.wedge_parent[fwedge_[3 * f + k]].value;
+      }
+    }
+
+  // Neighbours: N(u) ∪ N(v) minus u, v; each of them now sees p instead of u and v.
+  uint32_t s = next_stamp();
+  mark_[u] = mark_[v] = s;
+  tmp_nbrs_.clear();
+  for (int side = 0; side < 2; ++side) {
+    uint32_t n = side ? v : u;
+    const uint32_t* l = nbrs_.at(n);
+    for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
+      uint32_t x = l[i] & kIdMask;
+      if (mark_[x] != s) mark_[x] = s, tmp_nbrs_.push_back(x);
+    }
+  }
+  live_edges_ -= nbrs_.cnt[u] + nbrs_.cnt[v] - 1;
+  live_edges_ += tmp_nbrs_.size();
+  for (uint32_t x : tmp_nbrs_) {
+    uint32_t* l = nbrs_.at(x);
+    bool seen = false;
+    for (uint32_t i = 0; i < nbrs_.cnt[x];) {
+      uint32_t y = l[i] & kIdMask;
+      if (y == u || y == v) {
+        if (seen) {
+          l[i] = l[--nbrs_.cnt[x]];
+          continue;
+        }
+        l[i] = p;
+        seen = true;
+      }
+      ++i;
+    }
+  }
+
+  uint32_t* fl = faces_.allocate(p, uint32_t(tmp_faces_.size()), h_.parent);
+  std::copy(tmp_faces_.begin(), tmp_faces_.end(), fl);
+  uint32_t* nl = nbrs_.allocate(p, uint32_t(tmp_nbrs_.size()), h_.parent);
+  std::copy(tmp_nbrs_.begin(), tmp_nbrs_.end(), nl);
+
+  for (uint32_t x : tmp_nbrs_)
+    if (deferred_[x]) retry_deferred(x);
+  for (uint32_t x : tmp_nbrs_) push(heap_, p, x);
+}
+
+Hierarchy Builder::run() {
+  validate_mesh(m_, m_.source_path.empty() ? "mesh" : m_.source_path);
+  auto bad = [](const char* what) {
+    throw Error(ErrorCode::kInvalidArgument, std::string("build options: ") + what);
+  };
+  for (float w : {opt_.normal_weight, opt_.uv_weight, opt_.color_weight, opt_.boundary_weight, opt_.seam_weight})
+    if (!(w >= 0) || !std::isfinite(w)) bad("weights must be finite and >= 0");
+  if (!(opt_.flip_min_dot >= -1.0f && opt_.flip_min_dot < 1.0f)) bad("flip_min_dot must be in [-1, 1)");
+
+  setup();
+
+  // Expected collapses = vertices - components, for progress only.
+  uint64_t expected = 0;
+  {
+    std::vector<uint32_t> dsu(V_);
+    std::iota(dsu.begin(), dsu.end(), 0u);
+    auto root = [&](uint32_t x) {
+      while (dsu[x] != x) x = dsu[x] = dsu[dsu[x]];
+      return x;
+    };
+    for (uint32_t f = 0; f < F_; ++f)
+      if (falive_[f])
+        for (int k = 1; k < 3; ++k) {
+          uint32_t a = root(fnode_[3 * f]), b = root(fnode_[3 * f + k]);
+          if (a != b) dsu[std::max(a, b)] = std::min(a, b), ++expected;
+        }
+  }
+  const uint64_t step = std::max<uint64_t>(1, expected / 200);
+
+  heap_.reserve(2 * live_edges_ + 1024);
+  forced_.reserve(live_edges_ + 1024);
+  tmp_faces_.reserve(64);
+  tmp_nbrs_.reserve(64);
+  ef_.reserve(8);
+  for (uint32_t v = 0; v < V_; ++v) {
+    const uint32_t* l = nbrs_.at(v);
+    for (uint32_t i = 0; i < nbrs_.cnt[v]; ++i)
+      if (l[i] > v) push(heap_, v, l[i]);
+  }
+
+  // The loop. The main heap holds candidates checked at kStrict. When it runs dry while
+  // edges remain, every remaining edge is illegal at kStrict: they all go into `forced_`,
+  // tried at `level`; after a pass over `forced_` with no collapse the level rises, after
+  // one with collapses it returns to kNoFlip, so vetoes are lifted only as far as needed.
+  int level = kNoFlip;
+  bool forced_progress = true, forced_filled = false;
+  uint64_t done = 0;
+  auto dead = [&](uint32_t u, uint32_t v) { return h_.parent[u].valid() || h_.parent[v].valid(); };
+  while (live_edges_ > 0) {
+    uint32_t u, v;
+    bool from_forced = false;
+    if (!heap_.empty()) {
+      heap_.pop(&u, &v);
+    } else if (!forced_.empty()) {
+      forced_.pop(&u, &v);
+      from_forced = true;
+    } else {
+      if (forced_filled) level = forced_progress ? int(kNoFlip) : std::min(level + 1, int(kAnything));
+      forced_filled = true;
+      forced_progress = false;
+      for (uint32_t n = 0; n < nodes_; ++n) {
+        if (h_.parent[n].valid()) continue;
+        const uint32_t* l = nbrs_.at(n);
+        for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
+          uint32_t m = l[i] & kIdMask;
+          if (m > n) push(forced_, n, m);
+        }
+      }
+      continue;
+    }
+    if (dead(u, v)) continue;
+    double p[3];
+    bool veto;
+    double cost = evaluate(u, v, p, &veto);
+    if (legal(u, v, p, veto, kStrict) || (from_forced && legal(u, v, p, veto, level))) {
+      collapse(u, v, p, cost);
+      if (from_forced) forced_progress = true;
+      if (++done % step == 0 && opt_.progress && !opt_.progress(float(double(done) / double(expected))))
+        throw Error(ErrorCode::kAborted, "build_hierarchy: aborted by the progress callback");
+    } else if (!from_forced) {
+      defer(u, v);
+    }
+    // Most entries go stale before they reach the top. Purging whenever they outnumber
+    // the live edges keeps the heap at most twice the live edge count (it shrinks as the
+    // mesh does, and stays in cache) at amortised O(1) per push.
+    if (heap_.size() > 2 * live_edges_ + 4096) heap_.purge(dead);
+  }
+  finish();
+  if (opt_.progress && !opt_.progress(1.0f))
+    throw Error(ErrorCode::kAborted, "build_hierarchy: aborted by the progress callback");
+  return std::move(h_);
+}
+
+void Builder::finish() {
+  const uint32_t N = nodes_;
+  h_.children.resize(2 * size_t(N));
+  h_.parent.resize(N);
+  h_.qslim_error.resize(N);
+  h_.faces_removed.resize(N);
+  h_.position.resize(3 * size_t(N));
+  for (uint32_t v = 0; v < V_; ++v)
+    for (int k = 0; k < 3; ++k) h_.position[3 * v + k] = m_.positions[3 * v + k];
+  for (uint32_t n = V_; n < N; ++n)
+    for (int k = 0; k < 3; ++k) h_.position[3 * n + k] = float(pos_[3 * n + k] + center_[k]);
+  h_.quadric.resize(10 * size_t(N));
+  for (uint32_t n = 0; n < N; ++n) {
+    Quadric q = qg_[n].translated(center_);
+    double* d = &h_.quadric[10 * size_t(n)];
+    d[0] = q.a00, d[1] = q.a01, d[2] = q.a02, d[3] = q.a11, d[4] = q.a12, d[5] = q.a22;
+    d[6] = q.b0, d[7] = q.b1, d[8] = q.b2, d[9] = q.c;
+  }
+  h_.order.resize(N - V_);
+  for (uint32_t i = 0; i < N - V_; ++i) h_.order[i] = NodeId(V_ + i);
+  for (auto* a : {&h_.normals, &h_.uv0, &h_.uv1, &h_.colors, &h_.weights}) a->shrink_to_fit();
+  h_.joints.shrink_to_fit();
+  h_.wedge_node.shrink_to_fit();
+  h_.wedge_parent.shrink_to_fit();
+  compute_bounds(h_, m_);
+}
+
+}  // namespace
+
+Hierarchy build_hierarchy(const Mesh& mesh, const BuildOptions& options) {
+  Builder b(mesh, options);
+  return b.run();
+}
+
+}  // namespace semisimp

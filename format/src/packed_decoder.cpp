@@ -1,0 +1,668 @@
+// Packed layout reader, whole-file and prefix (streaming) decoding.
+//
+// Safety is structural: every count is bounded by the bytes that must encode it before
+// any array is allocated (a node takes at least 12 stream bytes, a face 4, a wedge 2 of
+// SKEL, and zstd expands at most 32768×), so a small hostile file cannot make the decoder
+// allocate much; the ids in SKEL are validated (ranges, one parent per node, order list a
+// permutation with children first, wedge hierarchy) before anything is derived from them;
+// every decoded code is range-checked (grid codes <= 2^bits − 1, face ids unseen and
+// < face count, subtree offsets inside the subtree); every stream of a chunk must be
+// consumed exactly. The result of a full decode passes validate().
+//
+// Streaming: chunks decode in file order, each needing only SKEL and earlier chunks (a
+// child is predicted from its parent, introduced earlier). A prefix decode stops at the
+// first chunk that has not fully arrived.
+#include <algorithm>
+#include <cmath>
+
+#include "packed.h"
+
+namespace semisimp::format::detail {
+namespace {
+
+struct ChunkEntry {
+  uint32_t step_end = 0, face_end = 0, raw_size = 0, stored_size = 0, crc = 0;
+  uint64_t offset = 0;  // of its frame within the STRM section
+};
+
+class PackedDecoder {
+ public:
+  PackedDecoder(const uint8_t* data, size_t size, const DecodeOptions& o, bool prefix)
+      : data_(data), size_(size), o_(o), prefix_(prefix) {}
+
+  Status run(Asset* a, Prefix* prefix) {
+    a_ = a;
+    SEMISIMP_RETURN_IF_ERROR(read_head());
+    SEMISIMP_RETURN_IF_ERROR(read_directory());
+    SEMISIMP_RETURN_IF_ERROR(complete_section(kSecSkeleton, &skeleton_, &skeleton_scratch_));
+    SEMISIMP_RETURN_IF_ERROR(allocate());
+    SEMISIMP_RETURN_IF_ERROR(read_skeleton());
+    uint32_t chunks_done = 0;
+    for (uint32_t c = 0; c < chunks_.size(); ++c) {
+      const ChunkEntry& e = chunks_[c];
+      if (stream_->offset + e.offset + e.stored_size > size_) break;  // not arrived yet (prefix only)
+      SEMISIMP_RETURN_IF_ERROR(read_chunk(c));
+      ++chunks_done;
+    }
+    if (chunks_done == 0)
+      return make_error(StatusCode::kTruncated, "section STRM: its first chunk (the roots) has not arrived (needs byte %llu)",
+                        (unsigned long long)(stream_->offset + chunks_[0].offset + chunks_[0].stored_size));
+    const bool all_chunks = chunks_done == chunks_.size();
+    bool tail_complete = all_chunks;
+    for (uint32_t type : {kSecPartitions, kSecJournal, kSecTextures, kSecQuadrics})
+      if (const SectionRef* s = container_.find(type); s && !s->complete()) tail_complete = false;
+    if (!prefix_ && !tail_complete)  // cannot happen for a complete file; kept as a guard
+      return make_error(StatusCode::kTruncated, "file ends before its last sections");
+    SEMISIMP_RETURN_IF_ERROR(read_tail());
+    if (tail_complete) {
+      SEMISIMP_RETURN_IF_ERROR(validate(*a));
+    } else {
+      // A partial asset: faces not yet loaded have kNone corners, so only values are checked
+      // (zeros of nodes not yet loaded are valid values).
+      SEMISIMP_RETURN_IF_ERROR(validate_values(core_of(*a)));
+    }
+    if (prefix) {
+      prefix->collapses_loaded = chunks_[chunks_done - 1].step_end;
+      prefix->nodes_loaded = sk_.intro_end(prefix->collapses_loaded);
+      prefix->faces_loaded = chunks_[chunks_done - 1].face_end;
+      prefix->complete = tail_complete;
+    }
+    return Status::Ok();
+  }
+
+ private:
+  /// A section every later step needs in full (INFO, QUAN, META, MATL, SKEL).
+  Status complete_section(uint32_t type, std::span<const uint8_t>* payload, std::vector<uint8_t>* scratch) {
+    const SectionRef* s = container_.find(type);
+    if (!s->complete())
+      return make_error(StatusCode::kTruncated, "section %s has not fully arrived (%llu of %llu bytes; needs the first %llu bytes)",
+                        type_name(type).c_str(), (unsigned long long)s->available, (unsigned long long)s->size,
+                        (unsigned long long)(s->offset + s->size));
+    if (o_.verify_checksums) SEMISIMP_RETURN_IF_ERROR(verify_section(*s));
+    return section_payload(*s, o_.max_decoded_bytes, scratch, payload);
+  }
+
+  Status read_head() {
+    SEMISIMP_RETURN_IF_ERROR(parse_container(data_, size_, prefix_, &container_));
+    const Container& c = container_;
+    if (c.file_flags & kFileFlat) return make_error(StatusCode::kInvalidArgument, "not a packed file");
+    quantized_ = (c.file_flags & kFileQuantized) != 0;
+    if (!c.find(kSecInfo)) return make_error(StatusCode::kMalformed, "packed file lacks its INFO section");
+    std::vector<uint8_t> scratch;
+    std::span<const uint8_t> p;
+    if (c.find(kSecInfo)->flags != 0) return make_error(StatusCode::kMalformed, "section INFO: flags must be 0");
+    SEMISIMP_RETURN_IF_ERROR(complete_section(kSecInfo, &p, &scratch));
+    SEMISIMP_RETURN_IF_ERROR(read_info_section(p, &info_));
+    SEMISIMP_RETURN_IF_ERROR(check_sections(c, false, quantized_, info_.attributes));
+    if (info_.decoded_bytes() > o_.max_decoded_bytes)
+      return make_error(StatusCode::kLimitExceeded, "decoded asset would take %llu bytes, the limit is %llu",
+                        (unsigned long long)info_.decoded_bytes(), (unsigned long long)o_.max_decoded_bytes);
+    if (quantized_) {
+      SEMISIMP_RETURN_IF_ERROR(complete_section(kSecQuant, &p, &scratch));
+      SEMISIMP_RETURN_IF_ERROR(read_quant(p, &q_));
+    }
+    SEMISIMP_RETURN_IF_ERROR(complete_section(kSecMeta, &p, &scratch));
+    SEMISIMP_RETURN_IF_ERROR(read_meta(p, &a_->metadata));
+    SEMISIMP_RETURN_IF_ERROR(complete_section(kSecMaterials, &p, &scratch));
+    SEMISIMP_RETURN_IF_ERROR(read_materials(p, info_.material_count, &a_->mesh.materials, &texture_sizes_));
+    return Status::Ok();
+  }
+
+  Status read_directory() {
+    stream_ = container_.find(kSecStream);
+    const uint32_t I = info_.node_count - info_.leaf_count;
+    ByteReader r(stream_->data, size_t(stream_->available));
+    const uint32_t count = r.u32();
+    if (r.failed())
+      return make_error(StatusCode::kTruncated, "section STRM: the chunk directory has not arrived (needs byte %llu)",
+                        (unsigned long long)(stream_->offset + 4));
+    if (count == 0 || count > uint64_t(I) + 1)
+      return make_error(StatusCode::kMalformed, "section STRM: %u chunks, expected 1 to %llu", count,
+                        (unsigned long long)I + 1);
+    const uint64_t dir_size = 4 + uint64_t(count) * kChunkEntrySize + 4;
+    if (dir_size > stream_->size)
+      return make_error(StatusCode::kMalformed, "section STRM: a directory of %u chunks does not fit in %llu bytes", count,
+                        (unsigned long long)stream_->size);
+    if (dir_size > stream_->available)
+      return make_error(StatusCode::kTruncated, "section STRM: the chunk directory has not arrived (needs byte %llu)",
+                        (unsigned long long)(stream_->offset + dir_size));
+    const uint32_t dir_crc = crc32c(stream_->data, size_t(dir_size - 4));
+    chunks_.resize(count);
+    uint64_t at = dir_size;
+    for (uint32_t c = 0; c < count; ++c) {
+      ChunkEntry& e = chunks_[c];
+      e.step_end = r.u32();
+      e.face_end = r.u32();
+      e.raw_size = r.u32();
+      e.stored_size = r.u32();
+      e.crc = r.u32();
+      e.offset = at;
+      at += e.stored_size;
+      total_raw_ += e.raw_size;
+    }
+    const uint32_t stored_crc = r.u32();
+    if (stored_crc != dir_crc)
+      return make_error(StatusCode::kChecksumMismatch, "section STRM: directory checksum is %08X, its bytes give %08X",
+                        stored_crc, dir_crc);
+    for (uint32_t c = 0; c < count; ++c) {
+      const ChunkEntry& e = chunks_[c];
+      const uint32_t prev_step = c ? chunks_[c - 1].step_end : 0, prev_face = c ? chunks_[c - 1].face_end : 0;
+      if ((c > 0 && e.step_end <= prev_step) || e.step_end > I)
+        return make_error(StatusCode::kMalformed, "section STRM: chunk %u ends at collapse %u, expected in (%u, %u]", c,
+                          e.step_end, prev_step, I);
+      if (e.face_end < prev_face || e.face_end > info_.face_count)
+        return make_error(StatusCode::kMalformed, "section STRM: chunk %u ends at face %u, expected in [%u, %u]", c,
+                          e.face_end, prev_face, info_.face_count);
+      if (e.raw_size > o_.max_decoded_bytes || uint64_t(e.raw_size) > uint64_t(e.stored_size) * kMaxZstdRatio + 1024)
+        return make_error(StatusCode::kMalformed, "section STRM: chunk %u claims %u bytes from a %u-byte frame", c,
+                          e.raw_size, e.stored_size);
+    }
+    if (chunks_.back().step_end != I || chunks_.back().face_end != info_.face_count)
+      return make_error(StatusCode::kMalformed, "section STRM: chunks end at collapse %u and face %u, expected %u and %u",
+                        chunks_.back().step_end, chunks_.back().face_end, I, info_.face_count);
+    if (at != stream_->size)
+      return make_error(StatusCode::kMalformed, "section STRM: directory and frames take %llu bytes, the section has %llu",
+                        (unsigned long long)at, (unsigned long long)stream_->size);
+    return Status::Ok();
+  }
+
+  Status allocate() {
+    const Info& i = info_;
+    // Every node takes at least 12 bytes of stream (52 exact), every face at least 4.
+    // Every interior node takes at least 3 bytes of SKEL and every wedge 2.
+    const uint64_t per_node = quantized_ ? 12 : 52;
+    if (uint64_t(i.node_count) * per_node > total_raw_ || uint64_t(i.face_count) * 4 > total_raw_)
+      return make_error(StatusCode::kMalformed, "INFO declares %u nodes and %u faces, more than %llu stream bytes can hold",
+                        i.node_count, i.face_count, (unsigned long long)total_raw_);
+    if (3 * uint64_t(i.node_count - i.leaf_count) + 2 * uint64_t(i.wedge_count) > skeleton_.size())
+      return make_error(StatusCode::kMalformed, "section SKEL: %zu bytes cannot hold %u collapses and %u wedges",
+                        skeleton_.size(), i.node_count - i.leaf_count, i.wedge_count);
+    Mesh& m = a_->mesh;
+    Hierarchy& h = a_->hierarchy;
+    const size_t N = i.node_count, W = i.wedge_count, Wm = i.mesh_wedge_count, F = i.face_count;
+    h.leaf_count = i.leaf_count;
+    h.node_count = i.node_count;
+    m.attributes = i.attributes;
+    m.positions.assign(3 * size_t(i.leaf_count), 0);
+    h.positions.assign(3 * N, 0);
+    h.error_bound.assign(N, 0);
+    h.qslim_error.assign(N, 0);
+    h.spheres.assign(4 * N, 0);
+    h.cones.assign(4 * N, 0);
+    m.corners.assign(3 * F, kNone);
+    m.face_material.assign(F, 0);
+    h.face_death.assign(F, kNone);
+    WedgeAttributes* parts[2] = {&m.wedges, &h.interior_wedges};
+    const size_t counts[2] = {Wm, W - Wm};
+    for (int p = 0; p < 2; ++p) {
+      const uint32_t mask = i.attributes;
+      if (mask & kAttrNormal) parts[p]->normals.assign(3 * counts[p], 0);
+      if (mask & kAttrUV0) parts[p]->uv0.assign(2 * counts[p], 0);
+      if (mask & kAttrUV1) parts[p]->uv1.assign(2 * counts[p], 0);
+      if (mask & kAttrColor) parts[p]->colors.assign(4 * counts[p], 0);
+      if (mask & kAttrJoints) parts[p]->joints.assign(4 * counts[p], 0);
+      if (mask & kAttrWeights) parts[p]->weights.assign(4 * counts[p], 0);
+    }
+    if (quantized_) {
+      qpos_.assign(3 * N, 0);
+      if (i.attributes & kAttrNormal) qnormal_.assign(2 * W, 0);
+      if (i.attributes & kAttrUV0) quv_[0].assign(2 * W, 0);
+      if (i.attributes & kAttrUV1) quv_[1].assign(2 * W, 0);
+    }
+    return Status::Ok();
+  }
+
+  Status read_skeleton() {
+    const std::span<const uint8_t> p = skeleton_;
+    ByteReader r(p.data(), p.size());
+    const uint32_t L = info_.leaf_count, N = info_.node_count, I = N - L, W = info_.wedge_count, Wm = info_.mesh_wedge_count;
+    Hierarchy& h = a_->hierarchy;
+    h.order.resize(I);
+    int64_t prev = int64_t(L) - 1;
+    for (uint32_t i = 0; i < I; ++i) {
+      const int64_t n = prev + 1 + r.svarint();
+      if (r.failed()) return make_error(StatusCode::kMalformed, "section SKEL: ends in order list entry %u", i);
+      if (n < L || n >= N)
+        return make_error(StatusCode::kInvalidData, "section SKEL: order list entry %u is %lld, not an interior node [%u, %u)", i,
+                          (long long)n, L, N);
+      h.order[i] = uint32_t(n);
+      prev = n;
+    }
+    h.children.assign(2 * size_t(N), kNone);
+    for (uint32_t n = L; n < N; ++n) {
+      const int64_t c0 = int64_t(n) - r.svarint();
+      const int64_t c1 = c0 + r.svarint();
+      if (r.failed()) return make_error(StatusCode::kMalformed, "section SKEL: ends in the children of node %u", n);
+      if (c0 < 0 || c0 >= N || c1 < 0 || c1 >= N)
+        return make_error(StatusCode::kInvalidData, "section SKEL: children of node %u are %lld, %lld, expected ids < %u", n,
+                          (long long)c0, (long long)c1, N);
+      h.children[2 * size_t(n)] = uint32_t(c0);
+      h.children[2 * size_t(n) + 1] = uint32_t(c1);
+    }
+    h.wedge_node.resize(W);
+    int64_t prev_node = 0;
+    for (uint32_t w = 0; w < W; ++w) {
+      const int64_t n = prev_node + r.svarint();
+      if (r.failed()) return make_error(StatusCode::kMalformed, "section SKEL: ends in the node of wedge %u", w);
+      if (n < 0 || n >= N)
+        return make_error(StatusCode::kInvalidData, "section SKEL: wedge %u belongs to node %lld, expected < %u", w,
+                          (long long)n, N);
+      h.wedge_node[w] = uint32_t(n);
+      prev_node = n;
+    }
+    // Ids first, then what is derived from them: the wedge parents are coded relative to
+    // the wedge groups, which only exist once the node hierarchy is known to be a forest.
+    h.wedge_parent.assign(W, kNone);
+    Core core;
+    core.leaf_count = L;
+    core.node_count = N;
+    core.mesh_wedge_count = Wm;
+    core.wedge_count = W;
+    core.material_count = info_.material_count;
+    core.children = h.children;
+    core.order = h.order;
+    core.wedge_node = h.wedge_node;
+    core.wedge_parent = h.wedge_parent;
+    Status st = validate_structure(core);
+    if (!st.ok()) return with_context(st, "section SKEL");
+    build_skeleton(L, N, Wm, h.children, h.order, h.wedge_node, &sk_);
+    for (uint32_t w = 0; w < W; ++w) {
+      const uint64_t code = r.varint();
+      if (r.failed()) return make_error(StatusCode::kMalformed, "section SKEL: ends in the parent of wedge %u", w);
+      if (code == 0) continue;
+      const uint32_t pn = sk_.parent[h.wedge_node[w]];
+      const uint64_t available = pn == kNone ? 0 : sk_.wedge_first[pn + 1] - sk_.wedge_first[pn];
+      if (code - 1 >= available)
+        return make_error(StatusCode::kInvalidData,
+                          "section SKEL: wedge %u has parent code %llu, its node's parent has %llu wedges", w,
+                          (unsigned long long)code, (unsigned long long)available);
+      h.wedge_parent[w] = sk_.wedge_list[sk_.wedge_first[pn] + uint32_t(code - 1)];
+    }
+    if (!r.at_end())
+      return make_error(StatusCode::kMalformed, "section SKEL: %zu unexpected bytes after the wedge parents", r.remaining());
+    h.parent = sk_.parent;
+    a_->mesh.wedge_vertex.assign(h.wedge_node.begin(), h.wedge_node.begin() + Wm);
+    return Status::Ok();
+  }
+
+  static bool fixed_width(uint32_t stream, bool quantized, size_t* width) {
+    switch (stream) {
+      case kStreamColor: case kStreamWeights: *width = 4; return true;
+      case kStreamJoints: *width = 2; return true;
+      case kStreamPosition: case kStreamError: case kStreamQslim: case kStreamSphere: case kStreamCone:
+      case kStreamNormal: case kStreamUV0: case kStreamUV1:
+        *width = 4;
+        return !quantized;
+      default: return false;
+    }
+  }
+
+  /// Bytes a fixed-width stream must hold for `nodes` nodes and `wedges` wedges.
+  uint64_t fixed_size(uint32_t stream, uint64_t nodes, uint64_t wedges) const {
+    const uint32_t m = info_.attributes;
+    switch (stream) {
+      case kStreamPosition: return 12 * nodes;
+      case kStreamError: case kStreamQslim: return 4 * nodes;
+      case kStreamSphere: case kStreamCone: return 16 * nodes;
+      case kStreamNormal: return (m & kAttrNormal) ? 12 * wedges : 0;
+      case kStreamUV0: return (m & kAttrUV0) ? 8 * wedges : 0;
+      case kStreamUV1: return (m & kAttrUV1) ? 8 * wedges : 0;
+      case kStreamColor: return (m & kAttrColor) ? 16 * wedges : 0;
+      case kStreamJoints: return (m & kAttrJoints) ? 8 * wedges : 0;
+      case kStreamWeights: return (m & kAttrWeights) ? 16 * wedges : 0;
+      default: return 0;
+    }
+  }
+
+  Status read_chunk(uint32_t c) {
+    const ChunkEntry& e = chunks_[c];
+    const uint8_t* frame = stream_->data + e.offset;
+    if (o_.verify_checksums) {
+      const uint32_t crc = crc32c(frame, e.stored_size);
+      if (crc != e.crc)
+        return make_error(StatusCode::kChecksumMismatch, "section STRM: chunk %u (byte %llu) checksum is %08X, its bytes give %08X",
+                          c, (unsigned long long)(stream_->offset + e.offset), e.crc, crc);
+    }
+    Status st = zstd_decompress(std::span<const uint8_t>(frame, e.stored_size), e.raw_size, &raw_);
+    if (!st.ok()) return with_context(st, "section STRM: chunk " + std::to_string(c));
+    const uint32_t s0 = c ? chunks_[c - 1].step_end : 0, s1 = e.step_end;
+    const uint32_t t0 = c ? sk_.intro_end(s0) : 0, t1 = sk_.intro_end(s1);
+    uint64_t wedges = 0;
+    for (uint32_t t = t0; t < t1; ++t) wedges += sk_.wedge_first[sk_.intro[t] + 1] - sk_.wedge_first[sk_.intro[t]];
+
+    ByteReader table(raw_.data(), raw_.size());
+    uint32_t sizes[kStreamCount];
+    uint64_t total = 0;
+    for (uint32_t& s : sizes) {
+      s = table.u32();
+      total += s;
+    }
+    if (table.failed() || total != table.remaining())
+      return make_error(StatusCode::kMalformed, "section STRM: chunk %u: stream sizes total %llu, the chunk holds %zu", c,
+                        (unsigned long long)total, table.remaining());
+    const uint8_t* at = raw_.data() + 4 * kStreamCount;
+    for (uint32_t k = 0; k < kStreamCount; ++k) {
+      size_t width = 0;
+      if (fixed_width(k, quantized_, &width)) {
+        const uint64_t expected = fixed_size(k, t1 - t0, wedges);
+        if (sizes[k] != expected)
+          return make_error(StatusCode::kMalformed, "section STRM: chunk %u: %s stream has %u bytes, expected %llu", c,
+                            kStreamNames[k], sizes[k], (unsigned long long)expected);
+        unshuffled_[k].resize(sizes[k]);
+        if (sizes[k]) unshuffle_bytes(at, sizes[k] / width, width, unshuffled_[k].data());
+        s_[k] = ByteReader(unshuffled_[k].data(), sizes[k]);
+      } else {
+        s_[k] = ByteReader(at, sizes[k]);
+      }
+      at += sizes[k];
+    }
+    for (uint32_t t = t0; t < t1; ++t) {
+      const uint32_t x = sk_.intro[t];
+      SEMISIMP_RETURN_IF_ERROR(read_node(c, x));
+      for (uint32_t i = sk_.wedge_first[x]; i < sk_.wedge_first[x + 1]; ++i)
+        SEMISIMP_RETURN_IF_ERROR(read_wedge(c, sk_.wedge_list[i]));
+    }
+    faces_in_chunk_ = 0;
+    face_budget_ = e.face_end - (c ? chunks_[c - 1].face_end : 0);
+    int64_t prev_id = -1;
+    if (c == 0) SEMISIMP_RETURN_IF_ERROR(read_group(c, kNone, &prev_id));
+    const auto& order = a_->hierarchy.order;
+    for (uint32_t s = s0; s < s1; ++s) SEMISIMP_RETURN_IF_ERROR(read_group(c, sk_.step_node(order, s), &prev_id));
+    if (faces_in_chunk_ != face_budget_)
+      return make_error(StatusCode::kMalformed, "section STRM: chunk %u holds %u faces, its directory entry says %u", c,
+                        faces_in_chunk_, face_budget_);
+    for (uint32_t k = 0; k < kStreamCount; ++k)
+      if (!s_[k].at_end())
+        return make_error(StatusCode::kMalformed, "section STRM: chunk %u: %zu unread bytes in the %s stream", c,
+                          s_[k].remaining(), kStreamNames[k]);
+    return Status::Ok();
+  }
+
+  Status stream_error(uint32_t c, const char* what, uint32_t id) const {
+    for (uint32_t k = 0; k < kStreamCount; ++k)
+      if (s_[k].failed())
+        return make_error(StatusCode::kMalformed, "section STRM: chunk %u: the %s stream ends early (at %s %u)", c,
+                          kStreamNames[k], what, id);
+    return make_error(StatusCode::kMalformed, "section STRM: chunk %u: bad data at %s %u", c, what, id);
+  }
+
+  bool any_failed() const {
+    bool f = false;
+    for (const ByteReader& r : s_) f |= r.failed();
+    return f;
+  }
+
+  Status code_error(uint32_t c, const char* what, uint32_t id, int64_t value, uint64_t max) const {
+    return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: %s of %u decodes to code %lld, expected [0, %llu]", c,
+                      what, id, (long long)value, (unsigned long long)max);
+  }
+
+  Status read_node(uint32_t c, uint32_t x) {
+    Hierarchy& h = a_->hierarchy;
+    const size_t xi = x;
+    if (!quantized_) {
+      for (int k = 0; k < 3; ++k) h.positions[3 * xi + size_t(k)] = s_[kStreamPosition].f32();
+      h.error_bound[xi] = s_[kStreamError].f32();
+      h.qslim_error[xi] = s_[kStreamQslim].f32();
+      for (int k = 0; k < 4; ++k) h.spheres[4 * xi + size_t(k)] = s_[kStreamSphere].f32();
+      for (int k = 0; k < 4; ++k) h.cones[4 * xi + size_t(k)] = s_[kStreamCone].f32();
+    } else {
+      const uint32_t p = sk_.parent[x];
+      for (int k = 0; k < 3; ++k) {
+        int64_t q;
+        if (p == kNone) {
+          q = int64_t(std::min<uint64_t>(s_[kStreamPosition].varint(), uint64_t(1) << 40));
+        } else {
+          const int64_t qp = qpos_[3 * size_t(p) + size_t(k)];
+          const uint32_t first = h.children[2 * size_t(p)];
+          const int64_t pred = first == x ? qp : 2 * qp - int64_t(qpos_[3 * size_t(first) + size_t(k)]);
+          q = pred + s_[kStreamPosition].svarint();
+        }
+        if (q < 0 || q > q_.pos[k].max_q) return code_error(c, "position of node", x, q, q_.pos[k].max_q);
+        qpos_[3 * xi + size_t(k)] = uint32_t(q);
+        h.positions[3 * xi + size_t(k)] = q_.pos[k].dequantize(uint32_t(q));
+      }
+      const uint32_t mb = q_.mantissa_bits;
+      SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamError, "error bound of node", x, mb, &h.error_bound[xi]));
+      SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamQslim, "quadric error of node", x, mb, &h.qslim_error[xi]));
+      for (int k = 0; k < 3; ++k) {
+        const int64_t q = int64_t(qpos_[3 * xi + size_t(k)]) + s_[kStreamSphere].svarint();
+        if (q < 0 || q > q_.pos[k].max_q) return code_error(c, "sphere centre of node", x, q, q_.pos[k].max_q);
+        h.spheres[4 * xi + size_t(k)] = q_.pos[k].dequantize(uint32_t(q));
+      }
+      SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamSphere, "sphere radius of node", x, mb, &h.spheres[4 * xi + 3]));
+      const uint64_t max = (uint64_t(1) << q_.cone_bits) - 1;
+      const uint64_t u = s_[kStreamCone].varint(), v = s_[kStreamCone].varint();
+      if (u > max || v > max) return code_error(c, "cone axis of node", x, int64_t(std::max(u, v) & 0x7fffffff), max);
+      oct_decode(uint32_t(u), uint32_t(v), q_.cone_bits, &h.cones[4 * xi]);
+      const uint64_t cq = s_[kStreamCone].varint();
+      if (cq > kConeCodeMax) return code_error(c, "cone cosine of node", x, int64_t(cq & 0x7fffffff), kConeCodeMax);
+      h.cones[4 * xi + 3] = decode_cone_cos(uint32_t(cq));
+    }
+    if (any_failed()) return stream_error(c, "node", x);
+    if (x < h.leaf_count)
+      for (int k = 0; k < 3; ++k) a_->mesh.positions[3 * xi + size_t(k)] = h.positions[3 * xi + size_t(k)];
+    return Status::Ok();
+  }
+
+  Status scalar(uint32_t c, uint32_t stream, const char* what, uint32_t x, uint32_t mb, float* out) {
+    const uint64_t code = s_[stream].varint();
+    if (code > UINT32_MAX || !decode_scalar(uint32_t(code), mb, out))
+      return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: %s %u has code %llu, not a finite value", c, what,
+                        x, (unsigned long long)code);
+    return Status::Ok();
+  }
+
+  float* wedge_row(std::vector<float>& mesh, std::vector<float>& interior, uint32_t w, uint32_t comps) {
+    const uint32_t Wm = info_.mesh_wedge_count;
+    return w < Wm ? &mesh[size_t(w) * comps] : &interior[size_t(w - Wm) * comps];
+  }
+
+  Status read_wedge(uint32_t c, uint32_t w) {
+    WedgeAttributes &mw = a_->mesh.wedges, &iw = a_->hierarchy.interior_wedges;
+    const uint32_t mask = info_.attributes, p = a_->hierarchy.wedge_parent[w];
+    auto code = [&](uint32_t stream, const std::vector<uint32_t>& codes, int k, uint64_t max, const char* what,
+                    uint32_t* out) -> Status {
+      const int64_t q = p == kNone ? int64_t(std::min<uint64_t>(s_[stream].varint(), uint64_t(1) << 40))
+                                   : int64_t(codes[2 * size_t(p) + size_t(k)]) + s_[stream].svarint();
+      if (q < 0 || uint64_t(q) > max) return code_error(c, what, w, q, max);
+      *out = uint32_t(q);
+      return Status::Ok();
+    };
+    if (mask & kAttrNormal) {
+      float* n = wedge_row(mw.normals, iw.normals, w, 3);
+      if (!quantized_) {
+        for (int k = 0; k < 3; ++k) n[k] = s_[kStreamNormal].f32();
+      } else {
+        const uint64_t max = (uint64_t(1) << q_.normal_bits) - 1;
+        for (int k = 0; k < 2; ++k)
+          SEMISIMP_RETURN_IF_ERROR(code(kStreamNormal, qnormal_, k, max, "normal of wedge", &qnormal_[2 * size_t(w) + size_t(k)]));
+        oct_decode(qnormal_[2 * size_t(w)], qnormal_[2 * size_t(w) + 1], q_.normal_bits, n);
+      }
+    }
+    for (int set = 0; set < 2; ++set) {
+      if (!(mask & (set ? kAttrUV1 : kAttrUV0))) continue;
+      const uint32_t stream = set ? kStreamUV1 : kStreamUV0;
+      float* uv = wedge_row(set ? mw.uv1 : mw.uv0, set ? iw.uv1 : iw.uv0, w, 2);
+      if (!quantized_) {
+        for (int k = 0; k < 2; ++k) uv[k] = s_[stream].f32();
+        continue;
+      }
+      const Grid* grids = set ? q_.uv1 : q_.uv0;
+      for (int k = 0; k < 2; ++k) {
+        uint32_t* q = &quv_[set][2 * size_t(w) + size_t(k)];
+        SEMISIMP_RETURN_IF_ERROR(code(stream, quv_[set], k, grids[k].max_q, set ? "uv1 of wedge" : "uv0 of wedge", q));
+        uv[k] = grids[k].dequantize(*q);
+      }
+    }
+    if (mask & kAttrColor) {
+      float* v = wedge_row(mw.colors, iw.colors, w, 4);
+      for (int k = 0; k < 4; ++k) v[k] = s_[kStreamColor].f32();
+    }
+    if (mask & kAttrJoints) {
+      const uint32_t Wm = info_.mesh_wedge_count;
+      uint16_t* j = w < Wm ? &mw.joints[4 * size_t(w)] : &iw.joints[4 * size_t(w - Wm)];
+      for (int k = 0; k < 4; ++k) j[k] = s_[kStreamJoints].u16();
+    }
+    if (mask & kAttrWeights) {
+      float* v = wedge_row(mw.weights, iw.weights, w, 4);
+      for (int k = 0; k < 4; ++k) v[k] = s_[kStreamWeights].f32();
+    }
+    if (any_failed()) return stream_error(c, "wedge", w);
+    return Status::Ok();
+  }
+
+  /// A corner given by a depth-first leaf index and a rank among that leaf's wedges.
+  Status corner(uint32_t c, uint32_t f, int64_t dfs, uint64_t rank, uint32_t* out) const {
+    if (dfs < 0 || dfs >= int64_t(sk_.leaf_count))
+      return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u has a corner at leaf index %lld, expected < %u",
+                        c, f, (long long)dfs, sk_.leaf_count);
+    const uint32_t leaf = sk_.dfs_leaf[size_t(dfs)];
+    const uint32_t count = sk_.wedge_first[leaf + 1] - sk_.wedge_first[leaf];
+    if (rank >= count)
+      return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u: corner wedge rank %llu, vertex %u has %u wedges",
+                        c, f, (unsigned long long)rank, leaf, count);
+    *out = sk_.wedge_list[sk_.wedge_first[leaf] + uint32_t(rank)];
+    return Status::Ok();
+  }
+
+  Status read_group(uint32_t c, uint32_t split, int64_t* prev_id) {
+    const uint64_t count = s_[kStreamFaceGroup].varint();
+    if (s_[kStreamFaceGroup].failed()) return stream_error(c, "group of collapse", split);
+    if (count > face_budget_ - faces_in_chunk_)
+      return make_error(StatusCode::kMalformed, "section STRM: chunk %u: collapse of node %u removes %llu faces, at most %u remain",
+                        c, split, (unsigned long long)count, face_budget_ - faces_in_chunk_);
+    Mesh& m = a_->mesh;
+    const uint32_t F = info_.face_count;
+    for (uint64_t i = 0; i < count; ++i) {
+      const int64_t id = *prev_id + 1 + s_[kStreamFaceId].svarint();
+      if (s_[kStreamFaceId].failed()) return stream_error(c, "face after", uint32_t(*prev_id));
+      if (id < 0 || id >= F)
+        return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face id %lld, expected < %u", c, (long long)id, F);
+      const uint32_t f = uint32_t(id);
+      if (m.corners[3 * size_t(f)] != kNone)
+        return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u appears twice", c, f);
+      *prev_id = id;
+      const uint64_t material = s_[kStreamFaceMaterial].varint();
+      const uint8_t symbol = s_[kStreamFaceSymbol].u8();
+      if (any_failed()) return stream_error(c, "face", f);
+      if (material >= info_.material_count)
+        return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u has material %llu, material count is %u", c,
+                          f, (unsigned long long)material, info_.material_count);
+      uint32_t w[3];
+      ByteReader& in = s_[kStreamFaceCorner];
+      if (symbol < kSymbolRaw && split != kNone) {
+        const int ia = symbol / 2, ib = symbol % 2 == 0 ? (ia + 1) % 3 : (ia + 2) % 3, io = 3 - ia - ib;
+        const uint32_t a = a_->hierarchy.children[2 * size_t(split)], b = a_->hierarchy.children[2 * size_t(split) + 1];
+        const uint64_t oa = in.varint(), ra = in.varint(), ob = in.varint(), rb = in.varint();
+        const int64_t delta = in.svarint();
+        const uint64_t ro = in.varint();
+        if (in.failed()) return stream_error(c, "face", f);
+        if (oa >= sk_.hi[a] - sk_.lo[a] || ob >= sk_.hi[b] - sk_.lo[b])
+          return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u: corner offset outside its child's subtree",
+                            c, f);
+        const int64_t da = int64_t(sk_.lo[a] + oa), db = int64_t(sk_.lo[b] + ob);
+        SEMISIMP_RETURN_IF_ERROR(corner(c, f, da, ra, &w[ia]));
+        SEMISIMP_RETURN_IF_ERROR(corner(c, f, db, rb, &w[ib]));
+        SEMISIMP_RETURN_IF_ERROR(corner(c, f, da + delta, ro, &w[io]));
+      } else if (symbol == kSymbolRaw) {
+        int64_t ref = split == kNone ? 0 : sk_.lo[split];
+        for (int k = 0; k < 3; ++k) {
+          const int64_t d = ref + in.svarint();
+          const uint64_t rank = in.varint();
+          if (in.failed()) return stream_error(c, "face", f);
+          SEMISIMP_RETURN_IF_ERROR(corner(c, f, d, rank, &w[k]));
+          ref = d;
+        }
+      } else {
+        return make_error(StatusCode::kMalformed, "section STRM: chunk %u: face %u has corner symbol %u, expected 0-%u%s", c, f,
+                          symbol, kSymbolRaw, split == kNone ? " (only 6 for faces no collapse removes)" : "");
+      }
+      for (int k = 0; k < 3; ++k) m.corners[3 * size_t(f) + size_t(k)] = w[k];
+      m.face_material[f] = uint32_t(material);
+      a_->hierarchy.face_death[f] = split;
+      ++faces_in_chunk_;
+    }
+    return Status::Ok();
+  }
+
+  Status read_tail() {
+    std::vector<uint8_t> scratch;
+    std::span<const uint8_t> p;
+    auto ready = [&](uint32_t type) -> const SectionRef* {
+      const SectionRef* s = container_.find(type);
+      return s && s->complete() ? s : nullptr;
+    };
+    auto payload = [&](const SectionRef* s) -> Status {
+      if (o_.verify_checksums) SEMISIMP_RETURN_IF_ERROR(verify_section(*s));
+      return section_payload(*s, o_.max_decoded_bytes, &scratch, &p);
+    };
+    // STRM as a whole (its directory and chunks were checked as they were read) and the
+    // sections this reader does not know: every byte of a complete file is checksummed.
+    if (o_.verify_checksums)
+      for (const SectionRef& s : container_.sections)
+        if (s.complete() && (s.type == kSecStream || !is_known_section(s.type))) SEMISIMP_RETURN_IF_ERROR(verify_section(s));
+    if (const SectionRef* s = ready(kSecPartitions)) {
+      SEMISIMP_RETURN_IF_ERROR(payload(s));
+      SEMISIMP_RETURN_IF_ERROR(read_partitions(p, &a_->partitions));
+      SEMISIMP_RETURN_IF_ERROR(validate_partitions(a_->partitions, info_.face_count, info_.node_count));
+    }
+    if (const SectionRef* s = ready(kSecJournal)) {
+      SEMISIMP_RETURN_IF_ERROR(payload(s));
+      a_->journal.assign(reinterpret_cast<const char*>(p.data()), p.size());
+      SEMISIMP_RETURN_IF_ERROR(validate_utf8(a_->journal, "journal"));
+    }
+    if (const SectionRef* s = container_.find(kSecTextures)) {
+      if (s->complete()) {
+        SEMISIMP_RETURN_IF_ERROR(payload(s));
+        SEMISIMP_RETURN_IF_ERROR(read_textures(p, texture_sizes_, &a_->mesh.materials));
+      }
+    } else {
+      for (uint64_t size : texture_sizes_)
+        if (size) return make_error(StatusCode::kMalformed, "section MATL: materials declare texture bytes but there is no TEXS section");
+    }
+    if (const SectionRef* s = ready(kSecQuadrics)) {
+      const uint64_t n = uint64_t(info_.node_count) * 10;
+      if (n * 8 > o_.max_decoded_bytes)
+        return make_error(StatusCode::kLimitExceeded, "section QUAD: %llu quadric bytes exceed the limit", (unsigned long long)(n * 8));
+      SEMISIMP_RETURN_IF_ERROR(payload(s));
+      if (p.size() != n * 8)
+        return make_error(StatusCode::kInvalidData, "section QUAD: %zu bytes, expected %llu (10 doubles × %u nodes)", p.size(),
+                          (unsigned long long)(n * 8), info_.node_count);
+      a_->hierarchy.quadrics.resize(size_t(n));
+      if (n) unshuffle_bytes(p.data(), size_t(n), 8, reinterpret_cast<uint8_t*>(a_->hierarchy.quadrics.data()));
+    }
+    SEMISIMP_RETURN_IF_ERROR(validate_materials(a_->mesh.materials));
+    return validate_utf8(a_->metadata.build_options, "build options");
+  }
+
+  const uint8_t* data_;
+  size_t size_;
+  const DecodeOptions& o_;
+  const bool prefix_;
+  Asset* a_ = nullptr;
+  Container container_;
+  Info info_;
+  Quant q_;
+  bool quantized_ = false;
+  std::vector<uint64_t> texture_sizes_;
+  std::vector<uint8_t> skeleton_scratch_;
+  std::span<const uint8_t> skeleton_;
+  const SectionRef* stream_ = nullptr;
+  std::vector<ChunkEntry> chunks_;
+  uint64_t total_raw_ = 0;
+  Skeleton sk_;
+  std::vector<uint32_t> qpos_, qnormal_, quv_[2];
+  std::vector<uint8_t> raw_;
+  std::vector<uint8_t> unshuffled_[kStreamCount];
+  ByteReader s_[kStreamCount];
+  uint32_t faces_in_chunk_ = 0, face_budget_ = 0;
+};
+
+}  // namespace
+
+Status decode_packed(const uint8_t* data, size_t size, const DecodeOptions& o, Asset* a, Prefix* prefix) {
+  return PackedDecoder(data, size, o, prefix != nullptr).run(a, prefix);
+}
+
+}  // namespace semisimp::format::detail

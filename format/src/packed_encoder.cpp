@@ -1,0 +1,389 @@
+// Packed layout writer: quantization, prediction, streaming order, zstd.
+//
+// The file holds, in this order: INFO, QUAN (when quantized), META, MATL, SKEL (every id:
+// order list, children, wedge nodes, wedge parents), STRM (the per-node, per-wedge and
+// per-face data in streaming order, in chunks), then PART, JOUR, TEXS, QUAD. A reader that
+// has SKEL and the first chunks can show the coarse cuts (decode_prefix).
+//
+// Prediction, chosen for what a simplification hierarchy makes likely:
+//  * a node's quantized position is coded against its parent's (decoded first, coarse to
+//    fine); the second child against 2·parent − first child, since a collapse places the
+//    parent near the middle of its children;
+//  * a sphere centre against its node's position; wedge attributes against the parent
+//    wedge's; the order list as deltas from "previous + 1" (an unedited hierarchy costs
+//    nothing); children against their parent's id;
+//  * a face is grouped under the collapse that removes it (so face_death costs one count
+//    per collapse) and, when its corners are one in each child's subtree plus one outside —
+//    which is what "removed by this collapse" means — each corner in a child's subtree is
+//    coded as its offset in that subtree's depth-first leaf range (usually 0 or tiny near
+//    the leaves) plus its rank among its vertex's wedges (usually 0); other corners as
+//    depth-first deltas. Faces whose corners do not fit are coded one corner at a time.
+// Streams are separate (a chunk is one zstd frame of 16 streams), and fixed-width streams
+// are byte-plane shuffled, which is what makes zstd effective on them.
+#include <algorithm>
+#include <cmath>
+
+#include "packed.h"
+
+namespace semisimp::format::detail {
+namespace {
+
+bool fixed_width(uint32_t stream, bool quantized, size_t* width) {
+  switch (stream) {
+    case kStreamColor: case kStreamWeights: *width = 4; return true;
+    case kStreamJoints: *width = 2; return true;
+    case kStreamPosition: case kStreamError: case kStreamQslim: case kStreamSphere: case kStreamCone:
+    case kStreamNormal: case kStreamUV0: case kStreamUV1:
+      *width = 4;
+      return !quantized;
+    default: return false;
+  }
+}
+
+float round_up_to_float(double v) {
+  float f = float(v);
+  if (double(f) < v) f = std::nextafter(f, INFINITY);
+  return f;
+}
+
+class PackedEncoder {
+ public:
+  PackedEncoder(const Asset& a, const EncodeOptions& o) : a_(a), h_(a.hierarchy), o_(o), quantized_(o.quantize) {}
+
+  Status run(std::vector<uint8_t>* out) {
+    build_skeleton(h_.leaf_count, h_.node_count, a_.mesh.wedge_count(), h_.children, h_.order, h_.wedge_node, &sk_);
+    if (quantized_) SEMISIMP_RETURN_IF_ERROR(prepare_quantization());
+    std::vector<SectionOut> sections;
+    auto add = [&](uint32_t type, const std::vector<uint8_t>& raw, bool compress) -> Status {
+      sections.emplace_back();
+      return make_section(type, raw, compress, o_.zstd_level, &sections.back());
+    };
+    SEMISIMP_RETURN_IF_ERROR(add(kSecInfo, write_info(info_of(a_)), false));
+    if (quantized_) SEMISIMP_RETURN_IF_ERROR(add(kSecQuant, write_quant(q_), false));
+    SEMISIMP_RETURN_IF_ERROR(add(kSecMeta, write_meta(a_.metadata), true));
+    SEMISIMP_RETURN_IF_ERROR(add(kSecMaterials, write_materials(a_.mesh.materials), true));
+    SEMISIMP_RETURN_IF_ERROR(add(kSecSkeleton, write_skeleton(), true));
+    sections.emplace_back();
+    sections.back().type = kSecStream;
+    SEMISIMP_RETURN_IF_ERROR(write_stream(&sections.back().bytes));
+    if (!a_.partitions.empty()) SEMISIMP_RETURN_IF_ERROR(add(kSecPartitions, write_partitions(a_.partitions), true));
+    if (!a_.journal.empty())
+      SEMISIMP_RETURN_IF_ERROR(add(kSecJournal, std::vector<uint8_t>(a_.journal.begin(), a_.journal.end()), true));
+    if (has_textures(a_.mesh.materials)) SEMISIMP_RETURN_IF_ERROR(add(kSecTextures, write_textures(a_.mesh.materials), true));
+    if (!h_.quadrics.empty()) {
+      std::vector<uint8_t> shuffled(h_.quadrics.size() * 8);
+      shuffle_bytes(reinterpret_cast<const uint8_t*>(h_.quadrics.data()), h_.quadrics.size(), 8, shuffled.data());
+      SEMISIMP_RETURN_IF_ERROR(add(kSecQuadrics, shuffled, true));
+    }
+    write_container(quantized_ ? kFileQuantized : 0, sections, kPackedAlignment, out);
+    return Status::Ok();
+  }
+
+ private:
+  Status prepare_quantization() {
+    q_.position_bits = o_.position_bits;
+    q_.normal_bits = o_.normal_bits;
+    q_.cone_bits = o_.cone_bits;
+    q_.uv_bits = o_.uv_bits;
+    q_.mantissa_bits = o_.scalar_mantissa_bits;
+    const uint32_t N = h_.node_count, W = h_.wedge_count();
+    // The position box covers node positions and sphere centres, so every code is in range.
+    for (int k = 0; k < 3; ++k) {
+      float lo = INFINITY, hi = -INFINITY;
+      for (uint32_t n = 0; n < N; ++n)
+        for (float v : {h_.positions[3 * size_t(n) + size_t(k)], h_.spheres[4 * size_t(n) + size_t(k)]}) {
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+      q_.pos[k] = N ? make_grid(lo, hi, o_.position_bits) : make_grid(0, 0, o_.position_bits);
+    }
+    qpos_.resize(3 * size_t(N));
+    for (size_t i = 0; i < qpos_.size(); ++i) qpos_[i] = q_.pos[i % 3].quantize(h_.positions[i]);
+    const uint32_t mask = a_.mesh.attributes;
+    auto uv_grids = [&](const std::vector<float>& mesh_uv, const std::vector<float>& int_uv, Grid* grids,
+                        std::vector<uint32_t>* codes) {
+      for (int k = 0; k < 2; ++k) {
+        float lo = INFINITY, hi = -INFINITY;
+        for (const auto* arr : {&mesh_uv, &int_uv})
+          for (size_t i = size_t(k); i < arr->size(); i += 2) {
+            lo = std::min(lo, (*arr)[i]);
+            hi = std::max(hi, (*arr)[i]);
+          }
+        grids[k] = W ? make_grid(lo, hi, o_.uv_bits) : make_grid(0, 0, o_.uv_bits);
+      }
+      codes->resize(2 * size_t(W));
+      for (uint32_t w = 0; w < W; ++w)
+        for (int k = 0; k < 2; ++k) (*codes)[2 * size_t(w) + size_t(k)] = grids[k].quantize(uv_value(mesh_uv, int_uv, w, k));
+    };
+    if (mask & kAttrUV0) uv_grids(a_.mesh.wedges.uv0, h_.interior_wedges.uv0, q_.uv0, &quv_[0]);
+    else q_.uv0[0] = q_.uv0[1] = make_grid(0, 0, o_.uv_bits);
+    if (mask & kAttrUV1) uv_grids(a_.mesh.wedges.uv1, h_.interior_wedges.uv1, q_.uv1, &quv_[1]);
+    else q_.uv1[0] = q_.uv1[1] = make_grid(0, 0, o_.uv_bits);
+    if (mask & kAttrNormal) {
+      qnormal_.resize(2 * size_t(W));
+      for (uint32_t w = 0; w < W; ++w) {
+        const float* n = attr(a_.mesh.wedges.normals, h_.interior_wedges.normals, w, 3);
+        oct_encode(n, o_.normal_bits, &qnormal_[2 * size_t(w)], &qnormal_[2 * size_t(w) + 1]);
+      }
+    }
+    return Status::Ok();
+  }
+
+  /// Attribute row of wedge w (mesh part, then interior part).
+  const float* attr(const std::vector<float>& mesh, const std::vector<float>& interior, uint32_t w, uint32_t comps) const {
+    const uint32_t Wm = a_.mesh.wedge_count();
+    return w < Wm ? &mesh[size_t(w) * comps] : &interior[size_t(w - Wm) * comps];
+  }
+  float uv_value(const std::vector<float>& mesh, const std::vector<float>& interior, uint32_t w, int k) const {
+    return attr(mesh, interior, w, 2)[k];
+  }
+
+  std::vector<uint8_t> write_skeleton() const {
+    ByteWriter w;
+    const uint32_t L = h_.leaf_count, N = h_.node_count;
+    int64_t prev = int64_t(L) - 1;
+    for (uint32_t n : h_.order) {
+      w.svarint(int64_t(n) - prev - 1);
+      prev = n;
+    }
+    for (uint32_t n = L; n < N; ++n) {
+      const int64_t c0 = h_.children[2 * size_t(n)], c1 = h_.children[2 * size_t(n) + 1];
+      w.svarint(int64_t(n) - c0);
+      w.svarint(c1 - c0);
+    }
+    int64_t prev_node = 0;
+    for (uint32_t node : h_.wedge_node) {
+      w.svarint(int64_t(node) - prev_node);
+      prev_node = node;
+    }
+    for (uint32_t p : h_.wedge_parent) w.varint(p == kNone ? 0 : 1 + uint64_t(sk_.wedge_rank[p]));
+    return std::move(w.bytes);
+  }
+
+  Status write_stream(std::vector<uint8_t>* out) {
+    const uint32_t I = h_.node_count - h_.leaf_count, F = a_.mesh.face_count();
+    // Faces by group: 0 = removed by no collapse, s + 1 = removed by streaming step s.
+    group_first_.assign(size_t(I) + 2, 0);
+    auto group_of = [&](uint32_t f) {
+      const uint32_t d = h_.face_death[f];
+      return d == kNone ? 0u : I - sk_.order_pos[d - h_.leaf_count];  // = s + 1
+    };
+    for (uint32_t f = 0; f < F; ++f) ++group_first_[group_of(f) + 1];
+    for (uint32_t g = 0; g <= I; ++g) group_first_[g + 1] += group_first_[g];
+    group_faces_.assign(F, 0);
+    std::vector<uint32_t> fill(group_first_.begin(), group_first_.end() - 1);
+    for (uint32_t f = 0; f < F; ++f) group_faces_[fill[group_of(f)]++] = f;
+
+    const std::vector<uint32_t> ends = chunk_ends(I, o_.first_chunk_collapses);
+    ByteWriter dir;
+    dir.u32(uint32_t(ends.size()));
+    std::vector<uint8_t> frames;
+    uint32_t begin = 0;
+    for (uint32_t end : ends) {
+      std::vector<uint8_t> raw = write_chunk(begin, end);
+      const size_t before = frames.size();
+      SEMISIMP_RETURN_IF_ERROR(zstd_compress(raw, o_.zstd_level, &frames));
+      const size_t stored = frames.size() - before;
+      dir.u32(end);
+      dir.u32(group_first_[end + 1]);
+      dir.u32(uint32_t(raw.size()));
+      dir.u32(uint32_t(stored));
+      dir.u32(crc32c(frames.data() + before, stored));
+      begin = end;
+    }
+    dir.u32(crc32c(dir.bytes.data(), dir.bytes.size()));
+    *out = std::move(dir.bytes);
+    out->insert(out->end(), frames.begin(), frames.end());
+    return Status::Ok();
+  }
+
+  void put_float(uint32_t stream, float v) { s_[stream].f32(v); }
+
+  void write_node(uint32_t x) {
+    const uint32_t p = sk_.parent[x];
+    const size_t xi = size_t(x);
+    if (!quantized_) {
+      for (int k = 0; k < 3; ++k) put_float(kStreamPosition, h_.positions[3 * xi + size_t(k)]);
+      put_float(kStreamError, h_.error_bound[xi]);
+      put_float(kStreamQslim, h_.qslim_error[xi]);
+      for (int k = 0; k < 4; ++k) put_float(kStreamSphere, h_.spheres[4 * xi + size_t(k)]);
+      for (int k = 0; k < 4; ++k) put_float(kStreamCone, h_.cones[4 * xi + size_t(k)]);
+      return;
+    }
+    ByteWriter& pos = s_[kStreamPosition];
+    for (int k = 0; k < 3; ++k) {
+      const int64_t qx = qpos_[3 * xi + size_t(k)];
+      if (p == kNone) {
+        pos.varint(uint64_t(qx));
+        continue;
+      }
+      const int64_t qp = qpos_[3 * size_t(p) + size_t(k)];
+      const uint32_t first = h_.children[2 * size_t(p)];
+      if (first == x) pos.svarint(qx - qp);
+      else pos.svarint(qx - (2 * qp - int64_t(qpos_[3 * size_t(first) + size_t(k)])));
+    }
+    const uint32_t mb = q_.mantissa_bits;
+    uint32_t code = 0;
+    encode_scalar(h_.error_bound[xi], mb, &code);  // range checked in prepare: finite, small
+    s_[kStreamError].varint(code);
+    encode_scalar(h_.qslim_error[xi], mb, &code);
+    s_[kStreamQslim].varint(code);
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const float c = h_.spheres[4 * xi + size_t(k)];
+      const uint32_t qc = q_.pos[k].quantize(c);
+      s_[kStreamSphere].svarint(int64_t(qc) - int64_t(qpos_[3 * xi + size_t(k)]));
+      const double e = double(c) - double(q_.pos[k].dequantize(qc));
+      d2 += e * e;
+    }
+    encode_scalar(round_up_to_float(double(h_.spheres[4 * xi + 3]) + std::sqrt(d2)), mb, &code);
+    s_[kStreamSphere].varint(code);
+    const float* axis = &h_.cones[4 * xi];
+    uint32_t u = 0, v = 0;
+    oct_encode(axis, q_.cone_bits, &u, &v);
+    float decoded[3];
+    oct_decode(u, v, q_.cone_bits, decoded);
+    s_[kStreamCone].varint(u);
+    s_[kStreamCone].varint(v);
+    s_[kStreamCone].varint(encode_cone_cos(widen_cone(axis, h_.cones[4 * xi + 3], decoded)));
+  }
+
+  void write_wedge(uint32_t w) {
+    const WedgeAttributes &mw = a_.mesh.wedges, &iw = h_.interior_wedges;
+    const uint32_t mask = a_.mesh.attributes, p = h_.wedge_parent[w];
+    if (mask & kAttrNormal) {
+      if (!quantized_) {
+        for (int k = 0; k < 3; ++k) put_float(kStreamNormal, attr(mw.normals, iw.normals, w, 3)[k]);
+      } else {
+        for (int k = 0; k < 2; ++k) {
+          const int64_t c = qnormal_[2 * size_t(w) + size_t(k)];
+          if (p == kNone) s_[kStreamNormal].varint(uint64_t(c));
+          else s_[kStreamNormal].svarint(c - int64_t(qnormal_[2 * size_t(p) + size_t(k)]));
+        }
+      }
+    }
+    for (int set = 0; set < 2; ++set) {
+      if (!(mask & (set ? kAttrUV1 : kAttrUV0))) continue;
+      const uint32_t stream = set ? kStreamUV1 : kStreamUV0;
+      if (!quantized_) {
+        for (int k = 0; k < 2; ++k) put_float(stream, attr(set ? mw.uv1 : mw.uv0, set ? iw.uv1 : iw.uv0, w, 2)[k]);
+        continue;
+      }
+      for (int k = 0; k < 2; ++k) {
+        const int64_t c = quv_[set][2 * size_t(w) + size_t(k)];
+        if (p == kNone) s_[stream].varint(uint64_t(c));
+        else s_[stream].svarint(c - int64_t(quv_[set][2 * size_t(p) + size_t(k)]));
+      }
+    }
+    if (mask & kAttrColor)
+      for (int k = 0; k < 4; ++k) put_float(kStreamColor, attr(mw.colors, iw.colors, w, 4)[k]);
+    if (mask & kAttrJoints) {
+      const uint32_t Wm = a_.mesh.wedge_count();
+      const uint16_t* j = w < Wm ? &mw.joints[4 * size_t(w)] : &iw.joints[4 * size_t(w - Wm)];
+      for (int k = 0; k < 4; ++k) s_[kStreamJoints].u16(j[k]);
+    }
+    if (mask & kAttrWeights)
+      for (int k = 0; k < 4; ++k) put_float(kStreamWeights, attr(mw.weights, iw.weights, w, 4)[k]);
+  }
+
+  /// Corner k of face f: its leaf's depth-first index and its rank among the leaf's wedges.
+  uint32_t dfs_of(uint32_t w) const { return sk_.lo[h_.wedge_node[w]]; }
+
+  void write_face(uint32_t f, uint32_t split, int64_t* prev_id) {
+    s_[kStreamFaceId].svarint(int64_t(f) - *prev_id - 1);
+    *prev_id = f;
+    s_[kStreamFaceMaterial].varint(a_.mesh.face_material[f]);
+    const uint32_t* w = &a_.mesh.corners[3 * size_t(f)];
+    ByteWriter& out = s_[kStreamFaceCorner];
+    if (split != kNone) {
+      const uint32_t a = h_.children[2 * size_t(split)], b = h_.children[2 * size_t(split) + 1];
+      int ia = -1, ib = -1, na = 0, nb = 0;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t d = dfs_of(w[k]);
+        if (d >= sk_.lo[a] && d < sk_.hi[a]) { ia = k; ++na; }
+        if (d >= sk_.lo[b] && d < sk_.hi[b]) { ib = k; ++nb; }
+      }
+      if (na == 1 && nb == 1) {
+        const int io = 3 - ia - ib;
+        s_[kStreamFaceSymbol].u8(uint8_t(ia * 2 + (ib == (ia + 1) % 3 ? 0 : 1)));
+        out.varint(dfs_of(w[ia]) - sk_.lo[a]);
+        out.varint(sk_.wedge_rank[w[ia]]);
+        out.varint(dfs_of(w[ib]) - sk_.lo[b]);
+        out.varint(sk_.wedge_rank[w[ib]]);
+        out.svarint(int64_t(dfs_of(w[io])) - int64_t(dfs_of(w[ia])));
+        out.varint(sk_.wedge_rank[w[io]]);
+        return;
+      }
+    }
+    s_[kStreamFaceSymbol].u8(kSymbolRaw);
+    int64_t ref = split == kNone ? 0 : sk_.lo[split];
+    for (int k = 0; k < 3; ++k) {
+      const int64_t d = dfs_of(w[k]);
+      out.svarint(d - ref);
+      out.varint(sk_.wedge_rank[w[k]]);
+      ref = d;
+    }
+  }
+
+  std::vector<uint8_t> write_chunk(uint32_t s0, uint32_t s1) {
+    for (ByteWriter& s : s_) s.bytes.clear();
+    const uint32_t t0 = s0 == 0 ? 0 : sk_.intro_end(s0), t1 = sk_.intro_end(s1);
+    for (uint32_t t = t0; t < t1; ++t) {
+      const uint32_t x = sk_.intro[t];
+      write_node(x);
+      for (uint32_t i = sk_.wedge_first[x]; i < sk_.wedge_first[x + 1]; ++i) write_wedge(sk_.wedge_list[i]);
+    }
+    int64_t prev_id = -1;
+    auto write_group = [&](uint32_t g, uint32_t split) {
+      s_[kStreamFaceGroup].varint(group_first_[g + 1] - group_first_[g]);
+      for (uint32_t i = group_first_[g]; i < group_first_[g + 1]; ++i) write_face(group_faces_[i], split, &prev_id);
+    };
+    if (s0 == 0) write_group(0, kNone);
+    for (uint32_t s = s0; s < s1; ++s) write_group(s + 1, sk_.step_node(h_.order, s));
+
+    ByteWriter raw;
+    for (uint32_t k = 0; k < kStreamCount; ++k) raw.u32(uint32_t(s_[k].bytes.size()));
+    for (uint32_t k = 0; k < kStreamCount; ++k) {
+      size_t width = 0;
+      const std::vector<uint8_t>& b = s_[k].bytes;
+      if (fixed_width(k, quantized_, &width) && !b.empty()) {
+        const size_t at = raw.bytes.size();
+        raw.bytes.resize(at + b.size());
+        shuffle_bytes(b.data(), b.size() / width, width, raw.bytes.data() + at);
+      } else {
+        raw.raw(b.data(), b.size());
+      }
+    }
+    return std::move(raw.bytes);
+  }
+
+  const Asset& a_;
+  const Hierarchy& h_;
+  const EncodeOptions& o_;
+  const bool quantized_;
+  Skeleton sk_;
+  Quant q_;
+  std::vector<uint32_t> qpos_, qnormal_, quv_[2];
+  std::vector<uint32_t> group_first_, group_faces_;
+  ByteWriter s_[kStreamCount];
+};
+
+}  // namespace
+
+Status encode_packed(const Asset& a, const EncodeOptions& o, std::vector<uint8_t>* out) {
+  if (o.quantize) {
+    // Scalars must survive rounding up (a value within 2^-M of FLT_MAX would not).
+    const uint32_t mb = o.scalar_mantissa_bits;
+    uint32_t code;
+    const Hierarchy& h = a.hierarchy;
+    for (uint32_t n = 0; n < h.node_count; ++n) {
+      const float r = h.spheres[4 * size_t(n) + 3];
+      if (!encode_scalar(h.error_bound[n], mb, &code) || !encode_scalar(h.qslim_error[n], mb, &code) ||
+          !encode_scalar(r * 2 + 1, mb, &code))
+        return make_error(StatusCode::kInvalidArgument, "node %u: error, quadric error or radius too large to quantize", n);
+    }
+  }
+  return PackedEncoder(a, o).run(out);
+}
+
+}  // namespace semisimp::format::detail

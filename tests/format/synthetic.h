@@ -1,0 +1,42 @@
+// Synthetic .lodh assets for the format tests: a height-field grid mesh with a UV seam,
+// two materials and every attribute, and a binary simplification hierarchy over it built
+// by pairing neighbouring nodes along x and y alternately (a balanced kd-tree, the shape a
+// quadric-collapse builder produces on a regular surface). Everything is computed with
+// integer hashing, + − × ÷ and sqrt only, so the asset is bit-identical on every IEEE-754
+// platform (the golden files depend on that).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "semisimp/format.h"
+
+namespace semisimp::format::test {
+
+struct SyntheticOptions {
+  uint32_t nx = 9, ny = 7;         ///< grid vertices per row / column (>= 2 each)
+  uint32_t attributes = kAttrAll;  ///< which wedge attributes to generate
+  bool seam = true;                ///< a UV seam down the middle column (extra wedges)
+  uint32_t components = 1;         ///< copies of the grid side by side (one tree each)
+  /// Stop merging after this many collapses (kNone: run to one root per component). A
+  /// partial hierarchy has several roots and faces no collapse removes.
+  uint32_t max_collapses = kNone;
+  /// Reorder the order list randomly (keeping children first), as an editor would.
+  bool shuffle_order = false;
+  bool quadrics = true;
+  bool extras = true;  ///< partitions, journal, metadata, a texture
+  uint64_t seed = 1;
+};
+
+Asset make_synthetic(const SyntheticOptions& options = {});
+
+/// The faces alive at the cut of `asset` after the first `lod_position` collapses, as cut
+/// wedge triples (corners mapped up the wedge hierarchy). Uses only loaded data, so it
+/// also works on a Prefix's asset at its lod_position().
+std::vector<uint32_t> cut_faces(const Asset& asset, uint32_t lod_position);
+
+/// Human-readable first difference between two assets ("" if equal).
+std::string first_difference(const Asset& a, const Asset& b);
+
+}  // namespace semisimp::format::test

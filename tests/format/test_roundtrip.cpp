@@ -1,0 +1,415 @@
+// Round trips: exact layouts reproduce the asset bit for bit; the quantized layout keeps
+// every id and every unquantized value exactly and each quantized value within the bound
+// docs/format.md states (bounds conservative where they must be: errors, spheres, cones).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "semisimp/format.h"
+#include "synthetic.h"
+
+namespace semisimp::format::test {
+namespace {
+
+std::vector<uint8_t> encode_or_die(const Asset& a, const EncodeOptions& o) {
+  std::vector<uint8_t> bytes;
+  Status s = encode(a, o, &bytes);
+  EXPECT_TRUE(s.ok()) << s.to_string();
+  return bytes;
+}
+
+Asset decode_or_die(const std::vector<uint8_t>& bytes) {
+  StatusOr<Asset> d = decode(bytes.data(), bytes.size());
+  EXPECT_TRUE(d.ok()) << d.status().to_string();
+  return d.ok() ? std::move(d).value() : Asset();
+}
+
+EncodeOptions packed(bool quantize) {
+  EncodeOptions o;
+  o.layout = Layout::kPacked;
+  o.quantize = quantize;
+  return o;
+}
+EncodeOptions flat() {
+  EncodeOptions o;
+  o.layout = Layout::kFlat;
+  return o;
+}
+
+std::vector<SyntheticOptions> variety() {
+  std::vector<SyntheticOptions> v;
+  v.push_back({});
+  SyntheticOptions s;
+  s.shuffle_order = true;
+  s.seed = 3;
+  v.push_back(s);
+  s = {};
+  s.components = 3;
+  s.nx = 5;
+  s.ny = 4;
+  v.push_back(s);
+  s = {};
+  s.max_collapses = 20;  // partial: several roots, faces no collapse removes
+  s.shuffle_order = true;
+  v.push_back(s);
+  s = {};
+  s.attributes = 0;
+  s.seam = false;
+  s.quadrics = false;
+  s.extras = false;
+  v.push_back(s);
+  s = {};
+  s.attributes = kAttrNormal | kAttrUV1 | kAttrJoints;
+  s.nx = 2;
+  s.ny = 2;
+  v.push_back(s);
+  s = {};
+  s.max_collapses = 0;  // leaves only
+  v.push_back(s);
+  return v;
+}
+
+TEST(RoundTrip, SyntheticAssetsAreValid) {
+  for (const SyntheticOptions& so : variety()) {
+    Status s = validate(make_synthetic(so));
+    EXPECT_TRUE(s.ok()) << s.to_string();
+  }
+}
+
+TEST(RoundTrip, FlatIsBitExact) {
+  for (const SyntheticOptions& so : variety()) {
+    const Asset a = make_synthetic(so);
+    const Asset d = decode_or_die(encode_or_die(a, flat()));
+    EXPECT_EQ(first_difference(a, d), "");
+  }
+}
+
+TEST(RoundTrip, PackedExactIsBitExact) {
+  for (const SyntheticOptions& so : variety()) {
+    const Asset a = make_synthetic(so);
+    EncodeOptions o = packed(false);
+    o.first_chunk_collapses = 3;  // many chunks
+    const Asset d = decode_or_die(encode_or_die(a, o));
+    EXPECT_EQ(first_difference(a, d), "");
+  }
+}
+
+TEST(RoundTrip, EmptyAssetInEveryLayout) {
+  Asset a;
+  for (const EncodeOptions& o : {flat(), packed(false), packed(true)}) {
+    const Asset d = decode_or_die(encode_or_die(a, o));
+    EXPECT_EQ(first_difference(a, d), "");
+    EXPECT_EQ(d.hierarchy.node_count, 0u);
+  }
+}
+
+TEST(RoundTrip, SpecialFloatBitsSurviveExactLayouts) {
+  Asset a = make_synthetic({});
+  a.hierarchy.qslim_error[a.hierarchy.leaf_count] = -0.0f;
+  a.mesh.wedges.uv0[0] = 1e-40f;  // denormal
+  a.hierarchy.interior_wedges.colors[1] = -3.0e38f;
+  for (const EncodeOptions& o : {flat(), packed(false)}) {
+    const Asset d = decode_or_die(encode_or_die(a, o));
+    EXPECT_EQ(first_difference(a, d), "");
+  }
+}
+
+TEST(RoundTrip, EncodingIsDeterministic) {
+  const Asset a = make_synthetic({});
+  for (const EncodeOptions& o : {flat(), packed(false), packed(true)}) EXPECT_EQ(encode_or_die(a, o), encode_or_die(a, o));
+}
+
+// ---- quantized bounds -------------------------------------------------------------------
+
+double ulp(float v) { return double(std::nextafter(std::fabs(v), INFINITY)) - double(std::fabs(v)); }
+
+/// Angle between two vectors, accurate for tiny angles (atan2 of |a×b| and a·b).
+double angle(const float* a, const float* b) {
+  const double cx = double(a[1]) * b[2] - double(a[2]) * b[1], cy = double(a[2]) * b[0] - double(a[0]) * b[2],
+               cz = double(a[0]) * b[1] - double(a[1]) * b[0];
+  const double d = double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2];
+  return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), d);
+}
+
+struct Bounds {
+  double step[3];  // position grid steps
+};
+
+Bounds position_steps(const Asset& a, uint32_t bits) {
+  Bounds b{};
+  const Hierarchy& h = a.hierarchy;
+  for (int k = 0; k < 3; ++k) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (uint32_t n = 0; n < h.node_count; ++n)
+      for (float v : {h.positions[3 * n + k], h.spheres[4 * n + k]}) {
+        lo = std::min(lo, double(v));
+        hi = std::max(hi, double(v));
+      }
+    b.step[k] = (hi - lo) / double((1u << bits) - 1) * (1 + 1e-6);
+  }
+  return b;
+}
+
+void expect_within_bounds(const Asset& a, const Asset& d, const EncodeOptions& o) {
+  const Hierarchy &ha = a.hierarchy, &hd = d.hierarchy;
+  // Ids and unquantized data: exact.
+  EXPECT_EQ(ha.children, hd.children);
+  EXPECT_EQ(ha.parent, hd.parent);
+  EXPECT_EQ(ha.order, hd.order);
+  EXPECT_EQ(ha.wedge_node, hd.wedge_node);
+  EXPECT_EQ(ha.wedge_parent, hd.wedge_parent);
+  EXPECT_EQ(ha.face_death, hd.face_death);
+  EXPECT_EQ(a.mesh.wedge_vertex, d.mesh.wedge_vertex);
+  EXPECT_EQ(a.mesh.corners, d.mesh.corners);
+  EXPECT_EQ(a.mesh.face_material, d.mesh.face_material);
+  EXPECT_EQ(a.mesh.wedges.colors, d.mesh.wedges.colors);
+  EXPECT_EQ(a.mesh.wedges.joints, d.mesh.wedges.joints);
+  EXPECT_EQ(a.mesh.wedges.weights, d.mesh.wedges.weights);
+  EXPECT_EQ(ha.interior_wedges.colors, hd.interior_wedges.colors);
+  EXPECT_EQ(ha.interior_wedges.joints, hd.interior_wedges.joints);
+  EXPECT_EQ(ha.interior_wedges.weights, hd.interior_wedges.weights);
+  EXPECT_EQ(ha.quadrics, hd.quadrics);
+  EXPECT_TRUE(a.mesh.materials == d.mesh.materials);
+  EXPECT_TRUE(a.partitions == d.partitions);
+  EXPECT_EQ(a.journal, d.journal);
+  EXPECT_TRUE(a.metadata == d.metadata);
+
+  const Bounds b = position_steps(a, o.position_bits);
+  const double rel = std::ldexp(1.0, -int(o.scalar_mantissa_bits));
+  int worst_axis_checked = 0;
+  for (uint32_t n = 0; n < ha.node_count; ++n) {
+    for (int k = 0; k < 3; ++k) {
+      const float x = ha.positions[3 * n + k], y = hd.positions[3 * n + k];
+      ASSERT_LE(std::fabs(double(x) - double(y)), 0.5 * b.step[k] + ulp(x)) << "node " << n << " axis " << k;
+      ++worst_axis_checked;
+    }
+    // Error bounds: rounded up, relative error below 2^-M.
+    const double e = ha.error_bound[n], ed = hd.error_bound[n];
+    ASSERT_GE(ed, e) << "node " << n;
+    ASSERT_LE(ed, e * (1 + rel) + 1e-45) << "node " << n;
+    const double q = std::fabs(ha.qslim_error[n]), qd = std::fabs(hd.qslim_error[n]);
+    ASSERT_GE(qd, q);
+    ASSERT_LE(qd, q * (1 + rel) + 1e-45);
+    // Spheres: the decoded sphere contains the original one.
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double dc = double(ha.spheres[4 * n + k]) - double(hd.spheres[4 * n + k]);
+      ASSERT_LE(std::fabs(dc), 0.5 * b.step[k] + ulp(ha.spheres[4 * n + k]));
+      d2 += dc * dc;
+    }
+    ASSERT_GE(double(hd.spheres[4 * n + 3]), double(ha.spheres[4 * n + 3]) + std::sqrt(d2)) << "node " << n;
+    // Cones: the decoded cone contains the original one.
+    const float* ca = &ha.cones[4 * n];
+    const float* cd = &hd.cones[4 * n];
+    if (cd[3] > -1) {
+      ASSERT_GT(ca[3], -1.0f);
+      const double theta = std::acos(double(ca[3])), theta_d = std::acos(double(cd[3]));
+      ASSERT_GE(theta_d + 1e-12, theta + angle(ca, cd)) << "node " << n;
+      // Not much wider: the axis error, the sin(θ/2) code step, the 1e-6 rad slack.
+      const double widening = 1.5 * 2.0 / double((1u << o.cone_bits) - 1) + 2.0 / 65535 / std::cos(theta_d / 2) + 2e-6;
+      ASSERT_LE(theta_d - theta, widening) << "node " << n;
+    }
+  }
+  EXPECT_EQ(worst_axis_checked, int(3 * ha.node_count));
+  // Mesh positions are the leaves' rows.
+  EXPECT_EQ(0, std::memcmp(d.mesh.positions.data(), hd.positions.data(), d.mesh.positions.size() * 4));
+  // Normals: octahedral; angular error bound of docs/format.md.
+  const double normal_bound = 1.5 * 2.0 / double((1u << o.normal_bits) - 1);
+  for (const auto& [orig, dec] : {std::pair{&a.mesh.wedges.normals, &d.mesh.wedges.normals},
+                                  std::pair{&ha.interior_wedges.normals, &hd.interior_wedges.normals}}) {
+    ASSERT_EQ(orig->size(), dec->size());
+    for (size_t i = 0; i < orig->size(); i += 3) ASSERT_LE(angle(&(*orig)[i], &(*dec)[i]), normal_bound) << "wedge " << i / 3;
+  }
+  // UVs: half a step of their box.
+  for (int set = 0; set < 2; ++set) {
+    const std::vector<float>* parts_a[2] = {set ? &a.mesh.wedges.uv1 : &a.mesh.wedges.uv0,
+                                             set ? &ha.interior_wedges.uv1 : &ha.interior_wedges.uv0};
+    const std::vector<float>* parts_d[2] = {set ? &d.mesh.wedges.uv1 : &d.mesh.wedges.uv0,
+                                             set ? &hd.interior_wedges.uv1 : &hd.interior_wedges.uv0};
+    for (int k = 0; k < 2; ++k) {
+      double lo = INFINITY, hi = -INFINITY;
+      for (auto* p : parts_a)
+        for (size_t i = size_t(k); i < p->size(); i += 2) {
+          lo = std::min(lo, double((*p)[i]));
+          hi = std::max(hi, double((*p)[i]));
+        }
+      const double step = (hi - lo) / double((1u << o.uv_bits) - 1) * (1 + 1e-6);
+      for (int part = 0; part < 2; ++part) {
+        ASSERT_EQ(parts_a[part]->size(), parts_d[part]->size());
+        for (size_t i = size_t(k); i < parts_a[part]->size(); i += 2)
+          ASSERT_LE(std::fabs(double((*parts_a[part])[i]) - double((*parts_d[part])[i])), 0.5 * step + ulp((*parts_a[part])[i]));
+      }
+    }
+  }
+}
+
+TEST(RoundTrip, QuantizedStaysWithinStatedBounds) {
+  for (const SyntheticOptions& so : variety()) {
+    const Asset a = make_synthetic(so);
+    EncodeOptions o = packed(true);
+    o.first_chunk_collapses = 4;
+    const Asset d = decode_or_die(encode_or_die(a, o));
+    expect_within_bounds(a, d, o);
+  }
+}
+
+TEST(RoundTrip, QuantizedBoundsHoldAtOtherBitDepths) {
+  const Asset a = make_synthetic({.nx = 12, .ny = 10, .shuffle_order = true});
+  for (uint32_t bits : {8u, 11u, 20u, 24u}) {
+    EncodeOptions o = packed(true);
+    o.position_bits = bits;
+    o.uv_bits = std::max(8u, bits);
+    o.normal_bits = std::min(16u, std::max(6u, bits - 2));
+    o.cone_bits = std::min(16u, std::max(6u, bits - 4));
+    o.scalar_mantissa_bits = std::min(23u, std::max(4u, bits - 6));
+    const Asset d = decode_or_die(encode_or_die(a, o));
+    expect_within_bounds(a, d, o);
+  }
+}
+
+TEST(RoundTrip, QuantizedDecodeKeepsErrorBoundsMonotone) {
+  const Asset a = make_synthetic({.nx = 16, .ny = 16});
+  EncodeOptions o = packed(true);
+  o.scalar_mantissa_bits = 4;  // coarse rounding: monotone only because it rounds up
+  const Asset d = decode_or_die(encode_or_die(a, o));
+  EXPECT_TRUE(validate(d).ok());
+  const Hierarchy& h = d.hierarchy;
+  for (uint32_t n = h.leaf_count; n < h.node_count; ++n)
+    for (int k = 0; k < 2; ++k) EXPECT_GE(h.error_bound[n], h.error_bound[h.children[2 * n + k]]);
+}
+
+TEST(RoundTrip, OctahedralNormalErrorBound) {
+  // The bound docs/format.md states for normals: 1.5 × 2/(2^bits − 1) radians.
+  uint64_t x = 12345;
+  for (uint32_t bits : {6u, 8u, 12u, 16u}) {
+    Asset a;
+    a.mesh.attributes = kAttrNormal;
+    a.mesh.materials.resize(1);
+    const uint32_t count = 4000;
+    for (uint32_t v = 0; v < count; ++v) {
+      float n[3];
+      double len = 0;
+      do {
+        for (float& c : n) {
+          x = x * 6364136223846793005ull + 1442695040888963407ull;
+          c = float(double(x >> 11) / double(1ull << 53) * 2 - 1);
+        }
+        len = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
+      } while (len < 0.1 || len > 1);
+      for (float& c : n) c = float(c / len);
+      a.mesh.positions.insert(a.mesh.positions.end(), {float(v), 0, 0});
+      a.mesh.wedge_vertex.push_back(v);
+      a.mesh.wedges.normals.insert(a.mesh.wedges.normals.end(), n, n + 3);
+      a.hierarchy.children.insert(a.hierarchy.children.end(), {kNone, kNone});
+      a.hierarchy.parent.push_back(kNone);
+      a.hierarchy.positions.insert(a.hierarchy.positions.end(), {float(v), 0, 0});
+      a.hierarchy.error_bound.push_back(0);
+      a.hierarchy.qslim_error.push_back(0);
+      a.hierarchy.spheres.insert(a.hierarchy.spheres.end(), {float(v), 0, 0, 0});
+      a.hierarchy.cones.insert(a.hierarchy.cones.end(), {n[0], n[1], n[2], 0.5f});
+      a.hierarchy.wedge_node.push_back(v);
+      a.hierarchy.wedge_parent.push_back(kNone);
+    }
+    a.hierarchy.leaf_count = a.hierarchy.node_count = count;
+    EncodeOptions o = packed(true);
+    o.normal_bits = bits;
+    o.cone_bits = bits;
+    const Asset d = decode_or_die(encode_or_die(a, o));
+    double worst = 0;
+    for (uint32_t v = 0; v < count; ++v) worst = std::max(worst, angle(&a.mesh.wedges.normals[3 * v], &d.mesh.wedges.normals[3 * v]));
+    EXPECT_LE(worst, 1.5 * 2.0 / double((1u << bits) - 1)) << bits << " bits";
+    expect_within_bounds(a, d, o);
+  }
+}
+
+// ---- encode refuses what validate refuses --------------------------------------------
+
+TEST(Encode, RefusesInvalidAssetsAndOptions) {
+  const Asset good = make_synthetic({});
+  std::vector<uint8_t> out;
+  Asset bad = good;
+  bad.hierarchy.children[2 * bad.hierarchy.leaf_count] = 100000;
+  Status s = encode(bad, {}, &out);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("out of range"), std::string::npos) << s.message();
+
+  EncodeOptions o;
+  o.position_bits = 30;
+  EXPECT_EQ(encode(good, o, &out).code(), StatusCode::kInvalidArgument);
+  o = {};
+  o.zstd_level = 0;
+  EXPECT_EQ(encode(good, o, &out).code(), StatusCode::kInvalidArgument);
+  o = {};
+  o.first_chunk_collapses = 0;
+  EXPECT_EQ(encode(good, o, &out).code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(encode(good, {}, nullptr).code(), StatusCode::kInvalidArgument);
+}
+
+// ---- validate ------------------------------------------------------------------------
+
+struct Breakage {
+  const char* name;
+  void (*apply)(Asset&);
+  const char* expect_in_message;
+};
+
+TEST(Validate, NamesEachViolation) {
+  const Asset good = make_synthetic({});
+  const uint32_t L = good.hierarchy.leaf_count;
+  ASSERT_TRUE(validate(good).ok());
+  const Breakage cases[] = {
+      {"child out of range", [](Asset& a) { a.hierarchy.children[2 * a.hierarchy.leaf_count + 1] = a.hierarchy.node_count; }, "out of range"},
+      {"self child", [](Asset& a) { a.hierarchy.children[2 * a.hierarchy.leaf_count] = a.hierarchy.leaf_count; }, "own child"},
+      {"cycle", [](Asset& a) {
+         // Root r adopts its own child's child slot: r -> c -> r.
+         Hierarchy& h = a.hierarchy;
+         const uint32_t r = h.order.back(), c = h.children[2 * r];
+         h.children[2 * c] = r;
+       }, "cycle"},
+      {"two parents", [](Asset& a) { Hierarchy& h = a.hierarchy; h.children[2 * h.order[1]] = h.children[2 * h.order[0]]; }, "child of both"},
+      {"leaf with children", [](Asset& a) { a.hierarchy.children[0] = 1; }, "leaf 0 has children"},
+      {"order repeats", [](Asset& a) { a.hierarchy.order[1] = a.hierarchy.order[0]; }, "repeats"},
+      {"order violation", [](Asset& a) { std::swap(a.hierarchy.order.front(), a.hierarchy.order.back()); }, "children must come first"},
+      {"order has a leaf", [](Asset& a) { a.hierarchy.order[0] = 0; }, "not an interior node"},
+      {"parent mismatch", [](Asset& a) { a.hierarchy.parent[0] = kNone; }, "parent of node 0"},
+      {"wedge parent of wrong node", [](Asset& a) {
+         Hierarchy& h = a.hierarchy;
+         h.wedge_parent[0] = uint32_t(h.wedge_node.size() - 1);
+       }, "expected a wedge of node"},
+      {"corner not a mesh wedge", [](Asset& a) { a.mesh.corners[4] = a.mesh.wedge_count(); }, "expected a mesh wedge"},
+      {"face dies at a leaf", [](Asset& a) { a.hierarchy.face_death[2] = 0; }, "dies at node 0"},
+      {"material out of range", [](Asset& a) { a.mesh.face_material[0] = 2; }, "material 2"},
+      {"NaN position", [](Asset& a) { a.hierarchy.positions[3 * a.hierarchy.leaf_count] = NAN; }, "not finite"},
+      {"leaf position differs", [](Asset& a) { a.hierarchy.positions[4] += 1; }, "differs from the mesh vertex"},
+      {"negative radius", [](Asset& a) { a.hierarchy.spheres[4 * a.hierarchy.leaf_count + 3] = -1; }, "radius"},
+      {"cone cosine > 1", [](Asset& a) { a.hierarchy.cones[3] = 1.5f; }, "cone cosine"},
+      {"error not monotone", [](Asset& a) { a.hierarchy.error_bound[a.hierarchy.order[0]] = 0; a.hierarchy.error_bound[0] = 1; }, "not monotone"},
+      {"negative error", [](Asset& a) { a.hierarchy.error_bound[0] = -1; }, ">= 0"},
+      {"attribute size", [](Asset& a) { a.mesh.wedges.uv0.pop_back(); }, "uv0"},
+      {"mask bit without data", [](Asset& a) { a.mesh.attributes |= 64; }, "unknown bits"},
+      {"bad UTF-8 journal", [](Asset& a) { a.journal = "{\"x\":\"\xC3\x28\"}"; }, "UTF-8"},
+      {"partition face id", [](Asset& a) { a.partitions[0].ids.push_back(a.mesh.face_count()); }, "partition 0"},
+      {"partition node id", [](Asset& a) { a.partitions[1].ids.push_back(a.hierarchy.node_count); }, "partition 1"},
+      {"texcoord 2", [](Asset& a) { a.mesh.materials[0].texture_texcoord = 2; }, "texcoord"},
+      {"quadric size", [](Asset& a) { a.hierarchy.quadrics.pop_back(); }, "quadrics"},
+      {"leaf count", [](Asset& a) { a.hierarchy.leaf_count += 1; }, "leaf_count"},
+  };
+  (void)L;
+  for (const Breakage& b : cases) {
+    Asset a = good;
+    b.apply(a);
+    Status s = validate(a);
+    EXPECT_EQ(s.code(), StatusCode::kInvalidData) << b.name << ": " << s.to_string();
+    EXPECT_NE(s.message().find(b.expect_in_message), std::string::npos) << b.name << ": " << s.message();
+  }
+}
+
+TEST(Validate, AcceptsUserPartitionKindsUnchecked) {
+  Asset a = make_synthetic({});
+  a.partitions.push_back({"anything", 42, {0xFFFFFFF0u}});
+  EXPECT_TRUE(validate(a).ok());
+}
+
+}  // namespace
+}  // namespace semisimp::format::test

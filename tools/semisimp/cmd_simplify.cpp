@@ -1,0 +1,150 @@
+// `semisimp simplify IN -o OUT (--faces N | --ratio R | --error E)` and
+// `semisimp lods IN -o OUT.glb (--faces N1,N2,... | --ratios R1,R2,...)`: build the full
+// hierarchy once, then extract cuts of its automatic order list.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "cli.h"
+
+namespace semisimp::cli {
+
+namespace {
+
+Hierarchy build(const Globals& g, const Mesh& mesh) {
+  ProgressBar bar(g, "simplify");
+  BuildOptions options;
+  options.progress = bar.fn();
+  Hierarchy h = build_hierarchy(mesh, options);
+  bar.done();
+  return h;
+}
+
+/// The largest error bound among the nodes of a cut: how far, at most, any point of the
+/// original surface moved.
+float cut_error(const Hierarchy& h, const CutMapping& mapping) {
+  float e = 0.0f;
+  for (NodeId n : mapping.vertex_node) e = std::max(e, h.error_bound[n.value]);
+  return e;
+}
+
+uint32_t faces_for_ratio(const Mesh& mesh, double ratio) {
+  if (!(ratio > 0.0 && ratio <= 1.0))
+    throw Error(ErrorCode::kInvalidArgument, "--ratio: must be in (0, 1], got " + std::to_string(ratio));
+  return uint32_t(std::llround(double(mesh.face_count()) * ratio));
+}
+
+}  // namespace
+
+void add_simplify_command(CLI::App& app, Globals& g, Action& action) {
+  struct Args {
+    std::string in, out;
+    uint32_t faces = 0;
+    double ratio = 0, error = -1;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand(
+      "simplify", "Build the simplification hierarchy and write the cut at a face count, a ratio "
+                  "of the input's faces, or an error bound");
+  sub->add_option("IN", args->in, "Input mesh")->required();
+  sub->add_option("-o,--output", args->out, "Output mesh (.obj .ply .gltf .glb)")->required();
+  auto* f = sub->add_option("--faces", args->faces, "Target face count (the result has at most this many)");
+  auto* r = sub->add_option("--ratio", args->ratio, "Target as a fraction of the input's faces, in (0,1]");
+  auto* e = sub->add_option("--error", args->error,
+                            "Largest conservative error bound, as a fraction of the bounding-box "
+                            "diagonal (0.01 = 1%)");
+  f->excludes(r)->excludes(e);
+  r->excludes(e);
+  sub->callback([&g, &action, args, f, r, e] {
+    if (f->count() + r->count() + e->count() != 1)
+      throw CLI::ValidationError("simplify", "give exactly one of --faces, --ratio, --error");
+    action = [&g, args, f, r] {
+      Mesh mesh = load_mesh(g, args->in);
+      uint32_t k = 0;
+      Hierarchy h = build(g, mesh);
+      if (f->count()) {
+        k = position_for_face_count(h, args->faces);
+      } else if (r->count()) {
+        k = position_for_face_count(h, faces_for_ratio(mesh, args->ratio));
+      } else {
+        if (!(args->error >= 0.0) || !std::isfinite(args->error))
+          throw Error(ErrorCode::kInvalidArgument, "--error: must be a finite number >= 0");
+        float diag = compute_stats(mesh).diagonal();
+        k = position_for_error(h, float(args->error * double(diag)));
+      }
+      CutMapping mapping;
+      Mesh cut = extract_cut_at_position(h, mesh, k, &mapping);
+      export_mesh(cut, args->out);
+      float diag = compute_stats(mesh).diagonal();
+      float err = cut_error(h, mapping);
+      std::printf("wrote %s: %u faces, %u vertices (from %u faces; LOD position %u of %u; error bound %g = %.4g%% of diagonal)\n",
+                  args->out.c_str(), cut.face_count(), cut.vertex_count(), mesh.face_count(), k,
+                  uint32_t(h.order.size()), double(err), diag > 0 ? 100.0 * double(err / diag) : 0.0);
+      return int(kExitOk);
+    };
+  });
+}
+
+void add_lods_command(CLI::App& app, Globals& g, Action& action) {
+  struct Args {
+    std::string in, out;
+    std::vector<uint32_t> faces;
+    std::vector<double> ratios;
+    uint32_t viewport = 1080;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand(
+      "lods", "Write a discrete LOD chain as one glTF/GLB (MSFT_lod with MSFT_screencoverage hints)");
+  sub->add_option("IN", args->in, "Input mesh")->required();
+  sub->add_option("-o,--output", args->out, "Output (.glb or .gltf)")->required();
+  auto* f = sub->add_option("--faces", args->faces, "Face counts, finest first (e.g. 5000,1000,200)")->delimiter(',');
+  auto* r = sub->add_option("--ratios", args->ratios, "Fractions of the input's faces, finest first")->delimiter(',');
+  sub->add_option("--viewport", args->viewport,
+                  "Screen height in pixels the coverage hints assume (1 px error at the switch)");
+  f->excludes(r);
+  sub->callback([&g, &action, args, f, r] {
+    if ((f->count() > 0) + (r->count() > 0) != 1) throw CLI::ValidationError("lods", "give --faces or --ratios");
+    action = [&g, args, r] {
+      Mesh mesh = load_mesh(g, args->in);
+      std::vector<uint32_t> targets = args->faces;
+      if (r->count())
+        for (double ratio : args->ratios) targets.push_back(faces_for_ratio(mesh, ratio));
+      for (size_t i = 1; i < targets.size(); ++i)
+        if (targets[i] >= targets[i - 1])
+          throw Error(ErrorCode::kInvalidArgument, "--faces/--ratios: must be strictly decreasing");
+      if (args->viewport == 0) throw Error(ErrorCode::kInvalidArgument, "--viewport: must be > 0");
+      Hierarchy h = build(g, mesh);
+      float diag = compute_stats(mesh).diagonal();
+      std::vector<Mesh> lods;
+      std::vector<float> errors;
+      for (uint32_t target : targets) {
+        CutMapping mapping;
+        lods.push_back(extract_cut_at_position(h, mesh, position_for_face_count(h, target), &mapping));
+        errors.push_back(cut_error(h, mapping));
+      }
+      // MSFT_screencoverage[i] is the smallest screen-area fraction at which LOD i is shown.
+      // LOD i+1 may take over once its error projects to at most one pixel: with the object's
+      // diagonal spanning about sqrt(coverage)·H pixels, that is coverage <= (diag/(e·H))².
+      const double H = double(args->viewport);
+      std::vector<float> coverage(lods.size());
+      for (size_t i = 0; i < lods.size(); ++i) {
+        double c = 1.0 / (H * H);  // the last LOD: until the object is below a pixel
+        if (i + 1 < lods.size()) {
+          double e = std::max(double(errors[i + 1]), 1e-12);
+          c = std::min(1.0, std::pow(double(diag) / (e * H), 2.0));
+        }
+        if (i > 0) c = std::min(c, double(coverage[i - 1]) * 0.999);  // strictly decreasing
+        coverage[i] = float(c);
+      }
+      export_lod_chain(lods, coverage, args->out);
+      std::printf("wrote %s: %zu LODs\n", args->out.c_str(), lods.size());
+      for (size_t i = 0; i < lods.size(); ++i)
+        std::printf("  LOD%zu  %7u faces  error bound %-10.4g (%.4g%% of diagonal)  screen coverage >= %g\n", i,
+                    lods[i].face_count(), double(errors[i]), diag > 0 ? 100.0 * double(errors[i] / diag) : 0.0,
+                    double(coverage[i]));
+      return int(kExitOk);
+    };
+  });
+}
+
+}  // namespace semisimp::cli

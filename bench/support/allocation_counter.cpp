@@ -1,22 +1,23 @@
 // Peak-memory accounting for the benchmarks: the global operator new/delete family is
 // replaced (for the whole executable, shared libraries included, since the executable's
-// definitions win symbol resolution) by malloc/free wrappers that add and subtract
-// malloc_usable_size() of every block. OpenMesh and our library allocate through new;
-// meshoptimizer takes its allocator from meshopt_setAllocator, which is pointed here too.
-// Not seen: direct malloc calls (Embree's and TBB's own allocators, C code), which none of
-// the measured simplifiers uses for its working set.
+// definitions win symbol resolution) by malloc wrappers that count the bytes requested.
+// OpenMesh and our library allocate through new; meshoptimizer takes its allocator from
+// meshopt_setAllocator, which is pointed here too. Not seen: direct malloc calls (Embree's
+// and TBB's own allocators, C code), which none of the measured simplifiers uses for its
+// working set.
 //
-// Usable size rather than requested size because it is what the process actually holds
-// and because free() gets no size; both ends therefore agree exactly.
+// Requested sizes, kept in a 16-byte header before each block, rather than
+// malloc_usable_size(): glibc rounds large blocks to pages and moves its mmap threshold
+// with the history of the heap, so usable sizes would differ from run to run.
 //
 // Counts are kept per thread: a block is charged to the thread that allocates or frees it.
 // Other threads (TBB workers winding down after a parallel measure, the benchmark
-// library) otherwise add a few hundred bytes of noise to a peak; the measured methods all
-// run on the calling thread when TBB is capped at one thread, which is how peaks are taken.
-#include <malloc.h>
+// library) would otherwise add noise to a peak; the measured methods all run on the
+// calling thread when TBB is capped at one thread, which is how peaks are taken.
 #include <time.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 
@@ -31,33 +32,38 @@ namespace {
 thread_local int64_t t_current = 0;
 thread_local int64_t t_peak = 0;
 
-void note_alloc(void* p) {
-  if (!p) return;
-  t_current += int64_t(malloc_usable_size(p));
-  if (t_current > t_peak) t_peak = t_current;
-}
-
-void note_free(void* p) {
-  if (p) t_current -= int64_t(malloc_usable_size(p));
-}
-
-void* counted_malloc(size_t size) {
-  void* p = std::malloc(size ? size : 1);
-  note_alloc(p);
-  return p;
-}
+/// Before every block: what was asked for and where malloc's block starts.
+struct alignas(16) Header {
+  size_t size;
+  void* block;
+};
+static_assert(sizeof(Header) == 16);
 
 void* counted_aligned(size_t size, size_t alignment) {
-  if (alignment < sizeof(void*)) alignment = sizeof(void*);
-  void* p = nullptr;
-  if (posix_memalign(&p, alignment, size ? size : 1) != 0) return nullptr;
-  note_alloc(p);
+  if (alignment < alignof(Header)) alignment = alignof(Header);
+  // The header sits just below the returned pointer, which stays `alignment`-aligned.
+  const size_t offset = alignment >= sizeof(Header) ? alignment : sizeof(Header);
+  void* block = nullptr;
+  if (alignment == alignof(Header)) {
+    block = std::malloc(size + offset);
+  } else if (posix_memalign(&block, alignment, size + offset) != 0) {
+    block = nullptr;
+  }
+  if (!block) return nullptr;
+  char* p = static_cast<char*>(block) + offset;
+  reinterpret_cast<Header*>(p)[-1] = Header{size, block};
+  t_current += int64_t(size);
+  if (t_current > t_peak) t_peak = t_current;
   return p;
 }
 
+void* counted_malloc(size_t size) { return counted_aligned(size, alignof(Header)); }
+
 void counted_free(void* p) {
-  note_free(p);
-  std::free(p);
+  if (!p) return;
+  const Header h = reinterpret_cast<Header*>(p)[-1];
+  t_current -= int64_t(h.size);
+  std::free(h.block);
 }
 
 void* throwing(void* p) {

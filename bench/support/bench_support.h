@@ -46,7 +46,7 @@ Mesh loop_subdivide(const Mesh& mesh, uint32_t levels);
 
 /// Net bytes the calling thread has allocated through global operator new (and
 /// meshoptimizer's allocator, which install_allocation_counting() routes here) minus what
-/// it freed. Sizes are malloc_usable_size(). Per thread: see allocation_counter.cpp.
+/// it freed, in requested sizes. Per thread: see allocation_counter.cpp.
 int64_t allocated_bytes();
 /// Forgets the calling thread's running peak: from now on peak >= allocated_bytes().
 void reset_peak();

@@ -205,6 +205,7 @@ class PackedDecoder {
     }
     if (quantized_) {
       qpos_.assign(3 * N, 0);
+      codes_.assign(N, Codes());
       if (i.attributes & kAttrNormal) qnormal_.assign(2 * W, 0);
       if (i.attributes & kAttrUV0) quv_[0].assign(2 * W, 0);
       if (i.attributes & kAttrUV1) quv_[1].assign(2 * W, 0);
@@ -423,21 +424,31 @@ class PackedDecoder {
         h.positions[3 * xi + size_t(k)] = q_.pos[k].dequantize(uint32_t(q));
       }
       const uint32_t mb = q_.mantissa_bits;
-      SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamError, "error bound of node", x, mb, &h.error_bound[xi]));
-      SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamQslim, "quadric error of node", x, mb, &h.qslim_error[xi]));
+      const bool predict = p != kNone && x >= h.leaf_count;
+      Codes& cx = codes_[xi];
+      const Codes* cp = p != kNone ? &codes_[p] : nullptr;
+      SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamError, "error bound of node", x, mb, predict, cp ? cp->error : 0, &cx.error,
+                                      &h.error_bound[xi]));
+      SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamQslim, "quadric error of node", x, mb, false, 0, &cx.qslim,
+                                      &h.qslim_error[xi]));
       for (int k = 0; k < 3; ++k) {
         const int64_t q = int64_t(qpos_[3 * xi + size_t(k)]) + s_[kStreamSphere].svarint();
         if (q < 0 || q > q_.pos[k].max_q) return code_error(c, "sphere centre of node", x, q, q_.pos[k].max_q);
         h.spheres[4 * xi + size_t(k)] = q_.pos[k].dequantize(uint32_t(q));
       }
-      SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamSphere, "sphere radius of node", x, mb, &h.spheres[4 * xi + 3]));
+      SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamSphere, "sphere radius of node", x, mb, predict, cp ? cp->radius : 0,
+                                      &cx.radius, &h.spheres[4 * xi + 3]));
       const uint64_t max = (uint64_t(1) << q_.cone_bits) - 1;
-      const uint64_t u = s_[kStreamCone].varint(), v = s_[kStreamCone].varint();
-      if (u > max || v > max) return code_error(c, "cone axis of node", x, int64_t(std::max(u, v) & 0x7fffffff), max);
-      oct_decode(uint32_t(u), uint32_t(v), q_.cone_bits, &h.cones[4 * xi]);
-      const uint64_t cq = s_[kStreamCone].varint();
-      if (cq > kConeCodeMax) return code_error(c, "cone cosine of node", x, int64_t(cq & 0x7fffffff), kConeCodeMax);
-      h.cones[4 * xi + 3] = decode_cone_cos(uint32_t(cq));
+      uint32_t* cone_codes[3] = {&cx.cone_u, &cx.cone_v, &cx.cone_cos};
+      for (int k = 0; k < 3; ++k) {
+        const uint64_t limit = k < 2 ? max : kConeCodeMax;
+        const int64_t pc = !cp ? 0 : k == 0 ? cp->cone_u : k == 1 ? cp->cone_v : cp->cone_cos;
+        const int64_t q = cp ? pc + s_[kStreamCone].svarint() : int64_t(std::min<uint64_t>(s_[kStreamCone].varint(), uint64_t(1) << 40));
+        if (q < 0 || uint64_t(q) > limit) return code_error(c, k < 2 ? "cone axis of node" : "cone cosine of node", x, q, limit);
+        *cone_codes[k] = uint32_t(q);
+      }
+      oct_decode(cx.cone_u, cx.cone_v, q_.cone_bits, &h.cones[4 * xi]);
+      h.cones[4 * xi + 3] = decode_cone_cos(cx.cone_cos);
     }
     if (any_failed()) return stream_error(c, "node", x);
     if (x < h.leaf_count)
@@ -445,11 +456,15 @@ class PackedDecoder {
     return Status::Ok();
   }
 
-  Status scalar(uint32_t c, uint32_t stream, const char* what, uint32_t x, uint32_t mb, float* out) {
-    const uint64_t code = s_[stream].varint();
-    if (code > UINT32_MAX || !decode_scalar(uint32_t(code), mb, out))
-      return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: %s %u has code %llu, not a finite value", c, what,
-                        x, (unsigned long long)code);
+  /// A scalar code: raw, or (predict) a delta from the parent's code.
+  Status scalar(uint32_t c, uint32_t stream, const char* what, uint32_t x, uint32_t mb, bool predict, uint32_t parent_code,
+                uint32_t* code, float* out) {
+    const int64_t v = predict ? int64_t(parent_code) + s_[stream].svarint()
+                              : int64_t(std::min<uint64_t>(s_[stream].varint(), uint64_t(1) << 40));
+    if (v < 0 || v > int64_t(UINT32_MAX) || !decode_scalar(uint32_t(v), mb, out))
+      return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: %s %u has code %lld, not a finite value", c, what,
+                        x, (long long)v);
+    *code = uint32_t(v);
     return Status::Ok();
   }
 
@@ -513,15 +528,17 @@ class PackedDecoder {
   }
 
   /// A corner given by a depth-first leaf index and a rank among that leaf's wedges.
-  Status corner(uint32_t c, uint32_t f, int64_t dfs, uint64_t rank, uint32_t* out) const {
+  Status corner(uint32_t c, uint32_t split, int64_t dfs, uint64_t rank, uint32_t* out) const {
     if (dfs < 0 || dfs >= int64_t(sk_.leaf_count))
-      return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u has a corner at leaf index %lld, expected < %u",
-                        c, f, (long long)dfs, sk_.leaf_count);
+      return make_error(StatusCode::kInvalidData,
+                        "section STRM: chunk %u: a face of node %u's group has a corner at leaf index %lld, expected < %u", c,
+                        split, (long long)dfs, sk_.leaf_count);
     const uint32_t leaf = sk_.dfs_leaf[size_t(dfs)];
     const uint32_t count = sk_.wedge_first[leaf + 1] - sk_.wedge_first[leaf];
     if (rank >= count)
-      return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u: corner wedge rank %llu, vertex %u has %u wedges",
-                        c, f, (unsigned long long)rank, leaf, count);
+      return make_error(StatusCode::kInvalidData,
+                        "section STRM: chunk %u: a face of node %u's group has corner wedge rank %llu, vertex %u has %u wedges",
+                        c, split, (unsigned long long)rank, leaf, count);
     *out = sk_.wedge_list[sk_.wedge_first[leaf] + uint32_t(rank)];
     return Status::Ok();
   }
@@ -535,49 +552,52 @@ class PackedDecoder {
     Mesh& m = a_->mesh;
     const uint32_t F = info_.face_count;
     for (uint64_t i = 0; i < count; ++i) {
-      const int64_t id = *prev_id + 1 + s_[kStreamFaceId].svarint();
-      if (s_[kStreamFaceId].failed()) return stream_error(c, "face after", uint32_t(*prev_id));
-      if (id < 0 || id >= F)
-        return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face id %lld, expected < %u", c, (long long)id, F);
-      const uint32_t f = uint32_t(id);
-      if (m.corners[3 * size_t(f)] != kNone)
-        return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u appears twice", c, f);
-      *prev_id = id;
-      const uint64_t material = s_[kStreamFaceMaterial].varint();
       const uint8_t symbol = s_[kStreamFaceSymbol].u8();
-      if (any_failed()) return stream_error(c, "face", f);
-      if (material >= info_.material_count)
-        return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u has material %llu, material count is %u", c,
-                          f, (unsigned long long)material, info_.material_count);
+      if (s_[kStreamFaceSymbol].failed()) return stream_error(c, "face group of node", split);
       uint32_t w[3];
       ByteReader& in = s_[kStreamFaceCorner];
+      const uint32_t where = split;  // for messages: faces are named by their group until their id is known
       if (symbol < kSymbolRaw && split != kNone) {
         const int ia = symbol / 2, ib = symbol % 2 == 0 ? (ia + 1) % 3 : (ia + 2) % 3, io = 3 - ia - ib;
         const uint32_t a = a_->hierarchy.children[2 * size_t(split)], b = a_->hierarchy.children[2 * size_t(split) + 1];
         const uint64_t oa = in.varint(), ra = in.varint(), ob = in.varint(), rb = in.varint();
         const int64_t delta = in.svarint();
         const uint64_t ro = in.varint();
-        if (in.failed()) return stream_error(c, "face", f);
+        if (in.failed()) return stream_error(c, "face group of node", where);
         if (oa >= sk_.hi[a] - sk_.lo[a] || ob >= sk_.hi[b] - sk_.lo[b])
-          return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u: corner offset outside its child's subtree",
-                            c, f);
+          return make_error(StatusCode::kInvalidData,
+                            "section STRM: chunk %u: a face removed by node %u has a corner outside its child's subtree", c,
+                            split);
         const int64_t da = int64_t(sk_.lo[a] + oa), db = int64_t(sk_.lo[b] + ob);
-        SEMISIMP_RETURN_IF_ERROR(corner(c, f, da, ra, &w[ia]));
-        SEMISIMP_RETURN_IF_ERROR(corner(c, f, db, rb, &w[ib]));
-        SEMISIMP_RETURN_IF_ERROR(corner(c, f, da + delta, ro, &w[io]));
+        SEMISIMP_RETURN_IF_ERROR(corner(c, where, da, ra, &w[ia]));
+        SEMISIMP_RETURN_IF_ERROR(corner(c, where, db, rb, &w[ib]));
+        SEMISIMP_RETURN_IF_ERROR(corner(c, where, da + delta, ro, &w[io]));
       } else if (symbol == kSymbolRaw) {
         int64_t ref = split == kNone ? 0 : sk_.lo[split];
         for (int k = 0; k < 3; ++k) {
           const int64_t d = ref + in.svarint();
           const uint64_t rank = in.varint();
-          if (in.failed()) return stream_error(c, "face", f);
-          SEMISIMP_RETURN_IF_ERROR(corner(c, f, d, rank, &w[k]));
+          if (in.failed()) return stream_error(c, "face group of node", where);
+          SEMISIMP_RETURN_IF_ERROR(corner(c, where, d, rank, &w[k]));
           ref = d;
         }
       } else {
-        return make_error(StatusCode::kMalformed, "section STRM: chunk %u: face %u has corner symbol %u, expected 0-%u%s", c, f,
-                          symbol, kSymbolRaw, split == kNone ? " (only 6 for faces no collapse removes)" : "");
+        return make_error(StatusCode::kMalformed, "section STRM: chunk %u: a face of node %u's group has corner symbol %u, expected 0-%u%s",
+                          c, split, symbol, kSymbolRaw, split == kNone ? " (only 6 for faces no collapse removes)" : "");
       }
+      const uint64_t material = s_[kStreamFaceMaterial].varint();
+      const int64_t predicted = i == 0 ? int64_t(uint64_t(w[0]) * F / std::max<uint64_t>(1, info_.mesh_wedge_count)) : *prev_id + 1;
+      const int64_t id = predicted + s_[kStreamFaceId].svarint();
+      if (s_[kStreamFaceMaterial].failed() || s_[kStreamFaceId].failed()) return stream_error(c, "face group of node", where);
+      if (id < 0 || id >= F)
+        return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face id %lld, expected < %u", c, (long long)id, F);
+      const uint32_t f = uint32_t(id);
+      if (m.corners[3 * size_t(f)] != kNone)
+        return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u appears twice", c, f);
+      if (material >= info_.material_count)
+        return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face %u has material %llu, material count is %u", c,
+                          f, (unsigned long long)material, info_.material_count);
+      *prev_id = id;
       for (int k = 0; k < 3; ++k) m.corners[3 * size_t(f) + size_t(k)] = w[k];
       m.face_material[f] = uint32_t(material);
       a_->hierarchy.face_death[f] = split;
@@ -652,7 +672,12 @@ class PackedDecoder {
   std::vector<ChunkEntry> chunks_;
   uint64_t total_raw_ = 0;
   Skeleton sk_;
+  /// Codes of decoded nodes, for predicting their children.
+  struct Codes {
+    uint32_t error = 0, qslim = 0, radius = 0, cone_u = 0, cone_v = 0, cone_cos = 0;
+  };
   std::vector<uint32_t> qpos_, qnormal_, quv_[2];
+  std::vector<Codes> codes_;
   std::vector<uint8_t> raw_;
   std::vector<uint8_t> unshuffled_[kStreamCount];
   ByteReader s_[kStreamCount];

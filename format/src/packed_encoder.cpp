@@ -99,6 +99,7 @@ class PackedEncoder {
     }
     qpos_.resize(3 * size_t(N));
     for (size_t i = 0; i < qpos_.size(); ++i) qpos_[i] = q_.pos[i % 3].quantize(h_.positions[i]);
+    prepare_codes();
     const uint32_t mask = a_.mesh.attributes;
     auto uv_grids = [&](const std::vector<float>& mesh_uv, const std::vector<float>& int_uv, Grid* grids,
                         std::vector<uint32_t>* codes) {
@@ -222,30 +223,58 @@ class PackedEncoder {
       if (first == x) pos.svarint(qx - qp);
       else pos.svarint(qx - (2 * qp - int64_t(qpos_[3 * size_t(first) + size_t(k)])));
     }
-    const uint32_t mb = q_.mantissa_bits;
-    uint32_t code = 0;
-    encode_scalar(h_.error_bound[xi], mb, &code);  // range checked in prepare: finite, small
-    s_[kStreamError].varint(code);
-    encode_scalar(h_.qslim_error[xi], mb, &code);
-    s_[kStreamQslim].varint(code);
-    double d2 = 0;
+    // Scalars: leaves raw (their error and radius are usually 0), interior children as a
+    // delta from the parent's code (a child's bound is below its parent's, and close).
+    const Codes& cx = codes_[xi];
+    const bool predict = p != kNone && x >= h_.leaf_count;
+    const Codes* cp = p != kNone ? &codes_[p] : nullptr;
+    auto scalar = [&](uint32_t stream, uint32_t code, uint32_t parent_code) {
+      if (predict) s_[stream].svarint(int64_t(code) - int64_t(parent_code));
+      else s_[stream].varint(code);
+    };
+    scalar(kStreamError, cx.error, cp ? cp->error : 0);
+    s_[kStreamQslim].varint(cx.qslim);  // not monotone: a parent's does not predict it
+    for (int k = 0; k < 3; ++k) s_[kStreamSphere].svarint(int64_t(cx.centre[k]) - int64_t(qpos_[3 * xi + size_t(k)]));
+    scalar(kStreamSphere, cx.radius, cp ? cp->radius : 0);
+    // Cones: axis and angle code against the parent's (a child's normals lie near its
+    // parent's cone).
     for (int k = 0; k < 3; ++k) {
-      const float c = h_.spheres[4 * xi + size_t(k)];
-      const uint32_t qc = q_.pos[k].quantize(c);
-      s_[kStreamSphere].svarint(int64_t(qc) - int64_t(qpos_[3 * xi + size_t(k)]));
-      const double e = double(c) - double(q_.pos[k].dequantize(qc));
-      d2 += e * e;
+      const uint32_t c = k == 0 ? cx.cone_u : k == 1 ? cx.cone_v : cx.cone_cos;
+      const uint32_t pc = !cp ? 0 : k == 0 ? cp->cone_u : k == 1 ? cp->cone_v : cp->cone_cos;
+      if (cp) s_[kStreamCone].svarint(int64_t(c) - int64_t(pc));
+      else s_[kStreamCone].varint(c);
     }
-    encode_scalar(round_up_to_float(double(h_.spheres[4 * xi + 3]) + std::sqrt(d2)), mb, &code);
-    s_[kStreamSphere].varint(code);
-    const float* axis = &h_.cones[4 * xi];
-    uint32_t u = 0, v = 0;
-    oct_encode(axis, q_.cone_bits, &u, &v);
-    float decoded[3];
-    oct_decode(u, v, q_.cone_bits, decoded);
-    s_[kStreamCone].varint(u);
-    s_[kStreamCone].varint(v);
-    s_[kStreamCone].varint(encode_cone_cos(widen_cone(axis, h_.cones[4 * xi + 3], decoded)));
+  }
+
+  /// Every code of a node, computed once (children are predicted from their parent's).
+  struct Codes {
+    uint32_t error = 0, qslim = 0, radius = 0, centre[3] = {0, 0, 0}, cone_u = 0, cone_v = 0, cone_cos = 0;
+  };
+
+  void prepare_codes() {
+    const uint32_t mb = q_.mantissa_bits;
+    codes_.resize(h_.node_count);
+    for (uint32_t n = 0; n < h_.node_count; ++n) {
+      const size_t xi = n;
+      Codes& c = codes_[n];
+      encode_scalar(h_.error_bound[xi], mb, &c.error);  // range checked in encode_packed
+      encode_scalar(h_.qslim_error[xi], mb, &c.qslim);
+      double d2 = 0;
+      for (int k = 0; k < 3; ++k) {
+        const float centre = h_.spheres[4 * xi + size_t(k)];
+        c.centre[k] = q_.pos[k].quantize(centre);
+        const double e = double(centre) - double(q_.pos[k].dequantize(c.centre[k]));
+        d2 += e * e;
+      }
+      // The radius grows by the centre's quantization error, then rounds up: the decoded
+      // sphere contains the original one.
+      encode_scalar(round_up_to_float(double(h_.spheres[4 * xi + 3]) + std::sqrt(d2)), mb, &c.radius);
+      const float* axis = &h_.cones[4 * xi];
+      oct_encode(axis, q_.cone_bits, &c.cone_u, &c.cone_v);
+      float decoded[3];
+      oct_decode(c.cone_u, c.cone_v, q_.cone_bits, decoded);
+      c.cone_cos = encode_cone_cos(widen_cone(axis, h_.cones[4 * xi + 3], decoded));
+    }
   }
 
   void write_wedge(uint32_t w) {
@@ -289,11 +318,23 @@ class PackedEncoder {
   /// Corner k of face f: its leaf's depth-first index and its rank among the leaf's wedges.
   uint32_t dfs_of(uint32_t w) const { return sk_.lo[h_.wedge_node[w]]; }
 
-  void write_face(uint32_t f, uint32_t split, int64_t* prev_id) {
-    s_[kStreamFaceId].svarint(int64_t(f) - *prev_id - 1);
-    *prev_id = f;
-    s_[kStreamFaceMaterial].varint(a_.mesh.face_material[f]);
+  /// The first face of a group is predicted from its first corner: meshes list faces and
+  /// vertices in a similar order, at about F/W faces per wedge; later faces of a group (the
+  /// few around one collapsed edge) follow the previous id closely.
+  int64_t predict_face(uint32_t first_corner) const {
+    const uint64_t Wm = std::max<uint64_t>(1, a_.mesh.wedge_count());
+    return int64_t(uint64_t(first_corner) * a_.mesh.face_count() / Wm);
+  }
+
+  void write_face(uint32_t f, uint32_t split, bool first_of_group, int64_t* prev_id) {
     const uint32_t* w = &a_.mesh.corners[3 * size_t(f)];
+    write_corners(w, split);
+    s_[kStreamFaceMaterial].varint(a_.mesh.face_material[f]);
+    s_[kStreamFaceId].svarint(int64_t(f) - (first_of_group ? predict_face(w[0]) : *prev_id + 1));
+    *prev_id = f;
+  }
+
+  void write_corners(const uint32_t* w, uint32_t split) {
     ByteWriter& out = s_[kStreamFaceCorner];
     if (split != kNone) {
       const uint32_t a = h_.children[2 * size_t(split)], b = h_.children[2 * size_t(split) + 1];
@@ -336,7 +377,8 @@ class PackedEncoder {
     int64_t prev_id = -1;
     auto write_group = [&](uint32_t g, uint32_t split) {
       s_[kStreamFaceGroup].varint(group_first_[g + 1] - group_first_[g]);
-      for (uint32_t i = group_first_[g]; i < group_first_[g + 1]; ++i) write_face(group_faces_[i], split, &prev_id);
+      for (uint32_t i = group_first_[g]; i < group_first_[g + 1]; ++i)
+        write_face(group_faces_[i], split, i == group_first_[g], &prev_id);
     };
     if (s0 == 0) write_group(0, kNone);
     for (uint32_t s = s0; s < s1; ++s) write_group(s + 1, sk_.step_node(h_.order, s));
@@ -364,6 +406,7 @@ class PackedEncoder {
   Skeleton sk_;
   Quant q_;
   std::vector<uint32_t> qpos_, qnormal_, quv_[2];
+  std::vector<Codes> codes_;
   std::vector<uint32_t> group_first_, group_faces_;
   ByteWriter s_[kStreamCount];
 };

@@ -291,20 +291,23 @@ Asset make_synthetic(const SyntheticOptions& o) {
   }
   h.node_count = uint32_t(h.children.size() / 2);
   const uint32_t N = h.node_count;
-  h.parent.assign(N, kNone);
-  for (uint32_t n = L; n < N; ++n) {
-    h.parent[h.children[2 * size_t(n)]] = n;
-    h.parent[h.children[2 * size_t(n) + 1]] = n;
-  }
-  if (o.shuffle_order) {
-    // Random topological order: repeatedly pick a random ready collapse.
+  auto make_parents = [&] {
+    h.parent.assign(N, kNone);
+    for (uint32_t n = L; n < N; ++n) {
+      h.parent[h.children[2 * size_t(n)]] = n;
+      h.parent[h.children[2 * size_t(n) + 1]] = n;
+    }
+  };
+  make_parents();
+  // Random topological order: repeatedly pick a random ready collapse.
+  auto random_order = [&](uint64_t salt) {
     std::vector<uint32_t> ready, pending(N, 0), out;
     for (uint32_t n = L; n < N; ++n) {
       for (int k = 0; k < 2; ++k)
         if (h.children[2 * size_t(n) + size_t(k)] >= L) ++pending[n];
       if (pending[n] == 0) ready.push_back(n);
     }
-    uint64_t r = o.seed * 977;
+    uint64_t r = o.seed * 977 + salt;
     while (!ready.empty()) {
       r = splitmix(r);
       const size_t pick = size_t(r % ready.size());
@@ -315,8 +318,54 @@ Asset make_synthetic(const SyntheticOptions& o) {
       const uint32_t p = h.parent[n];
       if (p != kNone && --pending[p] == 0) ready.push_back(p);
     }
-    h.order = out;
+    return out;
+  };
+  if (o.greedy_ids) {
+    const std::vector<uint32_t> collapse_order = random_order(1);
+    std::vector<uint32_t> new_id(N);
+    for (uint32_t n = 0; n < L; ++n) new_id[n] = n;
+    for (uint32_t i = 0; i < collapse_order.size(); ++i) new_id[collapse_order[i]] = L + i;
+    auto remap_node = [&](uint32_t n) { return n == kNone ? kNone : new_id[n]; };
+    Hierarchy r = h;
+    for (uint32_t n = 0; n < N; ++n) {
+      const uint32_t m2 = new_id[n];
+      for (int k = 0; k < 2; ++k) r.children[2 * size_t(m2) + size_t(k)] = remap_node(h.children[2 * size_t(n) + size_t(k)]);
+      for (int k = 0; k < 3; ++k) r.positions[3 * size_t(m2) + size_t(k)] = h.positions[3 * size_t(n) + size_t(k)];
+      r.error_bound[m2] = h.error_bound[n];
+      r.qslim_error[m2] = h.qslim_error[n];
+      for (int k = 0; k < 4; ++k) r.spheres[4 * size_t(m2) + size_t(k)] = h.spheres[4 * size_t(n) + size_t(k)];
+      for (int k = 0; k < 4; ++k) r.cones[4 * size_t(m2) + size_t(k)] = h.cones[4 * size_t(n) + size_t(k)];
+    }
+    for (uint32_t i = 0; i < h.order.size(); ++i) r.order[i] = L + i;
+    // Interior wedges follow their nodes' new numbering.
+    const uint32_t Wm = m.wedge_count(), W = uint32_t(h.wedge_node.size());
+    std::vector<uint32_t> wedges;
+    for (uint32_t w = Wm; w < W; ++w) wedges.push_back(w);
+    std::stable_sort(wedges.begin(), wedges.end(), [&](uint32_t x, uint32_t y) { return new_id[h.wedge_node[x]] < new_id[h.wedge_node[y]]; });
+    std::vector<uint32_t> new_w(W);
+    for (uint32_t w = 0; w < Wm; ++w) new_w[w] = w;
+    for (uint32_t i = 0; i < wedges.size(); ++i) new_w[wedges[i]] = Wm + i;
+    for (uint32_t w = 0; w < W; ++w) {
+      r.wedge_node[new_w[w]] = remap_node(h.wedge_node[w]);
+      r.wedge_parent[new_w[w]] = h.wedge_parent[w] == kNone ? kNone : new_w[h.wedge_parent[w]];
+    }
+    auto permute = [&](const std::vector<float>& in, std::vector<float>& out, uint32_t comps) {
+      for (uint32_t w = Wm; w < W; ++w)
+        for (uint32_t k = 0; k < comps; ++k) out[size_t(new_w[w] - Wm) * comps + k] = in[size_t(w - Wm) * comps + k];
+    };
+    if (mask & kAttrNormal) permute(h.interior_wedges.normals, r.interior_wedges.normals, 3);
+    if (mask & kAttrUV0) permute(h.interior_wedges.uv0, r.interior_wedges.uv0, 2);
+    if (mask & kAttrUV1) permute(h.interior_wedges.uv1, r.interior_wedges.uv1, 2);
+    if (mask & kAttrColor) permute(h.interior_wedges.colors, r.interior_wedges.colors, 4);
+    if (mask & kAttrWeights) permute(h.interior_wedges.weights, r.interior_wedges.weights, 4);
+    if (mask & kAttrJoints)
+      for (uint32_t w = Wm; w < W; ++w)
+        for (uint32_t k = 0; k < 4; ++k)
+          r.interior_wedges.joints[size_t(new_w[w] - Wm) * 4 + k] = h.interior_wedges.joints[size_t(w - Wm) * 4 + k];
+    h = r;
+    make_parents();
   }
+  if (o.shuffle_order) h.order = random_order(0);
   // Face deaths: the deepest lowest common ancestor of the corners' leaves.
   std::vector<uint32_t> pos(N, kNone), depth(N, 0);
   for (uint32_t i = 0; i < h.order.size(); ++i) pos[h.order[i]] = i;

@@ -24,6 +24,10 @@ struct SyntheticOptions {
   uint32_t max_collapses = kNone;
   /// Reorder the order list randomly (keeping children first), as an editor would.
   bool shuffle_order = false;
+  /// Number interior nodes (and their wedges) in a random collapse order, as a greedy
+  /// cost-driven builder does (the order list is then ascending ids); otherwise they are
+  /// numbered level by level, spatially coherent.
+  bool greedy_ids = false;
   bool quadrics = true;
   bool extras = true;  ///< partitions, journal, metadata, a texture
   uint64_t seed = 1;

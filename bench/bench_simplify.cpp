@@ -19,6 +19,7 @@
 // reports wall time even single-threaded (see reported_seconds).
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -138,6 +139,9 @@ void register_benchmarks() {
 /// Console output as usual, plus each run's Mtri/s kept for the summary.
 class RecordingReporter : public benchmark::ConsoleReporter {
  public:
+  // A reporter passed in is not configured by --benchmark_color: colour only on a terminal,
+  // so that redirected output diffs cleanly.
+  RecordingReporter() : ConsoleReporter(isatty(fileno(stdout)) ? OO_ColorTabular : OO_Tabular) {}
   std::map<std::string, double> rate;  // by registered name
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& r : runs) {

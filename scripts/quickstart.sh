@@ -12,6 +12,11 @@ cli="$build/tools/semisimp"
 model="$here/tests/data/cow.obj"
 echo "== semisimp info $model"
 "$cli" info "$model"
-"$cli" convert "$model" -o "$here/out/cow.glb"
-echo "== produced:"
+echo "== the paper's figure 9 level: the cow at 588 faces"
+"$cli" simplify "$model" -o "$here/out/cow_588.obj" --faces 588
+echo "== a discrete LOD chain in one glTF (MSFT_lod)"
+"$cli" lods "$model" -o "$here/out/cow_lods.glb" --faces 5804,2000,588,150
+echo "== how far the 588-face cow is from the original"
+"$cli" measure "$model" "$here/out/cow_588.obj"
+echo "== produced in $here/out:"
 ls -l "$here/out"

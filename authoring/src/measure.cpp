@@ -306,9 +306,10 @@ SurfaceDistance measure_distance(const Mesh& a, const Mesh& b, const MeasureOpti
 
   const uint32_t chunks_a = sa.chunks(), chunks_total = chunks_a + sb.chunks();
   std::vector<Partial> partial(chunks_total);
-  // Work proceeds in batches so that progress is reported (and abort honoured) from the
-  // calling thread, as the header promises, about a hundred times per measure.
-  const uint32_t batch = std::max(1u, chunks_total / 100);
+  // With an observer, work proceeds in batches so that progress is reported (and abort
+  // honoured) from the calling thread, as the header promises, about a hundred times per
+  // measure; without one, a single parallel loop balances the cores best.
+  const uint32_t batch = options.progress ? std::max(1u, chunks_total / 100) : chunks_total;
   for (uint32_t first = 0; first < chunks_total; first += batch) {
     const uint32_t last = std::min(chunks_total, first + batch);
     tbb::parallel_for(tbb::blocked_range<uint32_t>(first, last, 1), [&](const tbb::blocked_range<uint32_t>& r) {

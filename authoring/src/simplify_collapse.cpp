@@ -25,8 +25,13 @@
 //    re-evaluated when a collapse next touches either endpoint's one-ring.
 //  * Per live node: the live faces around it and its neighbours (edges of the current
 //    mesh plus edges left by faces that died, so a component stays connected to the end).
-//  * A wedge group never joins two wedges of one node while any other collapse is possible,
-//    so no face ever mixes charts or materials (import splits wedges by material).
+//  * Wedges join only when a removed face had both as corners, so a wedge's leaf wedges
+//    are always of one chart (charts connect through shared wedges) and no face of any
+//    cut mixes charts or materials (import splits wedges by material). Joining two wedges
+//    of one node would glue the two sides of a seam: vetoed while anything else is
+//    possible. A group no surviving face uses retires instead of becoming a wedge.
+//  * Seam planes go on UV/colour/skinning/material discontinuities only: a crease that
+//    differs only in normals is held by the face planes on its two sides.
 //  * No allocation in the loop beyond amortised growth of reused buffers: list pools are
 //    compacted in place, stale heap entries purged in place.
 #include <algorithm>
@@ -181,6 +186,7 @@ class Builder {
   void setup_channels();
   void add_face_quadrics();
   void add_edge_constraints_and_neighbours();
+  bool texture_seam(uint32_t a, uint32_t b) const;
   // The loop.
   void gather_edge_faces(uint32_t u, uint32_t v);
   uint32_t local_wedge(uint32_t node, uint32_t wedge) const;
@@ -197,6 +203,7 @@ class Builder {
   void clear_mark(uint32_t n, uint32_t m);
   void retry_deferred(uint32_t n);
   uint32_t next_stamp();
+  Quadric fit_part(const double* block) const;
   Quadric reduce(const double* block) const;
   void finish();
 
@@ -219,15 +226,15 @@ class Builder {
   std::vector<uint32_t> woff_, wcnt_, wlist_;  // per node: its wedges, wlist_[woff..+wcnt]
   std::vector<uint8_t> deferred_;    // per node: some neighbour entry carries kDeferred
 
-  // Attribute quadrics (Hoppe 1999), one block of K doubles per wedge:
-  // A(6) b(3) c(1) weighted by ω_j², area(1), then G_j (3 per component), D_j (1 per
-  // component) unweighted, so the values can be recovered even when a weight is 0.
+  // Attribute quadrics (Hoppe 1999), one block of K doubles per wedge: area(1), then
+  // G_j (3 per component) and D_j (1 per component), unweighted so the values can be
+  // recovered even when a weight is 0 — the "fit part", all that joining wedges needs —
+  // then A(6) b(3) c(1), the accumulated fits weighted by ω_j².
   std::vector<Channel> channels_;
-  uint32_t comps_ = 0, K_ = 0;
+  uint32_t comps_ = 0, K_ = 0, fit_ = 0;  // block size; size of its fit part
   bool blocks_ = false;              // any wedge data to keep: attribute channels or skinning
   std::vector<double> w2_;           // per component: ω_j²
   std::vector<double> wq_;           // K per wedge
-  std::vector<Quadric> wr_;          // per wedge: its block reduced to a position quadric
 
   CandidateHeap heap_, forced_;
   uint64_t live_edges_ = 0;
@@ -271,25 +278,37 @@ void Builder::setup_channels() {
     comps_ += s.width;
   }
   blocks_ = comps_ > 0 || (m_.attributes & (kAttrJoints | kAttrWeights));
-  K_ = blocks_ ? 11 + 4 * comps_ : 0;
+  fit_ = 1 + 4 * comps_;
+  K_ = blocks_ ? fit_ + 10 : 0;
 }
 
-Quadric Builder::reduce(const double* b) const {
+// (1/area) Σ_j ω_j² (G_j G_jᵀ, D_j G_j, D_j²): what eliminating the attribute values
+// subtracts from a block's quadric (s_j = (G_j·x + D_j)/area at the minimum).
+Quadric Builder::fit_part(const double* b) const {
   Quadric q;
-  q.a00 = b[0], q.a01 = b[1], q.a02 = b[2], q.a11 = b[3], q.a12 = b[4], q.a22 = b[5];
-  q.b0 = b[6], q.b1 = b[7], q.b2 = b[8], q.c = b[9];
-  double area = b[10];
-  if (!(area > 0)) return Quadric{};
-  const double* G = b + 11;
-  const double* D = b + 11 + 3 * comps_;
+  double area = b[0];
+  if (!(area > 0)) return q;
+  const double* G = b + 1;
+  const double* D = b + 1 + 3 * comps_;
   for (uint32_t j = 0; j < comps_; ++j) {
     double s = w2_[j] / area;
     const double* g = G + 3 * j;
-    q.a00 -= s * g[0] * g[0], q.a01 -= s * g[0] * g[1], q.a02 -= s * g[0] * g[2];
-    q.a11 -= s * g[1] * g[1], q.a12 -= s * g[1] * g[2], q.a22 -= s * g[2] * g[2];
-    q.b0 -= s * D[j] * g[0], q.b1 -= s * D[j] * g[1], q.b2 -= s * D[j] * g[2];
-    q.c -= s * D[j] * D[j];
+    q.a00 += s * g[0] * g[0], q.a01 += s * g[0] * g[1], q.a02 += s * g[0] * g[2];
+    q.a11 += s * g[1] * g[1], q.a12 += s * g[1] * g[2], q.a22 += s * g[2] * g[2];
+    q.b0 += s * D[j] * g[0], q.b1 += s * D[j] * g[1], q.b2 += s * D[j] * g[2];
+    q.c += s * D[j] * D[j];
   }
+  return q;
+}
+
+// A block's quadric in position alone, its attribute values eliminated.
+Quadric Builder::reduce(const double* b) const {
+  if (!(b[0] > 0)) return Quadric{};
+  const double* a = b + fit_;
+  Quadric q;
+  q.a00 = a[0], q.a01 = a[1], q.a02 = a[2], q.a11 = a[3], q.a12 = a[4], q.a22 = a[5];
+  q.b0 = a[6], q.b1 = a[7], q.b2 = a[8], q.c = a[9];
+  q -= fit_part(b);
   return q;
 }
 
@@ -408,21 +427,16 @@ void Builder::setup() {
   setup_channels();
   wq_.assign(size_t(K_) * W, 0.0);
   wq_.reserve(size_t(K_) * (2 * size_t(W) + 64));
-  if (comps_ > 0) {
-    wr_.assign(W, Quadric{});
-    wr_.reserve(2 * size_t(W) + 64);
-  }
   block_.assign(K_, 0.0);
 
   add_face_quadrics();
   add_edge_constraints_and_neighbours();
 
   if (comps_ > 0) {
-    for (uint32_t w = 0; w < W; ++w) wr_[w] = reduce(&wq_[size_t(K_) * w]);
     qc_.assign(max_nodes, Quadric{});
     for (uint32_t v = 0; v < V_; ++v) {
       qc_[v] = qg_[v];
-      for (uint32_t i = 0; i < wcnt_[v]; ++i) qc_[v] += wr_[wlist_[woff_[v] + i]];
+      for (uint32_t i = 0; i < wcnt_[v]; ++i) qc_[v] += reduce(&wq_[size_t(K_) * wlist_[woff_[v] + i]]);
     }
     qcost_ = qc_.data();
   } else {
@@ -454,7 +468,7 @@ void Builder::add_face_quadrics() {
 
     if (!blocks_) continue;
     if (comps_ == 0) {
-      for (int k = 0; k < 3; ++k) wq_[size_t(K_) * fwedge_[3 * f + k] + 10] += area;  // for skinning
+      for (int k = 0; k < 3; ++k) wq_[size_t(K_) * fwedge_[3 * f + k]] += area;  // for skinning
       continue;
     }
     // s(x) = g·x + d interpolating the corner values, constant along n: g = a e1 + b e2.
@@ -464,10 +478,10 @@ void Builder::add_face_quadrics() {
     double det = g11 * g22 - g12 * g12;
     if (!(det > 0)) continue;
     std::fill(fb.begin(), fb.end(), 0.0);
-    double* A = fb.data();
-    double* G = fb.data() + 11;
-    double* D = fb.data() + 11 + 3 * comps_;
-    fb[10] = area;
+    double* G = fb.data() + 1;
+    double* D = fb.data() + 1 + 3 * comps_;
+    double* A = fb.data() + fit_;
+    fb[0] = area;
     const uint32_t* w = &fwedge_[3 * f];
     for (const Channel& ch : channels_) {
       for (uint32_t j = 0; j < ch.width; ++j) {
@@ -493,6 +507,19 @@ void Builder::add_face_quadrics() {
       for (uint32_t i = 0; i < K_; ++i) dst[i] += fb[i];
     }
   }
+}
+
+// Do two wedges of one vertex differ in anything but their normal?
+bool Builder::texture_seam(uint32_t a, uint32_t b) const {
+  if (a == b) return false;
+  auto differ = [&](uint32_t bit, const auto& v, size_t width) {
+    if (!(m_.attributes & bit)) return false;
+    for (size_t k = 0; k < width; ++k)
+      if (v[width * a + k] != v[width * b + k]) return true;
+    return false;
+  };
+  return differ(kAttrUV0, m_.uv0, 2) || differ(kAttrUV1, m_.uv1, 2) || differ(kAttrColor, m_.colors, 4) ||
+         differ(kAttrJoints, m_.joints, 4) || differ(kAttrWeights, m_.weights, 4);
 }
 
 // Classifies the edges of the input (boundary, non-manifold, seam), adds their constraint
@@ -565,9 +592,13 @@ void Builder::add_edge_constraints_and_neighbours() {
       bool x_fwd = (x.klo + 1) % 3 == x.khi, y_fwd = (y.klo + 1) % 3 == y.khi;
       if (x_fwd == y_fwd) {
         weight = opt_.boundary_weight;  // inconsistent orientation: a fold, held like a border
-      } else if (fwedge_[3 * x.face + x.klo] != fwedge_[3 * y.face + y.klo] ||
-                 fwedge_[3 * x.face + x.khi] != fwedge_[3 * y.face + y.khi] ||
-                 m_.face_material[x.face] != m_.face_material[y.face]) {
+      } else if (m_.face_material[x.face] != m_.face_material[y.face] ||
+                 texture_seam(fwedge_[3 * x.face + x.klo], fwedge_[3 * y.face + y.klo]) ||
+                 texture_seam(fwedge_[3 * x.face + x.khi], fwedge_[3 * y.face + y.khi])) {
+        // Only discontinuities of what is mapped across the surface (UVs, colours,
+        // materials) get planes: a crease that differs only in normals is held by the face
+        // planes on both sides already, and planes there would stiffen every edge of a
+        // flat-shaded mesh.
         weight = opt_.seam_weight;
       }
     }
@@ -649,16 +680,18 @@ double Builder::evaluate(uint32_t u, uint32_t v, double p[3], bool* seam_veto) {
     if (cu_[r] > 1 || cv_[r] > 1) veto = true;
     if (comps_ == 0 || cu_[r] + cv_[r] < 2) continue;
     // A joined group: its attribute quadric is that of the summed block, not the sum of
-    // the members' reduced quadrics (the members now share one attribute value).
-    std::fill(block_.begin(), block_.end(), 0.0);
+    // the members' reduced quadrics (the members now share one attribute value). The
+    // difference, reduce(Σ) − Σ reduce(member) = Σ fit_part(member) − fit_part(Σ), needs
+    // only the fit parts.
+    std::fill(block_.begin(), block_.begin() + fit_, 0.0);
     for (uint32_t i = r; i < n; ++i) {
       if (find(i) != r) continue;
       uint32_t w = i < wcnt_[u] ? wlist_[woff_[u] + i] : wlist_[woff_[v] + i - wcnt_[u]];
       const double* b = &wq_[size_t(K_) * w];
-      for (uint32_t k = 0; k < K_; ++k) block_[k] += b[k];
-      q -= wr_[w];
+      for (uint32_t k = 0; k < fit_; ++k) block_[k] += b[k];
+      q += fit_part(b);
     }
-    q += reduce(block_.data());
+    q -= fit_part(block_.data());
   }
   *seam_veto = veto;
   return detail::place(q, &pos_[3 * u], &pos_[3 * v], p, grid_);
@@ -669,8 +702,21 @@ double Builder::evaluate(uint32_t u, uint32_t v, double p[3], bool* seam_veto) {
 // faces need not even be looked at. Otherwise the full evaluation.
 double Builder::estimate(uint32_t u, uint32_t v) {
   double p[3];
-  if (comps_ == 0 && wcnt_[u] == 1 && wcnt_[v] == 1)
-    return detail::place(qcost_[u] + qcost_[v], &pos_[3 * u], &pos_[3 * v], p, grid_);
+  if (wcnt_[u] == 1 && wcnt_[v] == 1) {
+    Quadric q = qcost_[u] + qcost_[v];
+    if (comps_ > 0) {
+      gather_edge_faces(u, v);
+      if (!ef_.empty()) {  // the two wedges join
+        const double* a = &wq_[size_t(K_) * wlist_[woff_[u]]];
+        const double* b = &wq_[size_t(K_) * wlist_[woff_[v]]];
+        for (uint32_t k = 0; k < fit_; ++k) block_[k] = a[k] + b[k];
+        q += fit_part(a);
+        q += fit_part(b);
+        q -= fit_part(block_.data());
+      }
+    }
+    return detail::place(q, &pos_[3 * u], &pos_[3 * v], p, grid_);
+  }
   bool veto;
   return evaluate(u, v, p, &veto);
 }
@@ -861,18 +907,14 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
       uint32_t c = wedge_at(i);
       const double* b = &wq_[size_t(K_) * c];
       for (uint32_t k = 0; k < K_; ++k) block_[k] += b[k];
-      if (b[10] > heaviest_area) heaviest_area = b[10], heaviest = c;
+      if (b[0] > heaviest_area) heaviest_area = b[0], heaviest = c;
     }
     wq_.insert(wq_.end(), block_.begin(), block_.end());
-    if (comps_ > 0) {
-      Quadric r_w = reduce(block_.data());
-      wr_.push_back(r_w);
-      qc += r_w;
-    }
+    if (comps_ > 0) qc += reduce(block_.data());
     // Attribute values at p: s_j = (G_j·p + D_j) / area, from the group's own fits.
-    double area = block_[10];
-    const double* G = block_.data() + 11;
-    const double* D = block_.data() + 11 + 3 * comps_;
+    double area = block_[0];
+    const double* G = block_.data() + 1;
+    const double* D = block_.data() + 1 + 3 * comps_;
     for (const Channel& ch : channels_) {
       float val[4];
       for (uint32_t j = 0; j < ch.width; ++j) {

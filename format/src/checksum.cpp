@@ -4,7 +4,13 @@
 // table, section or chunk is caught. Slicing-by-8 processes 8 bytes per step with eight
 // 256-entry tables (~1 cycle per byte), fast enough that verifying never dominates a
 // decode; the tables are built once, at first use, thread-safely (function-local static).
+// On x86-64 with SSE4.2 the crc32 instruction computes the same CRC ~8x faster; it is
+// chosen at run time, so the library still runs on any x86-64.
 #include <array>
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <nmmintrin.h>
+#define SEMISIMP_CRC_HW 1
+#endif
 
 #include "internal.h"
 
@@ -29,9 +35,33 @@ const Tables& tables() {
   return instance;
 }
 
+#ifdef SEMISIMP_CRC_HW
+__attribute__((target("sse4.2"))) uint32_t crc32c_hw(const uint8_t* data, size_t size, uint32_t seed) {
+  uint64_t c = ~seed;
+  while (size >= 8) {
+    uint64_t v;
+    std::memcpy(&v, data, 8);
+    c = _mm_crc32_u64(c, v);
+    data += 8;
+    size -= 8;
+  }
+  uint32_t c32 = uint32_t(c);
+  while (size--) c32 = _mm_crc32_u8(c32, *data++);
+  return ~c32;
+}
+
+bool have_hw() {
+  static const bool yes = __builtin_cpu_supports("sse4.2");
+  return yes;
+}
+#endif
+
 }  // namespace
 
 uint32_t crc32c(const uint8_t* data, size_t size, uint32_t seed) {
+#ifdef SEMISIMP_CRC_HW
+  if (have_hw()) return crc32c_hw(data, size, seed);
+#endif
   const auto& t = tables().t;
   uint32_t c = ~seed;
   while (size >= 8) {

@@ -28,10 +28,17 @@ void shuffle_bytes(const uint8_t* in, size_t count, size_t width, uint8_t* out) 
 }
 
 void unshuffle_bytes(const uint8_t* in, size_t count, size_t width, uint8_t* out) {
-  for (size_t b = 0; b < width; ++b) {
-    const uint8_t* plane = in + b * count;
-    for (size_t i = 0; i < count; ++i) out[i * width + b] = plane[i];
+  // Element by element, reading every plane sequentially and writing sequentially.
+  if (width == 4) {
+    const uint8_t *p0 = in, *p1 = in + count, *p2 = in + 2 * count, *p3 = in + 3 * count;
+    for (size_t i = 0; i < count; ++i) {
+      const uint32_t v = uint32_t(p0[i]) | uint32_t(p1[i]) << 8 | uint32_t(p2[i]) << 16 | uint32_t(p3[i]) << 24;
+      std::memcpy(out + 4 * i, &v, 4);
+    }
+    return;
   }
+  for (size_t i = 0; i < count; ++i)
+    for (size_t b = 0; b < width; ++b) out[i * width + b] = in[b * count + i];
 }
 
 Status zstd_compress(std::span<const uint8_t> raw, int level, std::vector<uint8_t>* out) {

@@ -204,7 +204,6 @@ class PackedDecoder {
       if (mask & kAttrWeights) parts[p]->weights.assign(4 * counts[p], 0);
     }
     if (quantized_) {
-      qpos_.assign(3 * N, 0);
       codes_.assign(N, Codes());
       if (i.attributes & kAttrNormal) qnormal_.assign(2 * W, 0);
       if (i.attributes & kAttrUV0) quv_[0].assign(2 * W, 0);
@@ -357,12 +356,15 @@ class PackedDecoder {
       }
       at += sizes[k];
     }
+    // A stream that ends early reads as zeros: decoding goes on safely (every code is
+    // range-checked) and the failure is reported once, here, rather than tested per value.
     for (uint32_t t = t0; t < t1; ++t) {
       const uint32_t x = sk_.intro[t];
-      SEMISIMP_RETURN_IF_ERROR(read_node(c, x));
-      for (uint32_t i = sk_.wedge_first[x]; i < sk_.wedge_first[x + 1]; ++i)
-        SEMISIMP_RETURN_IF_ERROR(read_wedge(c, sk_.wedge_list[i]));
+      Status st = read_node(c, x);
+      for (uint32_t i = sk_.wedge_first[x]; st.ok() && i < sk_.wedge_first[x + 1]; ++i) st = read_wedge(c, sk_.wedge_list[i]);
+      if (!st.ok()) return any_failed() ? stream_error(c, "node", x) : st;
     }
+    if (any_failed()) return stream_error(c, "node", sk_.intro[t1 - 1]);
     faces_in_chunk_ = 0;
     face_budget_ = e.face_end - (c ? chunks_[c - 1].face_end : 0);
     int64_t prev_id = -1;
@@ -409,30 +411,30 @@ class PackedDecoder {
       for (int k = 0; k < 4; ++k) h.cones[4 * xi + size_t(k)] = s_[kStreamCone].f32();
     } else {
       const uint32_t p = sk_.parent[x];
+      Codes& cx = codes_[xi];
       for (int k = 0; k < 3; ++k) {
         int64_t q;
         if (p == kNone) {
           q = int64_t(std::min<uint64_t>(s_[kStreamPosition].varint(), uint64_t(1) << 40));
         } else {
-          const int64_t qp = qpos_[3 * size_t(p) + size_t(k)];
+          const int64_t qp = codes_[p].pos[k];
           const uint32_t first = h.children[2 * size_t(p)];
-          const int64_t pred = first == x ? qp : 2 * qp - int64_t(qpos_[3 * size_t(first) + size_t(k)]);
+          const int64_t pred = first == x ? qp : 2 * qp - int64_t(codes_[first].pos[k]);
           q = pred + s_[kStreamPosition].svarint();
         }
         if (q < 0 || q > q_.pos[k].max_q) return code_error(c, "position of node", x, q, q_.pos[k].max_q);
-        qpos_[3 * xi + size_t(k)] = uint32_t(q);
+        codes_[xi].pos[k] = uint32_t(q);
         h.positions[3 * xi + size_t(k)] = q_.pos[k].dequantize(uint32_t(q));
       }
       const uint32_t mb = q_.mantissa_bits;
       const bool predict = p != kNone && x >= h.leaf_count;
-      Codes& cx = codes_[xi];
       const Codes* cp = p != kNone ? &codes_[p] : nullptr;
       SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamError, "error bound of node", x, mb, predict, cp ? cp->error : 0, &cx.error,
                                       &h.error_bound[xi]));
       SEMISIMP_RETURN_IF_ERROR(scalar(c, kStreamQslim, "quadric error of node", x, mb, false, 0, &cx.qslim,
                                       &h.qslim_error[xi]));
       for (int k = 0; k < 3; ++k) {
-        const int64_t q = int64_t(qpos_[3 * xi + size_t(k)]) + s_[kStreamSphere].svarint();
+        const int64_t q = int64_t(cx.pos[k]) + s_[kStreamSphere].svarint();
         if (q < 0 || q > q_.pos[k].max_q) return code_error(c, "sphere centre of node", x, q, q_.pos[k].max_q);
         h.spheres[4 * xi + size_t(k)] = q_.pos[k].dequantize(uint32_t(q));
       }
@@ -450,7 +452,6 @@ class PackedDecoder {
       oct_decode(cx.cone_u, cx.cone_v, q_.cone_bits, &h.cones[4 * xi]);
       h.cones[4 * xi + 3] = decode_cone_cos(cx.cone_cos);
     }
-    if (any_failed()) return stream_error(c, "node", x);
     if (x < h.leaf_count)
       for (int k = 0; k < 3; ++k) a_->mesh.positions[3 * xi + size_t(k)] = h.positions[3 * xi + size_t(k)];
     return Status::Ok();
@@ -523,7 +524,6 @@ class PackedDecoder {
       float* v = wedge_row(mw.weights, iw.weights, w, 4);
       for (int k = 0; k < 4; ++k) v[k] = s_[kStreamWeights].f32();
     }
-    if (any_failed()) return stream_error(c, "wedge", w);
     return Status::Ok();
   }
 
@@ -617,11 +617,12 @@ class PackedDecoder {
       if (o_.verify_checksums) SEMISIMP_RETURN_IF_ERROR(verify_section(*s));
       return section_payload(*s, o_.max_decoded_bytes, &scratch, &p);
     };
-    // STRM as a whole (its directory and chunks were checked as they were read) and the
-    // sections this reader does not know: every byte of a complete file is checksummed.
+    // Sections this reader does not know are checksummed too, so every byte of a complete
+    // file is. (STRM's own CRC is not re-verified: its directory CRC and chunk CRCs, checked
+    // as they were read, cover each of its bytes.)
     if (o_.verify_checksums)
       for (const SectionRef& s : container_.sections)
-        if (s.complete() && (s.type == kSecStream || !is_known_section(s.type))) SEMISIMP_RETURN_IF_ERROR(verify_section(s));
+        if (s.complete() && !is_known_section(s.type)) SEMISIMP_RETURN_IF_ERROR(verify_section(s));
     if (const SectionRef* s = ready(kSecPartitions)) {
       SEMISIMP_RETURN_IF_ERROR(payload(s));
       SEMISIMP_RETURN_IF_ERROR(read_partitions(p, &a_->partitions));
@@ -673,10 +674,13 @@ class PackedDecoder {
   uint64_t total_raw_ = 0;
   Skeleton sk_;
   /// Codes of decoded nodes, for predicting their children.
+  /// One record per node (not one array per field): a child reads its parent's codes with
+  /// one cache miss, which dominates decoding when ids are scattered in streaming order.
   struct Codes {
+    uint32_t pos[3] = {0, 0, 0};
     uint32_t error = 0, qslim = 0, radius = 0, cone_u = 0, cone_v = 0, cone_cos = 0;
   };
-  std::vector<uint32_t> qpos_, qnormal_, quv_[2];
+  std::vector<uint32_t> qnormal_, quv_[2];
   std::vector<Codes> codes_;
   std::vector<uint8_t> raw_;
   std::vector<uint8_t> unshuffled_[kStreamCount];

@@ -97,6 +97,9 @@ class PackedEncoder {
         }
       q_.pos[k] = N ? make_grid(lo, hi, o_.position_bits) : make_grid(0, 0, o_.position_bits);
     }
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(q_.pos[k].dequantize(q_.pos[k].max_q)))
+        return make_error(StatusCode::kInvalidArgument, "positions span too wide a range to quantize (axis %d); use exact mode", k);
     qpos_.resize(3 * size_t(N));
     for (size_t i = 0; i < qpos_.size(); ++i) qpos_[i] = q_.pos[i % 3].quantize(h_.positions[i]);
     prepare_codes();
@@ -120,6 +123,10 @@ class PackedEncoder {
     else q_.uv0[0] = q_.uv0[1] = make_grid(0, 0, o_.uv_bits);
     if (mask & kAttrUV1) uv_grids(a_.mesh.wedges.uv1, h_.interior_wedges.uv1, q_.uv1, &quv_[1]);
     else q_.uv1[0] = q_.uv1[1] = make_grid(0, 0, o_.uv_bits);
+    for (const Grid* set : {q_.uv0, q_.uv1})
+      for (int k = 0; k < 2; ++k)
+        if (!std::isfinite(set[k].dequantize(set[k].max_q)))
+          return make_error(StatusCode::kInvalidArgument, "texture coordinates span too wide a range to quantize; use exact mode");
     if (mask & kAttrNormal) {
       qnormal_.resize(2 * size_t(W));
       for (uint32_t w = 0; w < W; ++w) {
@@ -253,22 +260,27 @@ class PackedEncoder {
 
   void prepare_codes() {
     const uint32_t mb = q_.mantissa_bits;
+    // Half the cell diagonal, and a float ulp of the box's largest coordinate per axis for
+    // the rounding of dequantize().
+    double d2 = 0;
+    for (const Grid& g : q_.pos) {
+      const double top = std::max(std::fabs(double(g.min)), std::fabs(double(g.dequantize(g.max_q))));
+      const double e = 0.5 * double(g.step) + (double(std::nextafter(float(top), INFINITY)) - top);
+      d2 += e * e;
+    }
+    centre_slack_ = std::sqrt(d2);
     codes_.resize(h_.node_count);
     for (uint32_t n = 0; n < h_.node_count; ++n) {
       const size_t xi = n;
       Codes& c = codes_[n];
       encode_scalar(h_.error_bound[xi], mb, &c.error);  // range checked in encode_packed
       encode_scalar(h_.qslim_error[xi], mb, &c.qslim);
-      double d2 = 0;
-      for (int k = 0; k < 3; ++k) {
-        const float centre = h_.spheres[4 * xi + size_t(k)];
-        c.centre[k] = q_.pos[k].quantize(centre);
-        const double e = double(centre) - double(q_.pos[k].dequantize(c.centre[k]));
-        d2 += e * e;
-      }
-      // The radius grows by the centre's quantization error, then rounds up: the decoded
-      // sphere contains the original one.
-      encode_scalar(round_up_to_float(double(h_.spheres[4 * xi + 3]) + std::sqrt(d2)), mb, &c.radius);
+      for (int k = 0; k < 3; ++k) c.centre[k] = q_.pos[k].quantize(h_.spheres[4 * xi + size_t(k)]);
+      // The radius grows by the largest error the centre can have (half a grid cell's
+      // diagonal, plus float rounding), then rounds up: the decoded sphere contains the
+      // original one. The bound rather than each centre's actual error, so that equal
+      // radii stay equal codes (leaves' zero radii cost nothing).
+      encode_scalar(round_up_to_float(double(h_.spheres[4 * xi + 3]) + centre_slack_), mb, &c.radius);
       const float* axis = &h_.cones[4 * xi];
       oct_encode(axis, q_.cone_bits, &c.cone_u, &c.cone_v);
       float decoded[3];
@@ -407,6 +419,7 @@ class PackedEncoder {
   Quant q_;
   std::vector<uint32_t> qpos_, qnormal_, quv_[2];
   std::vector<Codes> codes_;
+  double centre_slack_ = 0;
   std::vector<uint32_t> group_first_, group_faces_;
   ByteWriter s_[kStreamCount];
 };

@@ -65,10 +65,10 @@ void oct_decode(uint32_t u, uint32_t v, uint32_t bits, float n[3]) {
     x = (1.0f - std::fabs(y)) * (t >= 0 ? 1.0f : -1.0f);
     y = (1.0f - std::fabs(t)) * (y >= 0 ? 1.0f : -1.0f);
   }
-  const float len = std::sqrt(x * x + y * y + z * z);  // >= 1/sqrt(3): never zero
-  n[0] = x / len;
-  n[1] = y / len;
-  n[2] = z / len;
+  const float inv = 1.0f / std::sqrt(x * x + y * y + z * z);  // length >= 1/sqrt(3): never zero
+  n[0] = x * inv;
+  n[1] = y * inv;
+  n[2] = z * inv;
 }
 
 void oct_encode(const float n[3], uint32_t bits, uint32_t* u, uint32_t* v) {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <random>
 #include <set>
 
 #include "semisimp/authoring.h"
@@ -243,6 +244,53 @@ TEST(BuildHierarchy, NonManifoldEdgeAndBowtie) {
   ASSERT_EQ(check_hierarchy(h), "");
   EXPECT_EQ(root_count(h), 2u);
   for (uint32_t k = 0; k <= h.order.size(); ++k) validate_mesh(extract_cut_at_position(h, m, k));
+}
+
+// Random triangle soups: non-manifold edges, folds, inconsistent orientation, random
+// seams, several components. Every level of the veto ladder gets exercised.
+TEST(BuildHierarchy, RandomSoupsRunToCompletionWithoutMixingCharts) {
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 40; ++trial) {
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    Mesh m;
+    uint32_t nv = 8 + trial * 2;
+    std::uniform_real_distribution<float> coord(0, 1);
+    for (uint32_t v = 0; v < nv; ++v) m.positions.insert(m.positions.end(), {coord(rng), coord(rng), coord(rng) * 0.2f});
+    m.attributes = kAttrUV0 | kAttrNormal;
+    std::vector<std::vector<uint32_t>> wedges(nv);
+    auto wedge_of = [&](uint32_t v) {
+      // Up to three wedges per vertex, picked at random: random seams.
+      uint32_t k = std::uniform_int_distribution<uint32_t>(0, 2)(rng);
+      while (wedges[v].size() <= k) {
+        wedges[v].push_back(m.wedge_count());
+        m.wedge_vertex.push_back(VertexId(v));
+        m.uv0.insert(m.uv0.end(), {coord(rng), coord(rng)});
+        m.normals.insert(m.normals.end(), {0, 0, 1});
+      }
+      return wedges[v][k];
+    };
+    uint32_t nf = nv * 2;
+    std::uniform_int_distribution<uint32_t> pick(0, nv - 1);
+    for (uint32_t f = 0; f < nf; ++f) {
+      uint32_t a = pick(rng), b = pick(rng), c = pick(rng);
+      if (a == b || b == c || a == c) continue;
+      for (uint32_t v : {a, b, c}) m.corners.push_back(WedgeId(wedge_of(v)));
+      m.face_material.push_back(MaterialId(0));
+    }
+    for (uint32_t v = 0; v < nv; ++v)
+      if (wedges[v].empty()) wedge_of(v);
+    m.materials.push_back(Material{});
+    Hierarchy h = build_hierarchy(m);
+    ASSERT_EQ(check_hierarchy(h), "");
+    // compute_stats counts components of faces; a vertex no face uses is a root of its own.
+    std::vector<uint8_t> used(nv, 0);
+    for (WedgeId w : m.corners) used[m.wedge_vertex[w.value].value] = 1;
+    uint32_t unused = uint32_t(std::count(used.begin(), used.end(), 0));
+    EXPECT_EQ(root_count(h), compute_stats(m).components + unused);
+    for (uint32_t f = 0; f < h.face_count; ++f) ASSERT_TRUE(h.face_death[f].valid());
+    expect_charts_never_mix(h, m, wedge_charts(m), uint32_t(h.order.size()));
+    for (uint32_t k = 0; k <= h.order.size(); ++k) validate_mesh(extract_cut_at_position(h, m, k));
+  }
 }
 
 TEST(BuildHierarchy, DegenerateFacesAreInNoCut) {

@@ -478,4 +478,136 @@ std::string first_difference(const Asset& a, const Asset& b) {
   return "";
 }
 
+double vector_angle(const float* a, const float* b) {
+  const double cx = double(a[1]) * b[2] - double(a[2]) * b[1], cy = double(a[2]) * b[0] - double(a[0]) * b[2],
+               cz = double(a[0]) * b[1] - double(a[1]) * b[0];
+  const double d = double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2];
+  return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), d);
+}
+
+namespace {
+
+double ulp(float v) { return double(std::nextafter(std::fabs(v), INFINITY)) - double(std::fabs(v)); }
+
+std::string fail(const char* what, size_t index, double got, double bound) {
+  std::ostringstream s;
+  s << what << " of element " << index << ": " << got << " vs bound " << bound;
+  return s.str();
+}
+
+/// Steps of a box over `values` (stride `stride`, components [first, first + comps)).
+double grid_step(const std::vector<const std::vector<float>*>& arrays, size_t stride, size_t k, uint32_t bits) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const auto* a : arrays)
+    for (size_t i = k; i < a->size(); i += stride) {
+      lo = std::min(lo, double((*a)[i]));
+      hi = std::max(hi, double((*a)[i]));
+    }
+  return hi > lo ? (hi - lo) / double((1u << bits) - 1) * (1 + 1e-6) : 0;
+}
+
+}  // namespace
+
+std::string check_within_bounds(const Asset& a, const Asset& d, const EncodeOptions& o) {
+  const Hierarchy &ha = a.hierarchy, &hd = d.hierarchy;
+  // Ids and unquantized data: exact.
+  Asset ids_a = a, ids_d = d;
+  for (Asset* x : {&ids_a, &ids_d}) {
+    Hierarchy& h = x->hierarchy;
+    h.positions.clear();
+    h.error_bound.clear();
+    h.qslim_error.clear();
+    h.spheres.clear();
+    h.cones.clear();
+    x->mesh.positions.clear();
+    for (WedgeAttributes* w : {&x->mesh.wedges, &h.interior_wedges}) {
+      w->normals.clear();
+      w->uv0.clear();
+      w->uv1.clear();
+    }
+  }
+  if (std::string diff = first_difference(ids_a, ids_d); !diff.empty()) return "exact part: " + diff;
+  if (d.mesh.positions.size() != a.mesh.positions.size() || hd.positions.size() != ha.positions.size() ||
+      hd.spheres.size() != ha.spheres.size() || hd.cones.size() != ha.cones.size())
+    return "array sizes differ";
+  if (!d.mesh.positions.empty() && std::memcmp(d.mesh.positions.data(), hd.positions.data(), d.mesh.positions.size() * 4) != 0)
+    return "mesh positions are not the leaves' rows";
+
+  double step[3];
+  for (size_t k = 0; k < 3; ++k) {
+    // The box covers positions (stride 3) and sphere centres (stride 4).
+    double lo = INFINITY, hi = -INFINITY;
+    for (uint32_t n = 0; n < ha.node_count; ++n)
+      for (float v : {ha.positions[3 * n + k], ha.spheres[4 * n + k]}) {
+        lo = std::min(lo, double(v));
+        hi = std::max(hi, double(v));
+      }
+    step[k] = hi > lo ? (hi - lo) / double((1u << o.position_bits) - 1) * (1 + 1e-6) : 0;
+  }
+  const double rel = std::ldexp(1.0, -int(o.scalar_mantissa_bits));
+  float top = 0;  // the largest coordinate magnitude of the box
+  for (float v : ha.positions) top = std::max(top, std::fabs(v));
+  for (size_t i = 0; i < ha.spheres.size(); ++i)
+    if (i % 4 != 3) top = std::max(top, std::fabs(ha.spheres[i]));
+  top *= 1.0001f;
+  for (uint32_t n = 0; n < ha.node_count; ++n) {
+    for (int k = 0; k < 3; ++k) {
+      const float x = ha.positions[3 * n + k], y = hd.positions[3 * n + k];
+      const double bound = 0.5 * step[k] + ulp(x);
+      if (std::fabs(double(x) - double(y)) > bound) return fail("position", n, std::fabs(double(x) - double(y)), bound);
+    }
+    const double e = ha.error_bound[n], ed = hd.error_bound[n];
+    if (ed < e || ed > e * (1 + rel) + 1e-45) return fail("error bound (rounded up)", n, ed, e);
+    const double q = std::fabs(ha.qslim_error[n]), qd = std::fabs(hd.qslim_error[n]);
+    if (qd < q || qd > q * (1 + rel) + 1e-45) return fail("quadric error (rounded up)", n, qd, q);
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double dc = double(ha.spheres[4 * n + k]) - double(hd.spheres[4 * n + k]);
+      if (std::fabs(dc) > 0.5 * step[k] + ulp(ha.spheres[4 * n + k])) return fail("sphere centre", n, std::fabs(dc), 0.5 * step[k]);
+      d2 += dc * dc;
+    }
+    const double need = double(ha.spheres[4 * n + 3]) + std::sqrt(d2);
+    if (double(hd.spheres[4 * n + 3]) < need) return fail("sphere radius (must contain the original)", n, hd.spheres[4 * n + 3], need);
+    // At most the radius plus half the grid cell's diagonal (+ulps), rounded up.
+    const double most = (double(ha.spheres[4 * n + 3]) + 0.5 * std::sqrt(step[0] * step[0] + step[1] * step[1] + step[2] * step[2]) +
+                         4 * ulp(top)) * (1 + rel);
+    if (double(hd.spheres[4 * n + 3]) > most) return fail("sphere radius (too large)", n, hd.spheres[4 * n + 3], most);
+    const float* ca = &ha.cones[4 * n];
+    const float* cd = &hd.cones[4 * n];
+    if (cd[3] > -1) {
+      if (ca[3] <= -1) return fail("cone (original has no culling)", n, cd[3], -1);
+      const double theta = std::acos(double(ca[3])), theta_d = std::acos(double(cd[3]));
+      const double axis_error = vector_angle(ca, cd);
+      if (theta_d + 1e-12 < theta + axis_error) return fail("cone (must contain the original)", n, theta_d, theta + axis_error);
+      // Not much wider: the axis error bound, the sin(θ/2) code step, the 1e-6 rad slack.
+      const double widening = 1.5 * 2.0 / double((1u << o.cone_bits) - 1) + 2.0 / 65535 / std::cos(theta_d / 2) + 2e-6;
+      if (theta_d - theta > widening) return fail("cone (widened too much)", n, theta_d - theta, widening);
+    }
+  }
+  const double normal_bound = 1.5 * 2.0 / double((1u << o.normal_bits) - 1);
+  for (const auto& [orig, dec] : {std::pair{&a.mesh.wedges.normals, &d.mesh.wedges.normals},
+                                  std::pair{&ha.interior_wedges.normals, &hd.interior_wedges.normals}}) {
+    if (orig->size() != dec->size()) return "normal array sizes differ";
+    for (size_t i = 0; i < orig->size(); i += 3) {
+      const double err = vector_angle(&(*orig)[i], &(*dec)[i]);
+      if (err > normal_bound) return fail("normal", i / 3, err, normal_bound);
+    }
+  }
+  for (int set = 0; set < 2; ++set) {
+    const std::vector<float>* pa[2] = {set ? &a.mesh.wedges.uv1 : &a.mesh.wedges.uv0, set ? &ha.interior_wedges.uv1 : &ha.interior_wedges.uv0};
+    const std::vector<float>* pd[2] = {set ? &d.mesh.wedges.uv1 : &d.mesh.wedges.uv0, set ? &hd.interior_wedges.uv1 : &hd.interior_wedges.uv0};
+    for (size_t k = 0; k < 2; ++k) {
+      const double st = grid_step({pa[0], pa[1]}, 2, k, o.uv_bits);
+      for (int part = 0; part < 2; ++part) {
+        if (pa[part]->size() != pd[part]->size()) return "uv array sizes differ";
+        for (size_t i = k; i < pa[part]->size(); i += 2) {
+          const double err = std::fabs(double((*pa[part])[i]) - double((*pd[part])[i]));
+          if (err > 0.5 * st + ulp((*pa[part])[i])) return fail(set ? "uv1" : "uv0", i / 2, err, 0.5 * st);
+        }
+      }
+    }
+  }
+  return "";
+}
+
 }  // namespace semisimp::format::test

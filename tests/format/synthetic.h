@@ -43,4 +43,14 @@ std::vector<uint32_t> cut_faces(const Asset& asset, uint32_t lod_position);
 /// Human-readable first difference between two assets ("" if equal).
 std::string first_difference(const Asset& a, const Asset& b);
 
+/// Checks `decoded` against `original` as docs/format.md states for a quantized file
+/// written with `options`: ids and unquantized values exact, positions and UVs within half
+/// a step (+1 ulp), error bounds and radii rounded up by less than 2^-M, decoded spheres
+/// and cones containing the original ones, normals within 1.5·2/(2^bits−1) rad.
+/// Returns "" or the first violation.
+std::string check_within_bounds(const Asset& original, const Asset& decoded, const EncodeOptions& options);
+
+/// Angle between two vectors, accurate for tiny angles (atan2 of |a×b| and a·b).
+double vector_angle(const float* a, const float* b);
+
 }  // namespace semisimp::format::test

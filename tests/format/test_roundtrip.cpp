@@ -120,129 +120,7 @@ TEST(RoundTrip, EncodingIsDeterministic) {
   for (const EncodeOptions& o : {flat(), packed(false), packed(true)}) EXPECT_EQ(encode_or_die(a, o), encode_or_die(a, o));
 }
 
-// ---- quantized bounds -------------------------------------------------------------------
-
-double ulp(float v) { return double(std::nextafter(std::fabs(v), INFINITY)) - double(std::fabs(v)); }
-
-/// Angle between two vectors, accurate for tiny angles (atan2 of |a×b| and a·b).
-double angle(const float* a, const float* b) {
-  const double cx = double(a[1]) * b[2] - double(a[2]) * b[1], cy = double(a[2]) * b[0] - double(a[0]) * b[2],
-               cz = double(a[0]) * b[1] - double(a[1]) * b[0];
-  const double d = double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2];
-  return std::atan2(std::sqrt(cx * cx + cy * cy + cz * cz), d);
-}
-
-struct Bounds {
-  double step[3];  // position grid steps
-};
-
-Bounds position_steps(const Asset& a, uint32_t bits) {
-  Bounds b{};
-  const Hierarchy& h = a.hierarchy;
-  for (int k = 0; k < 3; ++k) {
-    double lo = INFINITY, hi = -INFINITY;
-    for (uint32_t n = 0; n < h.node_count; ++n)
-      for (float v : {h.positions[3 * n + k], h.spheres[4 * n + k]}) {
-        lo = std::min(lo, double(v));
-        hi = std::max(hi, double(v));
-      }
-    b.step[k] = (hi - lo) / double((1u << bits) - 1) * (1 + 1e-6);
-  }
-  return b;
-}
-
-void expect_within_bounds(const Asset& a, const Asset& d, const EncodeOptions& o) {
-  const Hierarchy &ha = a.hierarchy, &hd = d.hierarchy;
-  // Ids and unquantized data: exact.
-  EXPECT_EQ(ha.children, hd.children);
-  EXPECT_EQ(ha.parent, hd.parent);
-  EXPECT_EQ(ha.order, hd.order);
-  EXPECT_EQ(ha.wedge_node, hd.wedge_node);
-  EXPECT_EQ(ha.wedge_parent, hd.wedge_parent);
-  EXPECT_EQ(ha.face_death, hd.face_death);
-  EXPECT_EQ(a.mesh.wedge_vertex, d.mesh.wedge_vertex);
-  EXPECT_EQ(a.mesh.corners, d.mesh.corners);
-  EXPECT_EQ(a.mesh.face_material, d.mesh.face_material);
-  EXPECT_EQ(a.mesh.wedges.colors, d.mesh.wedges.colors);
-  EXPECT_EQ(a.mesh.wedges.joints, d.mesh.wedges.joints);
-  EXPECT_EQ(a.mesh.wedges.weights, d.mesh.wedges.weights);
-  EXPECT_EQ(ha.interior_wedges.colors, hd.interior_wedges.colors);
-  EXPECT_EQ(ha.interior_wedges.joints, hd.interior_wedges.joints);
-  EXPECT_EQ(ha.interior_wedges.weights, hd.interior_wedges.weights);
-  EXPECT_EQ(ha.quadrics, hd.quadrics);
-  EXPECT_TRUE(a.mesh.materials == d.mesh.materials);
-  EXPECT_TRUE(a.partitions == d.partitions);
-  EXPECT_EQ(a.journal, d.journal);
-  EXPECT_TRUE(a.metadata == d.metadata);
-
-  const Bounds b = position_steps(a, o.position_bits);
-  const double rel = std::ldexp(1.0, -int(o.scalar_mantissa_bits));
-  int worst_axis_checked = 0;
-  for (uint32_t n = 0; n < ha.node_count; ++n) {
-    for (int k = 0; k < 3; ++k) {
-      const float x = ha.positions[3 * n + k], y = hd.positions[3 * n + k];
-      ASSERT_LE(std::fabs(double(x) - double(y)), 0.5 * b.step[k] + ulp(x)) << "node " << n << " axis " << k;
-      ++worst_axis_checked;
-    }
-    // Error bounds: rounded up, relative error below 2^-M.
-    const double e = ha.error_bound[n], ed = hd.error_bound[n];
-    ASSERT_GE(ed, e) << "node " << n;
-    ASSERT_LE(ed, e * (1 + rel) + 1e-45) << "node " << n;
-    const double q = std::fabs(ha.qslim_error[n]), qd = std::fabs(hd.qslim_error[n]);
-    ASSERT_GE(qd, q);
-    ASSERT_LE(qd, q * (1 + rel) + 1e-45);
-    // Spheres: the decoded sphere contains the original one.
-    double d2 = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double dc = double(ha.spheres[4 * n + k]) - double(hd.spheres[4 * n + k]);
-      ASSERT_LE(std::fabs(dc), 0.5 * b.step[k] + ulp(ha.spheres[4 * n + k]));
-      d2 += dc * dc;
-    }
-    ASSERT_GE(double(hd.spheres[4 * n + 3]), double(ha.spheres[4 * n + 3]) + std::sqrt(d2)) << "node " << n;
-    // Cones: the decoded cone contains the original one.
-    const float* ca = &ha.cones[4 * n];
-    const float* cd = &hd.cones[4 * n];
-    if (cd[3] > -1) {
-      ASSERT_GT(ca[3], -1.0f);
-      const double theta = std::acos(double(ca[3])), theta_d = std::acos(double(cd[3]));
-      ASSERT_GE(theta_d + 1e-12, theta + angle(ca, cd)) << "node " << n;
-      // Not much wider: the axis error, the sin(θ/2) code step, the 1e-6 rad slack.
-      const double widening = 1.5 * 2.0 / double((1u << o.cone_bits) - 1) + 2.0 / 65535 / std::cos(theta_d / 2) + 2e-6;
-      ASSERT_LE(theta_d - theta, widening) << "node " << n;
-    }
-  }
-  EXPECT_EQ(worst_axis_checked, int(3 * ha.node_count));
-  // Mesh positions are the leaves' rows.
-  EXPECT_EQ(0, std::memcmp(d.mesh.positions.data(), hd.positions.data(), d.mesh.positions.size() * 4));
-  // Normals: octahedral; angular error bound of docs/format.md.
-  const double normal_bound = 1.5 * 2.0 / double((1u << o.normal_bits) - 1);
-  for (const auto& [orig, dec] : {std::pair{&a.mesh.wedges.normals, &d.mesh.wedges.normals},
-                                  std::pair{&ha.interior_wedges.normals, &hd.interior_wedges.normals}}) {
-    ASSERT_EQ(orig->size(), dec->size());
-    for (size_t i = 0; i < orig->size(); i += 3) ASSERT_LE(angle(&(*orig)[i], &(*dec)[i]), normal_bound) << "wedge " << i / 3;
-  }
-  // UVs: half a step of their box.
-  for (int set = 0; set < 2; ++set) {
-    const std::vector<float>* parts_a[2] = {set ? &a.mesh.wedges.uv1 : &a.mesh.wedges.uv0,
-                                             set ? &ha.interior_wedges.uv1 : &ha.interior_wedges.uv0};
-    const std::vector<float>* parts_d[2] = {set ? &d.mesh.wedges.uv1 : &d.mesh.wedges.uv0,
-                                             set ? &hd.interior_wedges.uv1 : &hd.interior_wedges.uv0};
-    for (int k = 0; k < 2; ++k) {
-      double lo = INFINITY, hi = -INFINITY;
-      for (auto* p : parts_a)
-        for (size_t i = size_t(k); i < p->size(); i += 2) {
-          lo = std::min(lo, double((*p)[i]));
-          hi = std::max(hi, double((*p)[i]));
-        }
-      const double step = (hi - lo) / double((1u << o.uv_bits) - 1) * (1 + 1e-6);
-      for (int part = 0; part < 2; ++part) {
-        ASSERT_EQ(parts_a[part]->size(), parts_d[part]->size());
-        for (size_t i = size_t(k); i < parts_a[part]->size(); i += 2)
-          ASSERT_LE(std::fabs(double((*parts_a[part])[i]) - double((*parts_d[part])[i])), 0.5 * step + ulp((*parts_a[part])[i]));
-      }
-    }
-  }
-}
+// ---- quantized bounds (check_within_bounds in synthetic.cpp) ------------------------------
 
 TEST(RoundTrip, QuantizedStaysWithinStatedBounds) {
   for (const SyntheticOptions& so : variety()) {
@@ -250,8 +128,38 @@ TEST(RoundTrip, QuantizedStaysWithinStatedBounds) {
     EncodeOptions o = packed(true);
     o.first_chunk_collapses = 4;
     const Asset d = decode_or_die(encode_or_die(a, o));
-    expect_within_bounds(a, d, o);
+    EXPECT_EQ(check_within_bounds(a, d, o), "");
   }
+}
+
+TEST(RoundTrip, BoundCheckerCatchesViolations) {
+  // The checker itself must be able to fail, or the tests above prove nothing.
+  const Asset a = make_synthetic({});
+  const EncodeOptions o = packed(true);
+  const Asset d = decode_or_die(encode_or_die(a, o));
+  ASSERT_EQ(check_within_bounds(a, d, o), "");
+  const uint32_t n = a.hierarchy.order.back();
+  Asset t = d;
+  t.hierarchy.spheres[4 * n + 3] = a.hierarchy.spheres[4 * n + 3] * 0.999f;
+  EXPECT_NE(check_within_bounds(a, t, o).find("sphere radius"), std::string::npos);
+  t = d;
+  t.hierarchy.error_bound[n] = a.hierarchy.error_bound[n] * 0.999f;
+  EXPECT_NE(check_within_bounds(a, t, o).find("error bound"), std::string::npos);
+  t = d;
+  t.hierarchy.cones[4 * n + 3] = std::min(1.0f, a.hierarchy.cones[4 * n + 3] + 0.01f);
+  EXPECT_NE(check_within_bounds(a, t, o).find("cone"), std::string::npos);
+  t = d;
+  t.hierarchy.positions[3 * n] += 0.01f;
+  EXPECT_NE(check_within_bounds(a, t, o).find("position"), std::string::npos);
+  t = d;
+  t.mesh.wedges.normals[0] = -t.mesh.wedges.normals[0] + 0.1f;
+  EXPECT_NE(check_within_bounds(a, t, o).find("normal"), std::string::npos);
+  t = d;
+  t.mesh.wedges.uv0[1] += 0.01f;
+  EXPECT_NE(check_within_bounds(a, t, o).find("uv0"), std::string::npos);
+  t = d;
+  t.mesh.corners[0] = t.mesh.corners[1];
+  EXPECT_NE(check_within_bounds(a, t, o).find("exact part"), std::string::npos);
 }
 
 TEST(RoundTrip, QuantizedBoundsHoldAtOtherBitDepths) {
@@ -264,7 +172,7 @@ TEST(RoundTrip, QuantizedBoundsHoldAtOtherBitDepths) {
     o.cone_bits = std::min(16u, std::max(6u, bits - 4));
     o.scalar_mantissa_bits = std::min(23u, std::max(4u, bits - 6));
     const Asset d = decode_or_die(encode_or_die(a, o));
-    expect_within_bounds(a, d, o);
+    EXPECT_EQ(check_within_bounds(a, d, o), "");
   }
 }
 
@@ -278,6 +186,8 @@ TEST(RoundTrip, QuantizedDecodeKeepsErrorBoundsMonotone) {
   for (uint32_t n = h.leaf_count; n < h.node_count; ++n)
     for (int k = 0; k < 2; ++k) EXPECT_GE(h.error_bound[n], h.error_bound[h.children[2 * n + k]]);
 }
+
+double angle(const float* a, const float* b) { return vector_angle(a, b); }
 
 TEST(RoundTrip, OctahedralNormalErrorBound) {
   // The bound docs/format.md states for normals: 1.5 × 2/(2^bits − 1) radians.
@@ -319,7 +229,7 @@ TEST(RoundTrip, OctahedralNormalErrorBound) {
     double worst = 0;
     for (uint32_t v = 0; v < count; ++v) worst = std::max(worst, angle(&a.mesh.wedges.normals[3 * v], &d.mesh.wedges.normals[3 * v]));
     EXPECT_LE(worst, 1.5 * 2.0 / double((1u << bits) - 1)) << bits << " bits";
-    expect_within_bounds(a, d, o);
+    EXPECT_EQ(check_within_bounds(a, d, o), "");
   }
 }
 

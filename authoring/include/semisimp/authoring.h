@@ -294,7 +294,9 @@ SurfaceDistance measure_distance(const Mesh& a, const Mesh& b, const MeasureOpti
 /// moving a UV by 0.01 costs as much as moving the surface by 0.5% of the diagonal. A
 /// weight of 0 ignores the attribute in the cost (interior wedges still get values).
 struct BuildOptions {
-  float normal_weight = 0.05f;  ///< per unit of normal difference (unit vectors); >= 0
+  /// Per unit of normal difference (unit vectors); >= 0. Small by default: normals mostly
+  /// follow the geometry, and creases are kept by the wedge rules, not by this weight.
+  float normal_weight = 0.002f;
   float uv_weight = 0.5f;       ///< per unit of uv0 and uv1 difference; >= 0
   float color_weight = 0.1f;    ///< per unit of RGBA difference (0..1 channels); >= 0
   /// Weight of the planes through each boundary edge (and non-manifold edge), perpendicular
@@ -308,7 +310,7 @@ struct BuildOptions {
   /// Veto a collapse that would turn a surviving face's normal by more than acos(flip_min_dot)
   /// or make it degenerate (Garland & Heckbert 1997 §7 "mesh inversion").
   bool prevent_flips = true;
-  float flip_min_dot = 0.0f;  ///< in [-1, 1); 0 rejects turns beyond 90°
+  float flip_min_dot = 0.2f;  ///< in [-1, 1); 0.2 rejects turns beyond about 78°
   /// Veto a collapse whose node would have more than this many neighbours (0: no limit).
   /// Keeps fans from forming around one node, at some cost in error.
   uint32_t max_valence = 0;

@@ -175,8 +175,8 @@ struct Hierarchy {
   uint32_t leaf_count = 0;  ///< == mesh.vertex_count()
   uint32_t node_count = 0;  ///< >= leaf_count
   std::vector<uint32_t> children;  ///< 2 per node: the merged nodes; kNone, kNone for leaves
-  std::vector<uint32_t> parent;    ///< 1 per node; kNone for roots. Derivable from children
-                                   ///< (not stored; recomputed on decode)
+  std::vector<uint32_t> parent;    ///< 1 per node; kNone for roots. Must agree with children;
+                                   ///< packed files recompute it, flat files store it
   std::vector<float> positions;    ///< 3 per node; leaf rows equal mesh.positions
   std::vector<float> error_bound;  ///< 1 per node, >= 0, conservative, and monotone up the
                                    ///< tree: error_bound[parent] >= error_bound[child]
@@ -263,16 +263,17 @@ struct EncodeOptions {
   /// Bits per axis of positions and sphere centres on the bounding box, in [8, 24].
   /// Bound: half a step per axis (step = extent / (2^bits - 1)) plus one float ulp.
   uint32_t position_bits = 16;
-  /// Bits per octahedral component of normals, in [6, 16].
+  /// Bits per octahedral component of normals, in [6, 16]. Decoded normals are unit
+  /// vectors within 1.5 * 2 / (2^bits - 1) radians of the original direction.
   uint32_t normal_bits = 12;
   /// Bits per octahedral component of cone axes, in [6, 16]; cones are widened to cover
   /// the axis error, so culling stays conservative.
-  uint32_t cone_bits = 12;
+  uint32_t cone_bits = 10;
   /// Bits per component of texture coordinates on their bounding box, in [8, 24].
   uint32_t uv_bits = 16;
   /// Mantissa bits kept of error bounds, radii and quadric errors, in [4, 23]. Values are
   /// rounded up in magnitude: relative error < 2^-bits, and bounds stay conservative.
-  uint32_t scalar_mantissa_bits = 10;
+  uint32_t scalar_mantissa_bits = 8;
   /// zstd level, in [1, 19].
   int zstd_level = 9;
   /// Collapses in the first streaming chunk; each next chunk holds twice as many (at most
@@ -344,8 +345,9 @@ struct Prefix {
 };
 
 /// Decodes the coarse part of a packed file from its first `available` bytes. Needs the
-/// header, section table and every section before the stream (a few KB plus the skeleton);
-/// before that it returns kTruncated. Every loaded chunk is checksummed and validated as in
+/// header, section table, every section before the stream (a few KB plus the skeleton) and
+/// the stream's first chunk (the roots and the first collapses); before that it returns
+/// kTruncated, and from then on it succeeds with ever more collapses loaded. Every loaded chunk is checksummed and validated as in
 /// decode(); a chunk that has not fully arrived is ignored. When the whole file is
 /// available the result is complete and equals decode(). A flat file is not streamable:
 /// it must be complete (and is then decoded whole).

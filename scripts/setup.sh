@@ -8,6 +8,8 @@ PACKAGES=(
   libembree-dev libopenmesh-dev libglm-dev libtinygltf-dev nlohmann-json3-dev libstb-dev
   libbenchmark-dev libgtest-dev libgmock-dev
   libmeshoptimizer-dev libzstd-dev libcli11-dev libtbb-dev
+  clang libclang-rt-dev   # the .lodh decoder fuzzer (libFuzzer + ASan/UBSan)
+  bsdutils                # `script`, for the CLI's progress-bar test on a pseudo-terminal
 )
 # Node.js and npm come from Debian only when the machine has none: some images ship a
 # newer Node.js whose package conflicts with Debian's npm.
@@ -32,6 +34,7 @@ fi
 here="$(cd "$(dirname "$0")/.." && pwd)"
 if [ ! -x "$here/.tools/node_modules/.bin/gltf-validator" ] && [ ! -f "$here/.tools/node_modules/gltf-validator/package.json" ]; then
   mkdir -p "$here/.tools"
-  (cd "$here/.tools" && npm install --silent --no-audit --no-fund gltf-validator@2 >/dev/null)
+  # Only pre-release 2.0.0-dev versions are published; pin the one the tests were written against.
+  (cd "$here/.tools" && npm install --no-audit --no-fund --loglevel=error gltf-validator@2.0.0-dev.3.10 >/dev/null)
 fi
 echo "setup: ok" >&2

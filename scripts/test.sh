@@ -19,5 +19,8 @@ cmake -S "$here/tests/consumer" -B "$build/consumer" -DCMAKE_PREFIX_PATH="$prefi
 cmake --build "$build/consumer" -j"$jobs" >/dev/null
 "$build/consumer/consumer"
 
+# The .lodh decoder under libFuzzer + ASan/UBSan, bounded in time.
+bash "$here/scripts/fuzz.sh" "${FUZZ_SECONDS:-60}" 2>&1 | tail -n 15
+
 cd "$build"
 ctest --output-on-failure -j"$jobs"

@@ -12,8 +12,13 @@ foreach(suite format runtime authoring cli)
   if(NOT suite_sources)
     continue()
   endif()
-  add_executable(semisimp_${suite}_tests ${suite_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
-  target_include_directories(semisimp_${suite}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  # The format suite stays independent of authoring (it tests the container alone).
+  if(suite STREQUAL "format")
+    add_executable(semisimp_${suite}_tests ${suite_sources})
+  else()
+    add_executable(semisimp_${suite}_tests ${suite_sources} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
+    target_include_directories(semisimp_${suite}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  endif()
   target_compile_definitions(semisimp_${suite}_tests PRIVATE
     SEMISIMP_TEST_DATA_DIR="${SEMISIMP_TEST_DATA_DIR}"
     SEMISIMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

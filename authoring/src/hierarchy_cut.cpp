@@ -19,9 +19,7 @@ namespace {
 std::string num(uint64_t x) { return std::to_string(x); }
 
 // Applied with the convention that leaves always are.
-inline bool applied_node(const Hierarchy& h, const AppliedSet& a, uint32_t n) {
-  return n < h.leaf_count || a[n] != 0;
-}
+inline bool applied_node(const Hierarchy& h, const AppliedSet& a, uint32_t n) { return n < h.leaf_count || a[n] != 0; }
 
 }  // namespace
 
@@ -68,9 +66,12 @@ std::string check_hierarchy(const Hierarchy& h) {
     uint32_t bit;
     const char* name;
     size_t size, width;
-  } attrs[] = {{kAttrNormal, "normals", h.normals.size(), 3}, {kAttrUV0, "uv0", h.uv0.size(), 2},
-               {kAttrUV1, "uv1", h.uv1.size(), 2},         {kAttrColor, "colors", h.colors.size(), 4},
-               {kAttrJoints, "joints", h.joints.size(), 4}, {kAttrWeights, "weights", h.weights.size(), 4}};
+  } attrs[] = {{kAttrNormal, "normals", h.normals.size(), 3},
+               {kAttrUV0, "uv0", h.uv0.size(), 2},
+               {kAttrUV1, "uv1", h.uv1.size(), 2},
+               {kAttrColor, "colors", h.colors.size(), 4},
+               {kAttrJoints, "joints", h.joints.size(), 4},
+               {kAttrWeights, "weights", h.weights.size(), 4}};
   for (const A& a : attrs)
     if (!(e = sized(a.name, a.size, (h.attributes & a.bit) ? a.width * W : 0)).empty()) return e;
 
@@ -105,8 +106,8 @@ std::string check_hierarchy(const Hierarchy& h) {
   }
   for (uint32_t n = L; n < N; ++n)
     if (removed[n] != h.faces_removed[n])
-      return "hierarchy: node " + num(n) + ": faces_removed " + num(h.faces_removed[n]) + " but " +
-             num(removed[n]) + " faces die there";
+      return "hierarchy: node " + num(n) + ": faces_removed " + num(h.faces_removed[n]) + " but " + num(removed[n]) +
+             " faces die there";
   for (uint32_t w = 0; w < W; ++w) {
     std::string at = "hierarchy: wedge " + num(w) + ": ";
     NodeId n = h.wedge_node[w];
@@ -149,8 +150,8 @@ uint32_t position_for_error(const Hierarchy& h, float max_error) {
 
 AppliedSet applied_at_position(const Hierarchy& h, const std::vector<NodeId>& order, uint32_t k) {
   if (k > order.size())
-    throw Error(ErrorCode::kInvalidArgument, "applied_at_position: position " + num(k) + " beyond the order's " +
-                                                 num(order.size()) + " collapses");
+    throw Error(ErrorCode::kInvalidArgument,
+                "applied_at_position: position " + num(k) + " beyond the order's " + num(order.size()) + " collapses");
   AppliedSet a(h.node_count(), 0);
   std::fill(a.begin(), a.begin() + h.leaf_count, uint8_t(1));
   for (uint32_t i = 0; i < k; ++i) a[order[i].value] = 1;
@@ -164,8 +165,7 @@ std::string check_cut(const Hierarchy& h, const AppliedSet& applied) {
     if (!applied[n]) continue;
     for (int k = 0; k < 2; ++k) {
       uint32_t c = h.children[2 * size_t(n) + k].value;
-      if (!applied_node(h, applied, c))
-        return "cut: node " + num(n) + " applied but its child " + num(c) + " is not";
+      if (!applied_node(h, applied, c)) return "cut: node " + num(n) + " applied but its child " + num(c) + " is not";
     }
   }
   return "";
@@ -175,7 +175,8 @@ Mesh extract_cut(const Hierarchy& h, const Mesh& source, const AppliedSet& appli
   if (std::string e = check_cut(h, applied); !e.empty()) throw Error(ErrorCode::kInvalidArgument, e);
   if (source.vertex_count() != h.leaf_count || source.wedge_count() != h.leaf_wedge_count ||
       source.face_count() != h.face_count)
-    throw Error(ErrorCode::kInvalidArgument, "extract_cut: the source mesh is not the one the hierarchy was built from");
+    throw Error(ErrorCode::kInvalidArgument,
+                "extract_cut: the source mesh is not the one the hierarchy was built from");
   const uint32_t N = h.node_count(), W = h.wedge_count(), F = h.face_count;
 
   // Cut node of every node, top-down (parents have greater ids).

@@ -54,10 +54,10 @@ constexpr uint32_t kIdMask = ~kDeferred;
 
 // Vetoes are lifted in this order when nothing legal is left (see Builder::run).
 enum Level : int {
-  kStrict = 0,     // everything checked
-  kNoFlip = 1,     // flips and valence allowed
-  kNoLink = 2,     // topology changes (link condition, pinches) allowed too
-  kAnything = 3,   // seam crossing allowed too: always succeeds
+  kStrict = 0,    // everything checked
+  kNoFlip = 1,    // flips and valence allowed
+  kNoLink = 2,    // topology changes (link condition, pinches) allowed too
+  kAnything = 3,  // seam crossing allowed too: always succeeds
 };
 
 // The candidate queue: a 4-ary min-heap of (cost bits << 32 | u, v). Non-negative floats
@@ -214,17 +214,17 @@ class Builder {
   uint32_t V_ = 0, F_ = 0, nodes_ = 0;
   double center_[3] = {0, 0, 0};
   double diag_ = 1;
-  double grid_ = 0;                  // placement rounding step (see detail::place)
+  double grid_ = 0;  // placement rounding step (see detail::place)
 
-  std::vector<double> pos_;          // 3 per node, centred coordinates
-  std::vector<Quadric> qg_, qc_;     // per node: geometric; geometric + wedge attribute terms
-  Quadric* qcost_ = nullptr;         // qc_, or qg_ itself when there are no attribute terms
-  std::vector<uint32_t> fnode_;      // 3 per face: current node of each corner
-  std::vector<uint32_t> fwedge_;     // 3 per face: current wedge of each corner
-  std::vector<uint8_t> falive_;      // per face
-  ListPool faces_, nbrs_;            // per node: live faces; neighbours (| kDeferred)
+  std::vector<double> pos_;                    // 3 per node, centred coordinates
+  std::vector<Quadric> qg_, qc_;               // per node: geometric; geometric + wedge attribute terms
+  Quadric* qcost_ = nullptr;                   // qc_, or qg_ itself when there are no attribute terms
+  std::vector<uint32_t> fnode_;                // 3 per face: current node of each corner
+  std::vector<uint32_t> fwedge_;               // 3 per face: current wedge of each corner
+  std::vector<uint8_t> falive_;                // per face
+  ListPool faces_, nbrs_;                      // per node: live faces; neighbours (| kDeferred)
   std::vector<uint32_t> woff_, wcnt_, wlist_;  // per node: its wedges, wlist_[woff..+wcnt]
-  std::vector<uint8_t> deferred_;    // per node: some neighbour entry carries kDeferred
+  std::vector<uint8_t> deferred_;              // per node: some neighbour entry carries kDeferred
 
   // Attribute quadrics (Hoppe 1999), one block of K doubles per wedge: area(1), then
   // G_j (3 per component) and D_j (1 per component), unweighted so the values can be
@@ -232,9 +232,9 @@ class Builder {
   // then A(6) b(3) c(1), the accumulated fits weighted by ω_j².
   std::vector<Channel> channels_;
   uint32_t comps_ = 0, K_ = 0, fit_ = 0;  // block size; size of its fit part
-  bool blocks_ = false;              // any wedge data to keep: attribute channels or skinning
-  std::vector<double> w2_;           // per component: ω_j²
-  std::vector<double> wq_;           // K per wedge
+  bool blocks_ = false;                   // any wedge data to keep: attribute channels or skinning
+  std::vector<double> w2_;                // per component: ω_j²
+  std::vector<double> wq_;                // K per wedge
 
   CandidateHeap heap_, forced_;
   uint64_t live_edges_ = 0;
@@ -919,8 +919,9 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
       float val[4];
       for (uint32_t j = 0; j < ch.width; ++j) {
         uint32_t comp = ch.first + j;
-        val[j] = area > 0 ? float((G[3 * comp] * pp[0] + G[3 * comp + 1] * pp[1] + G[3 * comp + 2] * pp[2] + D[comp]) / area)
-                          : (*ch.dst)[ch.width * heaviest + j];
+        val[j] = area > 0
+                     ? float((G[3 * comp] * pp[0] + G[3 * comp + 1] * pp[1] + G[3 * comp + 2] * pp[2] + D[comp]) / area)
+                     : (*ch.dst)[ch.width * heaviest + j];
         if (!std::isfinite(val[j])) val[j] = (*ch.dst)[ch.width * heaviest + j];
         if (ch.clamp01) val[j] = std::clamp(val[j], 0.0f, 1.0f);
       }
@@ -1005,9 +1006,7 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
 
 Hierarchy Builder::run() {
   validate_mesh(m_, m_.source_path.empty() ? "mesh" : m_.source_path);
-  auto bad = [](const char* what) {
-    throw Error(ErrorCode::kInvalidArgument, std::string("build options: ") + what);
-  };
+  auto bad = [](const char* what) { throw Error(ErrorCode::kInvalidArgument, std::string("build options: ") + what); };
   for (float w : {opt_.normal_weight, opt_.uv_weight, opt_.color_weight, opt_.boundary_weight, opt_.seam_weight})
     if (!(w >= 0) || !std::isfinite(w)) bad("weights must be finite and >= 0");
   if (!(opt_.flip_min_dot >= -1.0f && opt_.flip_min_dot < 1.0f)) bad("flip_min_dot must be in [-1, 1)");

@@ -275,6 +275,11 @@ inline constexpr uint32_t kAttributeBits[6] = {kAttrNormal, kAttrUV0, kAttrUV1, 
 inline constexpr uint32_t kAttributeComponents[6] = {3, 2, 2, 4, 4, 4};
 inline constexpr const char* kAttributeNames[6] = {"normals", "uv0", "uv1", "colors", "joints", "weights"};
 
+// ---- flat layout (flat_encoder.cpp, flat_decoder.cpp) ---------------------------------
+
+Status encode_flat(const Asset& asset, std::vector<uint8_t>* out);
+Status decode_flat(const uint8_t* data, size_t size, const DecodeOptions& options, Asset* asset);
+
 // ---- validation over spans (validate.cpp) ----------------------------------------------
 
 /// The arrays of an asset as spans, so that an Asset, a decoded stream and a View share

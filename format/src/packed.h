@@ -10,7 +10,7 @@ namespace semisimp::format::detail {
 
 /// QUAN: quantization parameters and boxes (64 bytes).
 struct Quant {
-  uint32_t position_bits = 16, normal_bits = 12, cone_bits = 12, uv_bits = 16, mantissa_bits = 10;
+  uint32_t position_bits = 0, normal_bits = 0, cone_bits = 0, uv_bits = 0, mantissa_bits = 0;
   Grid pos[3], uv0[2], uv1[2];
 };
 std::vector<uint8_t> write_quant(const Quant& q);
@@ -27,6 +27,9 @@ enum Stream : uint32_t {
   kStreamCount
 };
 extern const char* const kStreamNames[kStreamCount];
+/// Whether a stream holds fixed-width values (stored byte-shuffled), and their width:
+/// colors, weights, joints always; the others only in exact files.
+bool fixed_width(uint32_t stream, bool quantized, size_t* width);
 inline constexpr uint32_t kChunkEntrySize = 20;  ///< step_end, face_end, raw, stored, crc
 inline constexpr uint32_t kMaxChunkCollapses = 65536;
 /// Face symbol meaning "corners coded one by one" (no split structure used).
@@ -63,8 +66,5 @@ Status encode_packed(const Asset& asset, const EncodeOptions& options, std::vect
 /// With `prefix`, decodes what the first `size` bytes allow and fills it; else the file
 /// must be complete.
 Status decode_packed(const uint8_t* data, size_t size, const DecodeOptions& options, Asset* asset, Prefix* prefix);
-
-Status encode_flat(const Asset& asset, std::vector<uint8_t>* out);
-Status decode_flat(const uint8_t* data, size_t size, const DecodeOptions& options, Asset* asset);
 
 }  // namespace semisimp::format::detail

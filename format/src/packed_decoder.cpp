@@ -285,18 +285,6 @@ class PackedDecoder {
     return Status::Ok();
   }
 
-  static bool fixed_width(uint32_t stream, bool quantized, size_t* width) {
-    switch (stream) {
-      case kStreamColor: case kStreamWeights: *width = 4; return true;
-      case kStreamJoints: *width = 2; return true;
-      case kStreamPosition: case kStreamError: case kStreamQslim: case kStreamSphere: case kStreamCone:
-      case kStreamNormal: case kStreamUV0: case kStreamUV1:
-        *width = 4;
-        return !quantized;
-      default: return false;
-    }
-  }
-
   /// Bytes a fixed-width stream must hold for `nodes` nodes and `wedges` wedges.
   uint64_t fixed_size(uint32_t stream, uint64_t nodes, uint64_t wedges) const {
     const uint32_t m = info_.attributes;

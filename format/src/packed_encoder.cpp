@@ -9,6 +9,8 @@
 //  * a node's quantized position is coded against its parent's (decoded first, coarse to
 //    fine); the second child against 2·parent − first child, since a collapse places the
 //    parent near the middle of its children;
+//  * error bounds and radii of interior children against their parent's codes (leaves,
+//    usually 0, raw); cone axes and angles against the parent's;
 //  * a sphere centre against its node's position; wedge attributes against the parent
 //    wedge's; the order list as deltas from "previous + 1" (an unedited hierarchy costs
 //    nothing); children against their parent's id;
@@ -18,6 +20,8 @@
 //    coded as its offset in that subtree's depth-first leaf range (usually 0 or tiny near
 //    the leaves) plus its rank among its vertex's wedges (usually 0); other corners as
 //    depth-first deltas. Faces whose corners do not fit are coded one corner at a time.
+//    A group's first face id is predicted from its first corner (files list faces and
+//    vertices in similar orders), the next ones from the previous id.
 // Streams are separate (a chunk is one zstd frame of 16 streams), and fixed-width streams
 // are byte-plane shuffled, which is what makes zstd effective on them.
 #include <algorithm>
@@ -27,18 +31,6 @@
 
 namespace semisimp::format::detail {
 namespace {
-
-bool fixed_width(uint32_t stream, bool quantized, size_t* width) {
-  switch (stream) {
-    case kStreamColor: case kStreamWeights: *width = 4; return true;
-    case kStreamJoints: *width = 2; return true;
-    case kStreamPosition: case kStreamError: case kStreamQslim: case kStreamSphere: case kStreamCone:
-    case kStreamNormal: case kStreamUV0: case kStreamUV1:
-      *width = 4;
-      return !quantized;
-    default: return false;
-  }
-}
 
 float round_up_to_float(double v) {
   float f = float(v);

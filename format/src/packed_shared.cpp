@@ -20,6 +20,18 @@ const char* const kStreamNames[kStreamCount] = {
     "positions", "error bounds", "quadric errors", "spheres", "cones", "normals", "uv0", "uv1",
     "colors", "joints", "weights", "face groups", "face ids", "face symbols", "face corners", "face materials"};
 
+bool fixed_width(uint32_t stream, bool quantized, size_t* width) {
+  switch (stream) {
+    case kStreamColor: case kStreamWeights: *width = 4; return true;
+    case kStreamJoints: *width = 2; return true;
+    case kStreamPosition: case kStreamError: case kStreamQslim: case kStreamSphere: case kStreamCone:
+    case kStreamNormal: case kStreamUV0: case kStreamUV1:
+      *width = 4;
+      return !quantized;
+    default: return false;
+  }
+}
+
 void build_skeleton(uint32_t L, uint32_t N, uint32_t Wm, std::span<const uint32_t> children,
                     std::span<const uint32_t> order, std::span<const uint32_t> wedge_node, Skeleton* sk) {
   const uint32_t I = N - L, W = uint32_t(wedge_node.size());

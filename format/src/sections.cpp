@@ -1,9 +1,11 @@
-// The small sections both layouts share: INFO (counts), META (metadata strings), MATL
-// (material parameters), TEXS (embedded texture bytes), PART (partitions).
+// The small sections both layouts share — INFO (counts), META (metadata strings), MATL
+// (material parameters), TEXS (embedded texture bytes), PART (partitions) — and the table
+// of which section types each layout requires or allows, with which flags.
 //
 // Each reader consumes its section exactly: a short section is kTruncated, leftover
 // bytes are kMalformed, and every length is checked against what remains before anything
-// is allocated, so a hostile length can never cause a large allocation.
+// is allocated, so a hostile length can never cause a large allocation. Types missing from
+// the table are a newer minor version's and are skipped.
 #include "internal.h"
 
 namespace semisimp::format::detail {

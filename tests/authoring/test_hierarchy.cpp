@@ -105,7 +105,9 @@ TEST(Hierarchy, AnyValidCutMatchesCollapsesInAnyOrder) {
     std::vector<uint8_t> done(h.node_count(), 0);
     std::fill(done.begin(), done.begin() + h.leaf_count, uint8_t(1));
     std::vector<NodeId> ready;
-    auto is_ready = [&](NodeId n) { return done[h.children[2 * n.value].value] && done[h.children[2 * n.value + 1].value]; };
+    auto is_ready = [&](NodeId n) {
+      return done[h.children[2 * n.value].value] && done[h.children[2 * n.value + 1].value];
+    };
     for (NodeId n : chosen)
       if (is_ready(n)) ready.push_back(n);
     while (!ready.empty()) {
@@ -200,7 +202,9 @@ void expect_error_bound_holds(const Mesh& m, const std::vector<double>& fraction
   }
 }
 
-TEST(Hierarchy, ErrorBoundHoldsOnSubdividedCube) { expect_error_bound_holds(subdivided_cube(4, false), {0.5, 0.2, 0.12, 0.05}); }
+TEST(Hierarchy, ErrorBoundHoldsOnSubdividedCube) {
+  expect_error_bound_holds(subdivided_cube(4, false), {0.5, 0.2, 0.12, 0.05});
+}
 
 TEST(Hierarchy, ErrorBoundHoldsOnSuzanne) {
   expect_error_bound_holds(import_mesh(data_path("suzanne.obj")), {0.7, 0.3, 0.1, 0.03});
@@ -236,7 +240,8 @@ TEST(Hierarchy, BoundsAreMonotoneAndEnclose) {
     const float* c = &m.positions[3 * v[2]];
     double e1[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
     double e2[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
-    std::array<double, 3> n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    std::array<double, 3> n = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                               e1[0] * e2[1] - e1[1] * e2[0]};
     double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     if (l == 0) continue;
     for (double& x : n) x /= l;
@@ -259,8 +264,7 @@ TEST(Hierarchy, BoundsAreMonotoneAndEnclose) {
       const float* q = &h.position[3 * l];
       ASSERT_LE(d(s, q), s[3] * (1 + 1e-6) + 1e-7) << n;
       ASSERT_LE(d(p, q), h.error_bound[n] * (1 + 1e-6) + 1e-7) << n;
-      for (auto& nn : normals[l])
-        ASSERT_GE(cone[0] * nn[0] + cone[1] * nn[1] + cone[2] * nn[2], cone[3] - 1e-5) << n;
+      for (auto& nn : normals[l]) ASSERT_GE(cone[0] * nn[0] + cone[1] * nn[1] + cone[2] * nn[2], cone[3] - 1e-5) << n;
     }
   }
   for (uint32_t v = 0; v < h.leaf_count; ++v) EXPECT_EQ(h.error_bound[v], 0.0f);

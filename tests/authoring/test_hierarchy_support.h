@@ -133,7 +133,9 @@ struct ReferenceCut {
 inline double point_triangle_distance(const double p[3], const float* a, const float* b, const float* c) {
   // Ericson, Real-Time Collision Detection §5.1.5.
   double A[3] = {a[0], a[1], a[2]}, B[3] = {b[0], b[1], b[2]}, C[3] = {c[0], c[1], c[2]};
-  auto sub = [](const double* x, const double* y, double* o) { o[0] = x[0] - y[0], o[1] = x[1] - y[1], o[2] = x[2] - y[2]; };
+  auto sub = [](const double* x, const double* y, double* o) {
+    o[0] = x[0] - y[0], o[1] = x[1] - y[1], o[2] = x[2] - y[2];
+  };
   auto dot = [](const double* x, const double* y) { return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]; };
   double ab[3], ac[3], ap[3], bp[3], cp[3], q[3];
   sub(B, A, ab), sub(C, A, ac), sub(p, A, ap);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <random>
@@ -34,58 +35,123 @@ std::set<uint32_t> boundary_vertices(const Mesh& m) {
   return out;
 }
 
+// Signed area of each face along +z (grid) and total unsigned area.
+double face_area(const Mesh& m, uint32_t f, double* z_area = nullptr) {
+  const float* a = &m.positions[3 * m.corner_vertex(FaceId(f), 0).value];
+  const float* b = &m.positions[3 * m.corner_vertex(FaceId(f), 1).value];
+  const float* c = &m.positions[3 * m.corner_vertex(FaceId(f), 2).value];
+  double e1[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+  double e2[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+  double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  if (z_area) *z_area = 0.5 * n[2];
+  return 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+}
+
 bool has_position(const Mesh& m, float x, float y, float z) {
   for (uint32_t v = 0; v < m.vertex_count(); ++v)
     if (m.positions[3 * v] == x && m.positions[3 * v + 1] == y && m.positions[3 * v + 2] == z) return true;
   return false;
 }
 
-TEST(BuildHierarchy, GridCollapsesWithZeroErrorAndKeepsItsRectangle) {
-  Mesh grid = make_grid(4);  // 25 vertices, 32 faces, uv = xy, normals +z
-  Hierarchy h = build_hierarchy(grid);
-  ASSERT_EQ(check_hierarchy(h), "");
-  EXPECT_EQ(h.interior_count(), 24u);
-  EXPECT_EQ(root_count(h), 1u);
-  std::vector<uint32_t> counts = face_counts(h, h.order);
-  ASSERT_EQ(counts.front(), 32u);
-  EXPECT_EQ(counts.back(), 0u);
-  uint32_t k2 = position_for_face_count(h, 2);
-  ASSERT_EQ(counts[k2], 2u) << "the grid must reach the two-triangle rectangle";
-  for (uint32_t k = 0; k <= k2; ++k) {
-    SCOPED_TRACE("position " + std::to_string(k));
-    if (k > 0) {
-      EXPECT_LE(h.qslim_error[h.order[k - 1].value], 1e-12f);
-    }
-    Mesh cut = extract_cut_at_position(h, grid, k);
-    ASSERT_EQ(cut.face_count(), counts[k]);
-    validate_mesh(cut);
-    MeshStats st = compute_stats(cut);
-    EXPECT_EQ(st.bbox_min[0], 0.0f);
-    EXPECT_EQ(st.bbox_min[1], 0.0f);
-    EXPECT_EQ(st.bbox_max[0], 1.0f);
-    EXPECT_EQ(st.bbox_max[1], 1.0f);
-    EXPECT_EQ(st.bbox_min[2], 0.0f);
-    EXPECT_EQ(st.bbox_max[2], 0.0f);
-    for (float x : {0.0f, 1.0f})
-      for (float y : {0.0f, 1.0f}) EXPECT_TRUE(has_position(cut, x, y, 0)) << x << "," << y;
-    // Every boundary vertex lies on the rectangle's outline, and every vertex of the
-    // outline that is a corner of the cut's boundary polygon is a rectangle corner: a
-    // boundary vertex off the corners has both boundary neighbours on its own side.
-    for (uint32_t v : boundary_vertices(cut)) {
-      float x = cut.positions[3 * v], y = cut.positions[3 * v + 1];
-      EXPECT_TRUE(x == 0 || x == 1 || y == 0 || y == 1) << x << "," << y;
-    }
-    // Attributes: uv = xy is linear in position, so the attribute quadric reproduces it.
-    for (uint32_t w = 0; w < cut.wedge_count(); ++w) {
-      uint32_t v = cut.wedge_vertex[w].value;
-      EXPECT_NEAR(cut.uv0[2 * w], cut.positions[3 * v], 1e-6);
-      EXPECT_NEAR(cut.uv0[2 * w + 1], cut.positions[3 * v + 1], 1e-6);
-      EXPECT_NEAR(cut.normals[3 * w + 2], 1.0f, 1e-6);
-    }
+// The same mesh with vertex and wedge ids reversed: every cost ties at zero on a plane, so
+// this exercises the other tie-breaking order.
+Mesh reversed_ids(const Mesh& m) {
+  Mesh r = m;
+  uint32_t V = m.vertex_count(), W = m.wedge_count();
+  for (uint32_t v = 0; v < V; ++v)
+    for (int k = 0; k < 3; ++k) r.positions[3 * (V - 1 - v) + k] = m.positions[3 * v + k];
+  for (uint32_t w = 0; w < W; ++w) {
+    r.wedge_vertex[W - 1 - w] = VertexId(V - 1 - m.wedge_vertex[w].value);
+    for (int k = 0; k < 3; ++k) r.normals[3 * (W - 1 - w) + k] = m.normals[3 * w + k];
+    for (int k = 0; k < 2; ++k) r.uv0[2 * (W - 1 - w) + k] = m.uv0[2 * w + k];
   }
-  // Two faces: exactly the rectangle's four corners.
-  Mesh two = extract_cut_at_position(h, grid, k2);
-  EXPECT_EQ(two.vertex_count(), 4u);
+  for (WedgeId& c : r.corners) c = WedgeId(W - 1 - c.value);
+  return r;
+}
+
+TEST(BuildHierarchy, GridCollapsesWithZeroErrorAndKeepsItsRectangle) {
+  for (bool reverse : {false, true}) {
+    SCOPED_TRACE(reverse ? "reversed ids" : "grid ids");
+    // 25 vertices, 32 faces, uv = xy, normals +z.
+    Mesh grid = reverse ? reversed_ids(make_grid(4)) : make_grid(4);
+    Hierarchy h = build_hierarchy(grid);
+    ASSERT_EQ(check_hierarchy(h), "");
+    EXPECT_EQ(h.interior_count(), 24u);
+    EXPECT_EQ(root_count(h), 1u);
+    std::vector<uint32_t> counts = face_counts(h, h.order);
+    ASSERT_EQ(counts.front(), 32u);
+    EXPECT_EQ(counts.back(), 0u);
+    uint32_t k2 = position_for_face_count(h, 2);
+    ASSERT_EQ(counts[k2], 2u) << "the grid must reach the two-triangle rectangle";
+    for (uint32_t k = 0; k <= k2; ++k) {
+      SCOPED_TRACE("position " + std::to_string(k));
+      if (k > 0) {
+        EXPECT_LE(h.qslim_error[h.order[k - 1].value], 1e-12f);
+      }
+      Mesh cut = extract_cut_at_position(h, grid, k);
+      ASSERT_EQ(cut.face_count(), counts[k]);
+      validate_mesh(cut);
+      MeshStats st = compute_stats(cut);
+      EXPECT_EQ(st.bbox_min[0], 0.0f);
+      EXPECT_EQ(st.bbox_min[1], 0.0f);
+      EXPECT_EQ(st.bbox_max[0], 1.0f);
+      EXPECT_EQ(st.bbox_max[1], 1.0f);
+      EXPECT_EQ(st.bbox_min[2], 0.0f);
+      EXPECT_EQ(st.bbox_max[2], 0.0f);
+      for (float x : {0.0f, 1.0f})
+        for (float y : {0.0f, 1.0f}) EXPECT_TRUE(has_position(cut, x, y, 0)) << x << "," << y;
+      // Every boundary vertex lies on the rectangle's outline, and every vertex of the
+      // outline that is a corner of the cut's boundary polygon is a rectangle corner: a
+      // boundary vertex off the corners has both boundary neighbours on its own side.
+      for (uint32_t v : boundary_vertices(cut)) {
+        float x = cut.positions[3 * v], y = cut.positions[3 * v + 1];
+        EXPECT_TRUE(x == 0 || x == 1 || y == 0 || y == 1) << x << "," << y;
+      }
+      // Still the whole rectangle, no face folded over: signed areas positive, summing to 1.
+      double total = 0;
+      for (uint32_t f = 0; f < cut.face_count(); ++f) {
+        double z;
+        face_area(cut, f, &z);
+        EXPECT_GT(z, 0.0) << "face " << f << " flipped";
+        total += z;
+      }
+      EXPECT_NEAR(total, 1.0, 1e-6);
+      // Attributes: uv = xy is linear in position, so the attribute quadric reproduces it.
+      for (uint32_t w = 0; w < cut.wedge_count(); ++w) {
+        uint32_t v = cut.wedge_vertex[w].value;
+        EXPECT_NEAR(cut.uv0[2 * w], cut.positions[3 * v], 1e-6);
+        EXPECT_NEAR(cut.uv0[2 * w + 1], cut.positions[3 * v + 1], 1e-6);
+        EXPECT_NEAR(cut.normals[3 * w + 2], 1.0f, 1e-6);
+      }
+    }
+    // Two faces: exactly the rectangle's four corners.
+    Mesh two = extract_cut_at_position(h, grid, k2);
+    EXPECT_EQ(two.vertex_count(), 4u);
+  }
+}
+
+// A wedge per face corner with equal values (what flat shading gives on a flat region):
+// every edge separates wedges, but nothing mapped across the surface changes there, so no
+// seam planes are added and the grid still collapses at zero error to its rectangle.
+TEST(BuildHierarchy, SplitWedgesWithEqualValuesAddNoSeamPlanes) {
+  Mesh grid = make_grid(4);
+  Mesh flat = grid;
+  flat.wedge_vertex.clear(), flat.normals.clear(), flat.uv0.clear(), flat.corners.clear();
+  for (WedgeId w : grid.corners) {
+    flat.corners.push_back(WedgeId(flat.wedge_count()));
+    flat.wedge_vertex.push_back(grid.wedge_vertex[w.value]);
+    flat.normals.insert(flat.normals.end(), {0, 0, 1});
+    flat.uv0.insert(flat.uv0.end(), {grid.uv0[2 * w.value], grid.uv0[2 * w.value + 1]});
+  }
+  Hierarchy h = build_hierarchy(flat);
+  ASSERT_EQ(check_hierarchy(h), "");
+  std::vector<uint32_t> counts = face_counts(h, h.order);
+  uint32_t k2 = position_for_face_count(h, 2);
+  ASSERT_EQ(counts[k2], 2u);
+  for (uint32_t k = 1; k <= k2; ++k) EXPECT_LE(h.qslim_error[h.order[k - 1].value], 1e-12f) << k;
+  Mesh two = extract_cut_at_position(h, flat, k2);
+  for (float x : {0.0f, 1.0f})
+    for (float y : {0.0f, 1.0f}) EXPECT_TRUE(has_position(two, x, y, 0));
 }
 
 TEST(BuildHierarchy, CubeKeepsItsEightCornersWhileItHasTwelveFaces) {
@@ -106,6 +172,14 @@ TEST(BuildHierarchy, CubeKeepsItsEightCornersWhileItHasTwelveFaces) {
             << "corner " << c << " lost at position " << k;
       if (k > 0) {
         EXPECT_LE(h.qslim_error[h.order[k - 1].value], 1e-9f) << k;
+      }
+      // Still the cube: every vertex on its surface, total area 6.
+      double area = 0;
+      for (uint32_t f = 0; f < cut.face_count(); ++f) area += face_area(cut, f);
+      EXPECT_NEAR(area, 6.0, 1e-5) << k;
+      for (uint32_t v = 0; v < cut.vertex_count(); ++v) {
+        const float* p = &cut.positions[3 * v];
+        EXPECT_TRUE(p[0] == 0 || p[0] == 1 || p[1] == 0 || p[1] == 1 || p[2] == 0 || p[2] == 1) << k;
       }
     }
     Mesh twelve = extract_cut_at_position(h, cube, k12);
@@ -205,12 +279,120 @@ TEST(BuildHierarchy, SeamedCubeNeverMixesCharts) {
   }
 }
 
+// A slit: a UV seam from the bottom edge of a grid to its centre. Its two sides belong to
+// one chart (connected around the slit's end), so only the seam veto keeps a collapse from
+// gluing them: no wedge may ever descend from leaf wedges of both sides.
+TEST(BuildHierarchy, SlitSeamSidesNeverJoin) {
+  const uint32_t n = 6, half = n / 2;
+  Mesh g = make_grid(n);
+  std::vector<int> side(g.wedge_count(), 0);
+  for (uint32_t j = 0; j < half; ++j) {
+    uint32_t v = j * (n + 1) + half;  // on x = 0.5, below the centre
+    uint32_t right = g.wedge_count();
+    g.wedge_vertex.push_back(VertexId(v));
+    g.normals.insert(g.normals.end(), {0, 0, 1});
+    g.uv0.insert(g.uv0.end(), {g.uv0[2 * v] + 1.0f, g.uv0[2 * v + 1]});
+    side[v] = -1;
+    side.push_back(+1);
+    for (uint32_t f = 0; f < g.face_count(); ++f) {
+      float cx = 0;
+      for (int k = 0; k < 3; ++k) cx += g.positions[3 * g.corner_vertex(FaceId(f), k).value] / 3;
+      for (int k = 0; k < 3; ++k)
+        if (cx > 0.5f && g.corners[3 * f + k].value == v) g.corners[3 * f + k] = WedgeId(right);
+    }
+  }
+  Hierarchy h = build_hierarchy(g);
+  ASSERT_EQ(check_hierarchy(h), "");
+  std::vector<int> s(h.wedge_count(), 0);  // -1, +1: one side; 2: both
+  for (uint32_t w = 0; w < h.leaf_wedge_count; ++w) s[w] = side[w];
+  for (uint32_t w = 0; w < h.wedge_count(); ++w) {
+    WedgeId p = h.wedge_parent[w];
+    if (!p.valid() || s[w] == 0) continue;
+    int& sp = s[p.value];
+    sp = sp == 0 ? s[w] : sp == s[w] ? sp : 2;
+    EXPECT_NE(sp, 2) << "wedge " << p.value << " of node " << h.wedge_node[p.value].value << " glues the slit";
+  }
+}
+
 TEST(BuildHierarchy, SpotKeepsItsTextureChartsApart) {
   Mesh spot = import_mesh(data_path("spot.obj"));
   Hierarchy h = build_hierarchy(spot);
   ASSERT_EQ(check_hierarchy(h), "");
   EXPECT_EQ(root_count(h), compute_stats(spot).components);
   expect_charts_never_mix(h, spot, wedge_charts(spot), 40);
+}
+
+// Every strict-level collapse keeps each surviving face within acos(flip_min_dot) of its
+// previous orientation (checked one collapse at a time, down to 20 faces).
+TEST(BuildHierarchy, NoCollapseTurnsAFaceTooFar) {
+  Mesh m = import_mesh(data_path("suzanne.obj"));
+  Hierarchy h = build_hierarchy(m);
+  const double min_dot = BuildOptions{}.flip_min_dot;
+  ReferenceCut ref(h, m);
+  std::vector<uint32_t> counts = face_counts(h, h.order);
+  auto normal = [&](uint32_t f, double n[3]) {
+    const float* p[3];
+    for (int k = 0; k < 3; ++k) p[k] = &h.position[3 * ref.node[3 * f + k]];
+    double e1[3], e2[3];
+    for (int k = 0; k < 3; ++k) e1[k] = double(p[1][k]) - p[0][k], e2[k] = double(p[2][k]) - p[0][k];
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1], n[1] = e1[2] * e2[0] - e1[0] * e2[2], n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  };
+  std::vector<std::array<double, 3>> before(m.face_count());
+  std::vector<uint32_t> touched;
+  for (uint32_t k = 0; k < h.order.size() && counts[k + 1] >= 20; ++k) {
+    NodeId p = h.order[k];
+    uint32_t a = h.children[2 * p.value].value, b = h.children[2 * p.value + 1].value;
+    touched.clear();
+    for (uint32_t f = 0; f < m.face_count(); ++f) {
+      if (!ref.alive[f]) continue;
+      for (int j = 0; j < 3; ++j)
+        if (ref.node[3 * f + j] == a || ref.node[3 * f + j] == b) {
+          touched.push_back(f);
+          normal(f, before[f].data());
+          break;
+        }
+    }
+    ref.apply(h, p);
+    for (uint32_t f : touched) {
+      if (!ref.alive[f]) continue;
+      double n[3];
+      normal(f, n);
+      const auto& o = before[f];
+      double l = std::sqrt((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) * (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]));
+      if (l == 0) continue;
+      EXPECT_GE(n[0] * o[0] + n[1] * o[1] + n[2] * o[2], (min_dot - 1e-6) * l) << "face " << f << " at position " << k;
+    }
+  }
+}
+
+// A closed manifold surface stays a closed manifold of the same Euler characteristic in
+// every cut the strict rules produced (the link condition at work).
+TEST(BuildHierarchy, CutsOfAClosedSurfaceStayManifold) {
+  Mesh cow = import_mesh(data_path("cow.obj"));
+  ASSERT_EQ(compute_stats(cow).boundary_edges, 0u);
+  ASSERT_EQ(compute_stats(cow).non_manifold_edges, 0u);
+  Hierarchy h = build_hierarchy(cow);
+  auto euler = [](const Mesh& m) {
+    std::set<Edge> edges;
+    std::set<uint32_t> used;
+    for (uint32_t f = 0; f < m.face_count(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        uint32_t a = m.corner_vertex(FaceId(f), k).value, b = m.corner_vertex(FaceId(f), (k + 1) % 3).value;
+        edges.insert({std::min(a, b), std::max(a, b)});
+        used.insert(a);
+      }
+    return int(used.size()) - int(edges.size()) + int(m.face_count());
+  };
+  const int chi = euler(cow);
+  uint32_t last = position_for_face_count(h, 20);
+  for (uint32_t i = 0; i <= 40; ++i) {
+    uint32_t k = last * i / 40;
+    Mesh cut = extract_cut_at_position(h, cow, k);
+    MeshStats st = compute_stats(cut);
+    EXPECT_EQ(st.boundary_edges, 0u) << k;
+    EXPECT_EQ(st.non_manifold_edges, 0u) << k;
+    EXPECT_EQ(euler(cut), chi) << k;
+  }
 }
 
 TEST(BuildHierarchy, RunsToCompletionOnAwkwardTopology) {
@@ -255,7 +437,8 @@ TEST(BuildHierarchy, RandomSoupsRunToCompletionWithoutMixingCharts) {
     Mesh m;
     uint32_t nv = 8 + trial * 2;
     std::uniform_real_distribution<float> coord(0, 1);
-    for (uint32_t v = 0; v < nv; ++v) m.positions.insert(m.positions.end(), {coord(rng), coord(rng), coord(rng) * 0.2f});
+    for (uint32_t v = 0; v < nv; ++v)
+      m.positions.insert(m.positions.end(), {coord(rng), coord(rng), coord(rng) * 0.2f});
     m.attributes = kAttrUV0 | kAttrNormal;
     std::vector<std::vector<uint32_t>> wedges(nv);
     auto wedge_of = [&](uint32_t v) {

@@ -37,9 +37,13 @@ target_link_options(semisimp_fuzz_decode PRIVATE -fsanitize=fuzzer ${fuzz_saniti
 target_link_libraries(semisimp_fuzz_decode PRIVATE semisimp_format_fuzz ${fuzz_zstd})
 
 # A short run over the golden files as a test (the full bounded run is scripts/fuzz.sh).
+# libFuzzer writes what it finds into the first corpus directory: a scratch one in the
+# build tree, never the golden directory, which is only read.
 if(BUILD_TESTING OR SEMISIMP_BUILD_TESTS)
   enable_testing()
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/corpus)
   add_test(NAME fuzz_decode_smoke
            COMMAND semisimp_fuzz_decode -max_total_time=20 -rss_limit_mb=2048 -timeout=10
-                   ${CMAKE_CURRENT_LIST_DIR}/../format/golden)
+                   -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/
+                   ${CMAKE_CURRENT_BINARY_DIR}/corpus ${CMAKE_CURRENT_LIST_DIR}/../format/golden)
 endif()

@@ -303,9 +303,10 @@ struct BuildOptions {
   /// to its faces (Garland & Heckbert 1997 §6.2), relative to the area weight of a face: a
   /// plane gets boundary_weight × edge length². Large values pin the outline. >= 0.
   float boundary_weight = 2.0f;
-  /// The same for seam edges (UV seams, normal creases, material borders: an interior edge
-  /// whose two sides use different wedges at an endpoint). Holds the seam's geometry so
-  /// texture charts keep their outline. >= 0.
+  /// The same for seam edges: interior edges whose two sides differ at an endpoint in UVs,
+  /// colour or skinning, or whose faces have different materials. Holds the seam's geometry
+  /// so texture charts keep their outline. Creases in normals alone get no planes (the face
+  /// planes on both sides hold them). >= 0.
   float seam_weight = 1.0f;
   /// Veto a collapse that would turn a surviving face's normal by more than acos(flip_min_dot)
   /// or make it degenerate (Garland & Heckbert 1997 §7 "mesh inversion").
@@ -327,8 +328,10 @@ struct BuildOptions {
 /// A collapse (a, b) -> p gives p one wedge per group of a's and b's wedges that met in a
 /// face removed by the collapse (union-find); a group none of whose wedges is still used by
 /// a surviving face is *retired* instead (wedge_parent invalid): above that node, faces that
-/// reach it in some other cut keep its attributes. No wedge ever joins two wedges of one
-/// node unless nothing else can be collapsed, so seams and charts stay apart.
+/// reach it in some other cut keep its attributes. Wedges join only when they met in a
+/// removed face, so a wedge never spans two charts (no face of any cut mixes charts or
+/// materials); joining two wedges of one node, which glues the two sides of a seam, happens
+/// only when nothing else can be collapsed.
 ///
 /// Per node, sizes per element: children 2 (invalid for leaves), parent 1 (invalid for
 /// roots), position 3, quadric 10, qslim_error, error_bound, sphere 4, cone 4,
@@ -362,7 +365,8 @@ struct Hierarchy {
   /// of every node of its subtree (so the position of any cut node below it).
   std::vector<float> sphere;
   /// 4 per node: unit axis and cos(half-angle) of a cone holding the unit normals of the
-  /// original faces around the node's leaves; cos = -1 means "no culling" (all directions).
+  /// original faces around the node's leaves; cos = -1 means "no culling" (all directions);
+  /// a node whose leaves have no faces gets axis (0, 0, 1), cos 1.
   std::vector<float> cone;
   std::vector<uint32_t> faces_removed;  ///< per node: faces whose death is that node
 

@@ -262,6 +262,8 @@ struct EncodeOptions {
   bool quantize = true;
   /// Bits per axis of positions and sphere centres on the bounding box, in [8, 24].
   /// Bound: half a step per axis (step = extent / (2^bits - 1)) plus one float ulp.
+  /// Sphere radii grow by half a grid cell's diagonal, so decoded spheres contain the
+  /// original ones.
   uint32_t position_bits = 16;
   /// Bits per octahedral component of normals, in [6, 16]. Decoded normals are unit
   /// vectors within 1.5 * 2 / (2^bits - 1) radians of the original direction.
@@ -282,8 +284,9 @@ struct EncodeOptions {
 };
 
 /// Writes `asset` as a .lodh file into *out (replacing its contents). Refuses an asset
-/// that validate() refuses, or options out of range, with kInvalidArgument. Deterministic:
-/// equal inputs give equal bytes.
+/// that validate() refuses, or options out of range, with kInvalidArgument (also, when
+/// quantizing, values so close to the float range's end that rounding up would overflow).
+/// Deterministic: equal inputs give equal bytes (with the same zstd version).
 Status encode(const Asset& asset, const EncodeOptions& options, std::vector<uint8_t>* out);
 
 // ---------------------------------------------------------------------------------------
@@ -347,10 +350,11 @@ struct Prefix {
 /// Decodes the coarse part of a packed file from its first `available` bytes. Needs the
 /// header, section table, every section before the stream (a few KB plus the skeleton) and
 /// the stream's first chunk (the roots and the first collapses); before that it returns
-/// kTruncated, and from then on it succeeds with ever more collapses loaded. Every loaded chunk is checksummed and validated as in
-/// decode(); a chunk that has not fully arrived is ignored. When the whole file is
-/// available the result is complete and equals decode(). A flat file is not streamable:
-/// it must be complete (and is then decoded whole).
+/// kTruncated, and from then on it succeeds with ever more collapses loaded. Every loaded
+/// chunk is checksummed and validated as in decode(); a chunk that has not fully arrived is
+/// ignored. When the whole file is available the result is complete and equals decode().
+/// Each call decodes from the start (O(available)); a flat file is not streamable: it must
+/// be complete (and is then decoded whole).
 StatusOr<Prefix> decode_prefix(const uint8_t* data, size_t available, const DecodeOptions& options = {});
 
 // ---------------------------------------------------------------------------------------

@@ -54,7 +54,8 @@ std::string check_hierarchy(const Hierarchy& h) {
   std::string e;
   if (!(e = sized("children", h.children.size(), 2 * size_t(N))).empty()) return e;
   if (!(e = sized("position", h.position.size(), 3 * size_t(N))).empty()) return e;
-  if (!(e = sized("quadric", h.quadric.size(), 10 * size_t(N))).empty()) return e;
+  // Quadrics may be absent (a .lodh written without them); when present, 10 per node.
+  if (!h.quadric.empty() && !(e = sized("quadric", h.quadric.size(), 10 * size_t(N))).empty()) return e;
   if (!(e = sized("qslim_error", h.qslim_error.size(), N)).empty()) return e;
   if (!(e = sized("error_bound", h.error_bound.size(), N)).empty()) return e;
   if (!(e = sized("sphere", h.sphere.size(), 4 * size_t(N))).empty()) return e;

@@ -288,6 +288,11 @@ TEST(Hierarchy, CheckHierarchyFindsCorruption) {
   bad = h;
   std::swap(bad.order.front(), bad.order.back());
   EXPECT_NE(check_hierarchy(bad), "");
+  bad = h;
+  bad.quadric.clear();  // stored without quadrics: still valid
+  EXPECT_EQ(check_hierarchy(bad), "");
+  bad.quadric.resize(7);
+  EXPECT_NE(check_hierarchy(bad).find("quadric"), std::string::npos);
 }
 
 TEST(Hierarchy, ExtractionKeepsMaterialsAndChecksItsSource) {

@@ -55,4 +55,27 @@ Mesh load_mesh(const Globals& g, const std::string& path, ImportReport* report) 
   return mesh;
 }
 
+Input load_input(const Globals& g, const std::string& path) {
+  Input in;
+  in.path = path;
+  if (is_lodh_path(path)) {
+    Hierarchy h;
+    read_lodh(path, in.mesh, h);
+    in.hierarchy = std::move(h);
+  } else {
+    in.mesh = load_mesh(g, path);
+  }
+  return in;
+}
+
+const Hierarchy& hierarchy_of(const Globals& g, Input& input) {
+  if (!input.hierarchy) {
+    ProgressBar bar(g, "simplify");
+    BuildOptions options;
+    options.progress = bar.fn();
+    input.hierarchy = build_hierarchy(input.mesh, options);
+  }
+  return *input.hierarchy;
+}
+
 }  // namespace semisimp::cli

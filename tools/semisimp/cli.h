@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "semisimp/authoring.h"
@@ -28,6 +29,7 @@ void add_convert_command(CLI::App& app, Globals& g, Action& action);
 void add_measure_command(CLI::App& app, Globals& g, Action& action);
 void add_simplify_command(CLI::App& app, Globals& g, Action& action);
 void add_lods_command(CLI::App& app, Globals& g, Action& action);
+void add_build_command(CLI::App& app, Globals& g, Action& action);
 
 /// A progress bar on stderr: drawn only when stderr is a terminal and not --quiet.
 /// Returns an empty ProgressFn when disabled, so libraries skip reporting entirely.
@@ -47,6 +49,17 @@ class ProgressBar {
 /// Imports a mesh and prints the non-fatal findings (dropped faces, warnings) on stderr
 /// unless quiet.
 Mesh load_mesh(const Globals& g, const std::string& path, ImportReport* report = nullptr);
+
+/// A command's input: a mesh file, or a .lodh file with its stored hierarchy.
+struct Input {
+  std::string path;
+  Mesh mesh;                           ///< the original mesh (a .lodh file's leaves)
+  std::optional<Hierarchy> hierarchy;  ///< set for .lodh inputs, or once built
+};
+/// Reads a mesh (any import format) or a .lodh file.
+Input load_input(const Globals& g, const std::string& path);
+/// The input's hierarchy: the stored one, or built now with default options (progress bar).
+const Hierarchy& hierarchy_of(const Globals& g, Input& input);
 
 /// Prints an informational line on stderr unless quiet.
 void note(const Globals& g, const std::string& line);

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
+#include "semisimp/format.h"
 
 namespace semisimp::cli {
 
@@ -28,13 +29,36 @@ void add_info_command(CLI::App& app, Globals& g, Action& action) {
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("info", "Print vertices, faces, wedges, components, boundary, "
                                              "non-manifold and seam edges, materials, bounding box");
-  sub->add_option("FILE", args->file, "Mesh (.obj .ply .off .stl .gltf .glb)")->required();
+  sub->add_option("FILE", args->file, "Mesh (.obj .ply .off .stl .gltf .glb) or .lodh hierarchy")->required();
   sub->add_flag("--json", args->json, "Print one JSON object instead of text");
   sub->callback([&g, &action, args] {
     action = [&g, args] {
       ImportReport report;
-      Mesh mesh = load_mesh(g, args->file, &report);
+      Input input;
+      if (is_lodh_path(args->file)) {
+        input = load_input(g, args->file);
+      } else {
+        input.mesh = load_mesh(g, args->file, &report);
+      }
+      const Mesh& mesh = input.mesh;
       MeshStats s = compute_stats(mesh);
+      nlohmann::json hier;
+      if (input.hierarchy) {
+        const Hierarchy& h = *input.hierarchy;
+        uint32_t roots = 0;
+        for (NodeId p : h.parent) roots += p.valid() ? 0 : 1;
+        std::vector<uint8_t> bytes = read_file(args->file);
+        auto fi = format::read_info(bytes.data(), bytes.size());
+        hier = {{"nodes", h.node_count()},
+                {"leaves", h.leaf_count},
+                {"collapses", h.interior_count()},
+                {"roots", roots},
+                {"wedges", h.wedge_count()},
+                {"file_bytes", bytes.size()},
+                {"bits_per_vertex", h.leaf_count ? 8.0 * double(bytes.size()) / h.leaf_count : 0.0},
+                {"format_version", fi.ok() ? std::to_string(fi->version_major) + "." + std::to_string(fi->version_minor) : "?"},
+                {"layout", fi.ok() ? (fi->layout == format::Layout::kFlat ? "flat" : (fi->quantized ? "packed, quantized" : "packed, exact")) : "?"}};
+      }
       if (args->json) {
         nlohmann::json j = {
             {"file", args->file},
@@ -57,6 +81,7 @@ void add_info_command(CLI::App& app, Globals& g, Action& action) {
               {"degenerate_faces_dropped", report.degenerate_faces_dropped},
               {"duplicate_faces_dropped", report.duplicate_faces_dropped},
               {"warnings", report.warnings}}}};
+        if (!hier.is_null()) j["hierarchy"] = hier;
         std::printf("%s\n", j.dump(2).c_str());
       } else {
         std::printf("file               %s\n", args->file.c_str());
@@ -72,8 +97,17 @@ void add_info_command(CLI::App& app, Globals& g, Action& action) {
         std::printf("bounding box       [%g %g %g] .. [%g %g %g] (diagonal %g)\n", s.bbox_min[0],
                     s.bbox_min[1], s.bbox_min[2], s.bbox_max[0], s.bbox_max[1], s.bbox_max[2],
                     double(s.diagonal()));
-        std::printf("dropped on import  %u degenerate, %u duplicate faces\n",
-                    report.degenerate_faces_dropped, report.duplicate_faces_dropped);
+        if (hier.is_null()) {
+          std::printf("dropped on import  %u degenerate, %u duplicate faces\n",
+                      report.degenerate_faces_dropped, report.duplicate_faces_dropped);
+        } else {
+          std::printf("hierarchy          %u nodes (%u leaves, %u collapses), %u roots\n",
+                      hier["nodes"].get<uint32_t>(), hier["leaves"].get<uint32_t>(),
+                      hier["collapses"].get<uint32_t>(), hier["roots"].get<uint32_t>());
+          std::printf("file               .lodh %s, %s, %zu bytes (%.1f bits per vertex)\n",
+                      hier["format_version"].get<std::string>().c_str(), hier["layout"].get<std::string>().c_str(),
+                      hier["file_bytes"].get<size_t>(), hier["bits_per_vertex"].get<double>());
+        }
       }
       return int(kExitOk);
     };

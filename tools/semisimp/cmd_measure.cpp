@@ -17,15 +17,15 @@ void add_measure_command(CLI::App& app, Globals& g, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "measure", "Symmetric Hausdorff, mean and RMS distance between two meshes (area-uniform "
                  "samples, closest points by Embree), absolute and relative to A's bounding-box diagonal");
-  sub->add_option("A", args->a, "Reference mesh")->required();
+  sub->add_option("A", args->a, "Reference mesh (a .lodh file stands for its original mesh)")->required();
   sub->add_option("B", args->b, "Compared mesh")->required();
   sub->add_option("--samples", args->samples, "Samples per mesh (0: about 10 per face)");
   sub->add_option("--seed", args->seed, "Sampling seed (results are deterministic per seed)");
   sub->add_flag("--json", args->json, "Print one JSON object");
   sub->callback([&g, &action, args] {
     action = [&g, args] {
-      Mesh a = load_mesh(g, args->a);
-      Mesh b = load_mesh(g, args->b);
+      Mesh a = load_input(g, args->a).mesh;
+      Mesh b = load_input(g, args->b).mesh;
       ProgressBar bar(g, "measure");
       MeasureOptions options;
       options.samples = args->samples;

@@ -11,15 +11,6 @@ namespace semisimp::cli {
 
 namespace {
 
-Hierarchy build(const Globals& g, const Mesh& mesh) {
-  ProgressBar bar(g, "simplify");
-  BuildOptions options;
-  options.progress = bar.fn();
-  Hierarchy h = build_hierarchy(mesh, options);
-  bar.done();
-  return h;
-}
-
 /// The largest error bound among the nodes of a cut: how far, at most, any point of the
 /// original surface moved.
 float cut_error(const Hierarchy& h, const CutMapping& mapping) {
@@ -46,7 +37,7 @@ void add_simplify_command(CLI::App& app, Globals& g, Action& action) {
   CLI::App* sub = app.add_subcommand(
       "simplify", "Build the simplification hierarchy and write the cut at a face count, a ratio "
                   "of the input's faces, or an error bound");
-  sub->add_option("IN", args->in, "Input mesh")->required();
+  sub->add_option("IN", args->in, "Input mesh, or a .lodh hierarchy (used as stored)")->required();
   sub->add_option("-o,--output", args->out, "Output mesh (.obj .ply .gltf .glb)")->required();
   auto* f = sub->add_option("--faces", args->faces, "Target face count (the result has at most this many)");
   auto* r = sub->add_option("--ratio", args->ratio, "Target as a fraction of the input's faces, in (0,1]");
@@ -59,9 +50,10 @@ void add_simplify_command(CLI::App& app, Globals& g, Action& action) {
     if (f->count() + r->count() + e->count() != 1)
       throw CLI::ValidationError("simplify", "give exactly one of --faces, --ratio, --error");
     action = [&g, args, f, r] {
-      Mesh mesh = load_mesh(g, args->in);
+      Input input = load_input(g, args->in);
+      const Mesh& mesh = input.mesh;
+      const Hierarchy& h = hierarchy_of(g, input);
       uint32_t k = 0;
-      Hierarchy h = build(g, mesh);
       if (f->count()) {
         k = position_for_face_count(h, args->faces);
       } else if (r->count()) {
@@ -95,7 +87,7 @@ void add_lods_command(CLI::App& app, Globals& g, Action& action) {
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand(
       "lods", "Write a discrete LOD chain as one glTF/GLB (MSFT_lod with MSFT_screencoverage hints)");
-  sub->add_option("IN", args->in, "Input mesh")->required();
+  sub->add_option("IN", args->in, "Input mesh, or a .lodh hierarchy (used as stored)")->required();
   sub->add_option("-o,--output", args->out, "Output (.glb or .gltf)")->required();
   auto* f = sub->add_option("--faces", args->faces, "Face counts, finest first (e.g. 5000,1000,200)")->delimiter(',');
   auto* r = sub->add_option("--ratios", args->ratios, "Fractions of the input's faces, finest first")->delimiter(',');
@@ -105,7 +97,8 @@ void add_lods_command(CLI::App& app, Globals& g, Action& action) {
   sub->callback([&g, &action, args, f, r] {
     if ((f->count() > 0) + (r->count() > 0) != 1) throw CLI::ValidationError("lods", "give --faces or --ratios");
     action = [&g, args, r] {
-      Mesh mesh = load_mesh(g, args->in);
+      Input input = load_input(g, args->in);
+      const Mesh& mesh = input.mesh;
       std::vector<uint32_t> targets = args->faces;
       if (r->count())
         for (double ratio : args->ratios) targets.push_back(faces_for_ratio(mesh, ratio));
@@ -113,7 +106,7 @@ void add_lods_command(CLI::App& app, Globals& g, Action& action) {
         if (targets[i] >= targets[i - 1])
           throw Error(ErrorCode::kInvalidArgument, "--faces/--ratios: must be strictly decreasing");
       if (args->viewport == 0) throw Error(ErrorCode::kInvalidArgument, "--viewport: must be > 0");
-      Hierarchy h = build(g, mesh);
+      const Hierarchy& h = hierarchy_of(g, input);
       float diag = compute_stats(mesh).diagonal();
       std::vector<Mesh> lods;
       std::vector<float> errors;

@@ -256,6 +256,41 @@ void export_lod_chain(const std::vector<Mesh>& lods, const std::vector<float>& s
                       const std::string& path, const ExportOptions& options = {});
 
 // ---------------------------------------------------------------------------------------
+// The .lodh file (lodh_io.cpp): the mesh and its whole hierarchy, see docs/format.md
+// ---------------------------------------------------------------------------------------
+
+struct Hierarchy;  // below
+
+struct LodhWriteOptions {
+  /// Packed (zstd, coarse end first, quantized unless `exact`) or flat (exact raw arrays,
+  /// usable in place from a memory map).
+  bool flat = false;
+  /// Packed only: store every float exactly instead of quantizing.
+  bool exact = false;
+  /// Packed + quantized: bits per axis of positions on the bounding box, in [8, 24].
+  uint32_t position_bits = 16;
+  /// Also store the per-node quadrics (needed by geometric editing; recomputable).
+  bool store_quadrics = false;
+  std::string build_options_json;  ///< recorded in the file's metadata
+  std::string journal_json;        ///< the edit journal, empty for none
+};
+
+/// Writes `mesh` (the hierarchy's source) and `hierarchy` to `path` as .lodh, atomically.
+/// Throws Error{kInvalidData} when the pair is inconsistent, Error{kIo} on write failure.
+void write_lodh(const std::string& path, const Mesh& mesh, const Hierarchy& hierarchy,
+                const LodhWriteOptions& options = {});
+
+/// Reads a .lodh file: fills `mesh` (the original mesh, source_path = `path`) and
+/// `hierarchy` (quadrics empty unless stored; faces_removed recomputed). The decoder
+/// refuses any corrupt, truncated or hostile file; the error names the file and the
+/// section/offset. `journal_json`, when not null, receives the stored edit journal.
+void read_lodh(const std::string& path, Mesh& mesh, Hierarchy& hierarchy,
+               std::string* journal_json = nullptr);
+
+/// True when `path` ends in .lodh (case-insensitive).
+bool is_lodh_path(const std::string& path);
+
+// ---------------------------------------------------------------------------------------
 // Surface distance (measure.cpp)
 // ---------------------------------------------------------------------------------------
 
@@ -351,7 +386,8 @@ struct Hierarchy {
   std::vector<float> position;   ///< 3 per node, model units
   /// 10 per node: the geometric quadric (face planes and boundary/seam constraint planes of
   /// the node's leaves; no attribute terms) as a00 a01 a02 a11 a12 a22 b0 b1 b2 c in model
-  /// coordinates; Q(x) = xᵀAx + 2bᵀx + c, in area × length².
+  /// coordinates; Q(x) = xᵀAx + 2bᵀx + c, in area × length². May be empty in a hierarchy
+  /// read from a file stored without quadrics.
   std::vector<double> quadric;
   /// The cost that ordered the collapse creating the node (geometric plus weighted
   /// attribute quadric error at `position`, area × length²); 0 for leaves. Not monotone.

@@ -1,0 +1,47 @@
+// `semisimp build IN -o OUT.lodh`: import, build the whole hierarchy, write the container.
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+
+namespace semisimp::cli {
+
+void add_build_command(CLI::App& app, Globals& g, Action& action) {
+  struct Args {
+    std::string in, out;
+    bool flat = false, exact = false, quadrics = false;
+    uint32_t position_bits = 16;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand("build", "Build the simplification hierarchy of a mesh and write it as .lodh");
+  sub->add_option("IN", args->in, "Input mesh")->required();
+  sub->add_option("-o,--output", args->out, "Output .lodh file")->required();
+  sub->add_flag("--flat", args->flat, "Exact, uncompressed layout usable in place from a memory map");
+  sub->add_flag("--exact", args->exact, "Packed but not quantized: every float stored exactly");
+  sub->add_option("--position-bits", args->position_bits, "Quantization of positions, bits per axis (8..24)");
+  sub->add_flag("--quadrics", args->quadrics, "Also store per-node quadrics (for geometric editing)");
+  sub->callback([&g, &action, args] {
+    if (!is_lodh_path(args->out)) throw CLI::ValidationError("--output", "must end in .lodh");
+    if (args->position_bits < 8 || args->position_bits > 24)
+      throw CLI::ValidationError("--position-bits", "must be in [8, 24]");
+    action = [&g, args] {
+      Input input = load_input(g, args->in);
+      const Hierarchy& h = hierarchy_of(g, input);
+      LodhWriteOptions options;
+      options.flat = args->flat;
+      options.exact = args->exact;
+      options.position_bits = args->position_bits;
+      options.store_quadrics = args->quadrics;
+      nlohmann::json build = {{"builder", "quadric edge collapse"}, {"defaults", true}};
+      options.build_options_json = build.dump();
+      write_lodh(args->out, input.mesh, h, options);
+      size_t bytes = read_file(args->out).size();
+      std::printf("wrote %s: %u leaves, %u collapses, %u faces, %zu bytes (%.1f bits per input vertex)\n",
+                  args->out.c_str(), h.leaf_count, h.interior_count(), input.mesh.face_count(), bytes,
+                  input.mesh.vertex_count() ? 8.0 * double(bytes) / input.mesh.vertex_count() : 0.0);
+      return int(kExitOk);
+    };
+  });
+}
+
+}  // namespace semisimp::cli

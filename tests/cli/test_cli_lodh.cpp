@@ -1,0 +1,84 @@
+// End-to-end tests of `semisimp build` and of .lodh inputs to info, simplify, lods, measure.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.h"
+
+namespace semisimp::test {
+namespace {
+
+std::string cli() { return std::string(SEMISIMP_CLI); }
+std::string q(const std::string& s) { return "'" + s + "'"; }
+
+nlohmann::json info(const std::string& path) {
+  CommandResult r = run(cli() + " info --json " + q(path));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(r.out.empty() ? "{}" : r.out);
+}
+
+TEST(CliLodh, BuildThenUseTheStoredHierarchy) {
+  std::string dir = temp_dir();
+  std::string lodh = dir + "/cow.lodh";
+  CommandResult r = run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(lodh));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("2902 collapses"), std::string::npos) << r.out;  // one root: V-1 collapses
+
+  nlohmann::json j = info(lodh);
+  EXPECT_EQ(j["vertices"], 2903);
+  EXPECT_EQ(j["faces"], 5804);
+  EXPECT_EQ(j["hierarchy"]["roots"], 1);
+  EXPECT_EQ(j["hierarchy"]["collapses"], 2902);
+  EXPECT_EQ(j["hierarchy"]["format_version"], "1.0");
+
+  // The stored hierarchy gives the same cut as building from the mesh (the default layout
+  // quantizes positions, so compare counts, not coordinates).
+  ASSERT_EQ(run(cli() + " simplify " + q(lodh) + " -o " + q(dir + "/a.obj") + " --faces 588").exit_code, 0);
+  ASSERT_EQ(run(cli() + " simplify " + q(data_path("cow.obj")) + " -o " + q(dir + "/b.obj") + " --faces 588").exit_code, 0);
+  EXPECT_EQ(info(dir + "/a.obj")["faces"], info(dir + "/b.obj")["faces"]);
+  EXPECT_EQ(info(dir + "/a.obj")["vertices"], info(dir + "/b.obj")["vertices"]);
+
+  // Exact layouts reproduce the cut bit for bit.
+  for (const char* flag : {"--exact", "--flat"}) {
+    std::string exact = dir + "/cow_exact.lodh";
+    ASSERT_EQ(run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(exact) + " " + flag).exit_code, 0) << flag;
+    std::string other = temp_dir();  // same file name, so the mtllib lines agree too
+    ASSERT_EQ(run(cli() + " simplify " + q(exact) + " -o " + q(other + "/b.obj") + " --faces 588").exit_code, 0);
+    EXPECT_TRUE(read_text(other + "/b.obj") == read_text(dir + "/b.obj")) << flag << ": cuts differ";
+  }
+
+  ASSERT_EQ(run(cli() + " lods " + q(lodh) + " -o " + q(dir + "/l.glb") + " --ratios 0.5,0.1").exit_code, 0);
+  CommandResult m = run(cli() + " measure --json " + q(lodh) + " " + q(data_path("cow.obj")));
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  // The .lodh leaves are the original mesh, quantized to 16 bits per axis.
+  double h = nlohmann::json::parse(m.out)["hausdorff"].get<double>();
+  EXPECT_LT(h, 1e-4 * nlohmann::json::parse(m.out)["diagonal"].get<double>());
+}
+
+TEST(CliLodh, CorruptOrTruncatedFilesAreRefusedCleanly) {
+  std::string dir = temp_dir();
+  std::string lodh = dir + "/spot.lodh";
+  ASSERT_EQ(run(cli() + " build " + q(data_path("spot.obj")) + " -o " + q(lodh)).exit_code, 0);
+  std::string bytes = read_text(lodh);
+  ASSERT_GT(bytes.size(), 200u);
+  std::string truncated = dir + "/truncated.lodh", flipped = dir + "/flipped.lodh", junk = dir + "/junk.lodh";
+  write_text(truncated, bytes.substr(0, bytes.size() / 2));
+  std::string f = bytes;
+  f[f.size() / 2] = char(f[f.size() / 2] ^ 0x5a);
+  write_text(flipped, f);
+  write_text(junk, "not a lodh file at all");
+  for (const std::string& bad : {truncated, flipped, junk}) {
+    for (const char* cmd : {" info ", " simplify --faces 10 -o /dev/null "}) {
+      CommandResult r = run(cli() + cmd + q(bad));
+      EXPECT_EQ(r.exit_code, 1) << bad << cmd << r.err;
+      EXPECT_NE(r.err.find(bad), std::string::npos) << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    }
+  }
+  // Build refuses an output that is not .lodh before doing any work.
+  EXPECT_EQ(run(cli() + " build " + q(data_path("spot.obj")) + " -o " + q(dir + "/x.obj")).exit_code, 2);
+  EXPECT_FALSE(file_exists(dir + "/x.obj"));
+}
+
+}  // namespace
+}  // namespace semisimp::test

@@ -32,9 +32,14 @@ fi
 # npm tools used by the tests (glTF validation). Installed into the repository's
 # .tools/ so nothing global changes; skipped when already present.
 here="$(cd "$(dirname "$0")/.." && pwd)"
-if [ ! -x "$here/.tools/node_modules/.bin/gltf-validator" ] && [ ! -f "$here/.tools/node_modules/gltf-validator/package.json" ]; then
+# The format benchmark's peers (bench_format: Draco through gltf-transform, meshopt through
+# gltfpack) come from the same install, pinned to the versions its figures were measured with.
+if [ ! -f "$here/.tools/node_modules/gltf-validator/package.json" ] ||
+   [ ! -f "$here/.tools/node_modules/@gltf-transform/cli/package.json" ] ||
+   [ ! -f "$here/.tools/node_modules/gltfpack/package.json" ]; then
   mkdir -p "$here/.tools"
   # Only pre-release 2.0.0-dev versions are published; pin the one the tests were written against.
-  (cd "$here/.tools" && npm install --no-audit --no-fund --loglevel=error gltf-validator@2.0.0-dev.3.10 >/dev/null)
+  (cd "$here/.tools" && npm install --no-audit --no-fund --loglevel=error gltf-validator@2.0.0-dev.3.10 \
+    @gltf-transform/cli@4.5.1 gltfpack@1.3.0 >/dev/null)
 fi
 echo "setup: ok" >&2

@@ -60,11 +60,11 @@ enum Level : int {
   kAnything = 3,  // seam crossing allowed too: always succeeds
 };
 
-// The candidate queue: a 4-ary min-heap of (cost bits << 32 | u, v). Non-negative floats
-// order like their bit patterns, so one integer compare orders by cost and breaks ties by
-// the lower endpoint id, the second word by the other id: deterministic. Entries are never
-// updated in place: an entry whose endpoint died is dropped when popped or purged (lazy
-// deletion); the endpoints live in the entry so that test needs no extra indirection.
+// The queue of the forced passes (see Builder::run): a 4-ary min-heap of (cost bits << 32 |
+// u, v). Non-negative floats order like their bit patterns, so one integer compare orders
+// by cost and breaks ties by the lower endpoint id, the second word by the other id:
+// deterministic. Entries are never updated in place: an entry whose endpoint died is
+// dropped when popped (lazy deletion), which is cheap for these short, rare passes.
 class CandidateHeap {
  public:
   void reserve(size_t n) { e_.reserve(n); }
@@ -95,15 +95,6 @@ class CandidateHeap {
     if (!e_.empty()) sift_down(0, last);
   }
 
-  // Drops the entries `dead(u, v)` says are stale and restores the heap.
-  template <class Dead>
-  void purge(Dead dead) {
-    e_.erase(std::remove_if(e_.begin(), e_.end(), [&](const Entry& x) { return dead(uint32_t(x.key), uint32_t(x.v)); }),
-             e_.end());
-    for (size_t i = e_.size() / 4 + 1; i-- > 0;)
-      if (i < e_.size()) sift_down(i, e_[i]);
-  }
-
  private:
   struct Entry {
     uint64_t key;  // cost bits << 32 | u
@@ -130,16 +121,116 @@ class CandidateHeap {
   std::vector<Entry> e_;
 };
 
+// The main candidate queue: a 4-ary min-heap holding each live, not rejected edge exactly
+// once, indexed by edge id so a collapse updates the entries of the edges it changes in
+// place (decrease/increase key) and removes those it kills. The lazy heap above would
+// instead leave ~deg(u) + deg(v) stale entries per collapse to be popped later, each pop a
+// full-depth sift through a heap far larger than cache. Keys order as in CandidateHeap, and
+// (u, v) is unique among live edges, so the pop order is the same total order.
+class EdgeHeap {
+ public:
+  void init(size_t edges) {
+    slot_.assign(edges, kNone);
+    e_.reserve(edges);
+  }
+  bool empty() const { return e_.empty(); }
+  bool contains(uint32_t id) const { return slot_[id] != kNone; }
+
+  // Inserts edge `id` with key (cost, u < v), or re-keys it if present.
+  void set(uint32_t id, double cost, uint32_t u, uint32_t v) {
+    float c = float(cost);
+    uint32_t bits;
+    std::memcpy(&bits, &c, 4);
+    if (!(c >= 0)) bits = 0x7f800000u;  // NaN sorts last, as +inf
+    Entry x{uint64_t(bits) << 32 | u, uint64_t(v) << 32 | id};
+    uint32_t i = slot_[id];
+    if (i == kNone) {
+      i = uint32_t(e_.size());
+      e_.push_back(x);
+      sift_up(i, x);
+    } else if (less(x, e_[i])) {
+      sift_up(i, x);
+    } else {
+      sift_down(i, x);
+    }
+  }
+
+  void remove(uint32_t id) {
+    uint32_t i = slot_[id];
+    if (i == kNone) return;
+    slot_[id] = kNone;
+    Entry last = e_.back();
+    e_.pop_back();
+    if (i == e_.size()) return;
+    if (i > 0 && less(last, e_[(i - 1) / 4]))
+      sift_up(i, last);
+    else
+      sift_down(i, last);
+  }
+
+  // Removes the minimum; returns its edge id and endpoints.
+  uint32_t pop(uint32_t* u, uint32_t* v) {
+    Entry top = e_[0];
+    *u = uint32_t(top.key), *v = uint32_t(top.v >> 32);
+    uint32_t id = uint32_t(top.v);
+    remove(id);
+    return id;
+  }
+
+ private:
+  struct Entry {
+    uint64_t key;  // cost bits << 32 | u
+    uint64_t v;    // v << 32 | edge id
+  };
+  static bool less(const Entry& a, const Entry& b) { return a.key != b.key ? a.key < b.key : a.v < b.v; }
+
+  void sift_up(uint32_t i, Entry x) {
+    while (i > 0) {
+      uint32_t parent = (i - 1) / 4;
+      if (!less(x, e_[parent])) break;
+      e_[i] = e_[parent];
+      slot_[uint32_t(e_[i].v)] = i;
+      i = parent;
+    }
+    e_[i] = x;
+    slot_[uint32_t(x.v)] = i;
+  }
+
+  void sift_down(uint32_t i, Entry x) {
+    const size_t n = e_.size();
+    for (;;) {
+      size_t c = 4 * size_t(i) + 1;
+      if (c >= n) break;
+      size_t best = c;
+      size_t end = std::min(c + 4, n);
+      for (size_t j = c + 1; j < end; ++j)
+        if (less(e_[j], e_[best])) best = j;
+      if (!less(e_[best], x)) break;
+      e_[i] = e_[best];
+      slot_[uint32_t(e_[i].v)] = i;
+      i = uint32_t(best);
+    }
+    e_[i] = x;
+    slot_[uint32_t(x.v)] = i;
+  }
+
+  std::vector<Entry> e_;
+  std::vector<uint32_t> slot_;  // per edge id: its index in e_, kNone when not queued
+};
+
 // Variable-length per-node lists in one array. A node's list is written once, when the
 // node is created, and afterwards only shrinks, so lists lie in the array in node-id order
 // and compaction is a single in-place forward sweep over the live nodes.
+// `aux`, when not empty, is a second array laid out like `data` (the neighbour lists keep
+// each entry's edge id there) and moves with it.
 struct ListPool {
-  std::vector<uint32_t> data;
+  std::vector<uint32_t> data, aux;
   std::vector<uint32_t> off, cnt;
   size_t used = 0;
 
   uint32_t* at(uint32_t n) { return data.data() + off[n]; }
   const uint32_t* at(uint32_t n) const { return data.data() + off[n]; }
+  uint32_t* aux_at(uint32_t n) { return aux.data() + off[n]; }
 
   // Space for `size` entries of the new node `node`; nodes with parent set are dead.
   uint32_t* allocate(uint32_t node, uint32_t size, const std::vector<NodeId>& parent) {
@@ -147,12 +238,18 @@ struct ListPool {
       size_t w = 0;
       for (uint32_t n = 0; n < node; ++n) {
         if (parent[n].valid()) continue;
-        if (cnt[n]) std::memmove(data.data() + w, data.data() + off[n], cnt[n] * sizeof(uint32_t));
+        if (cnt[n]) {
+          std::memmove(data.data() + w, data.data() + off[n], cnt[n] * sizeof(uint32_t));
+          if (!aux.empty()) std::memmove(aux.data() + w, aux.data() + off[n], cnt[n] * sizeof(uint32_t));
+        }
         off[n] = uint32_t(w);
         w += cnt[n];
       }
       used = w;
-      if (used + size > data.size() / 2) data.resize(std::max(data.size() * 2, used + size + 1024));
+      if (used + size > data.size() / 2) {
+        data.resize(std::max(data.size() * 2, used + size + 1024));
+        if (!aux.empty()) aux.resize(data.size());
+      }
     }
     off[node] = uint32_t(used);
     cnt[node] = size;
@@ -199,6 +296,7 @@ class Builder {
   bool flips(uint32_t n, uint32_t other, const double p[3]);
   void collapse(uint32_t u, uint32_t v, const double p[3], double cost);
   void push(CandidateHeap& heap, uint32_t u, uint32_t v);
+  void queue(uint32_t id, uint32_t u, uint32_t v);
   void defer(uint32_t u, uint32_t v);
   void clear_mark(uint32_t n, uint32_t m);
   void retry_deferred(uint32_t n);
@@ -236,12 +334,13 @@ class Builder {
   std::vector<double> w2_;                // per component: ω_j²
   std::vector<double> wq_;                // K per wedge
 
-  CandidateHeap heap_, forced_;
+  EdgeHeap heap_;
+  CandidateHeap forced_;
   uint64_t live_edges_ = 0;
 
   // Scratch, reused by every evaluation and collapse.
   std::vector<EdgeFace> ef_;
-  std::vector<uint32_t> uf_, cu_, cv_, live_, newid_, tmp_faces_, tmp_nbrs_;
+  std::vector<uint32_t> uf_, cu_, cv_, live_, newid_, tmp_faces_, tmp_nbrs_, tmp_ids_;
   std::vector<double> block_;
   std::vector<uint32_t> mark_, count_;
   uint32_t stamp_ = 0;
@@ -614,11 +713,14 @@ void Builder::add_edge_constraints_and_neighbours() {
   size_t total = 0;
   for (uint32_t v = 0; v < V_; ++v) nbrs_.off[v] = uint32_t(total), total += nbrs_.cnt[v];
   nbrs_.data.assign(2 * total + 1024, 0);
+  nbrs_.aux.assign(nbrs_.data.size(), 0);
   nbrs_.used = total;
   std::vector<uint32_t> fill(V_, 0);
   for (size_t i = 0; i < pairs.size(); i += 2) {
-    uint32_t a = pairs[i], b = pairs[i + 1];
+    uint32_t a = pairs[i], b = pairs[i + 1], id = uint32_t(i / 2);
+    nbrs_.aux[nbrs_.off[a] + fill[a]] = id;
     nbrs_.data[nbrs_.off[a] + fill[a]++] = b;
+    nbrs_.aux[nbrs_.off[b] + fill[b]] = id;
     nbrs_.data[nbrs_.off[b] + fill[b]++] = a;
   }
 }
@@ -808,6 +910,10 @@ void Builder::push(CandidateHeap& heap, uint32_t u, uint32_t v) {
   heap.push(estimate(u, v), std::min(u, v), std::max(u, v));
 }
 
+void Builder::queue(uint32_t id, uint32_t u, uint32_t v) {
+  heap_.set(id, estimate(u, v), std::min(u, v), std::max(u, v));
+}
+
 void Builder::defer(uint32_t u, uint32_t v) {
   for (int side = 0; side < 2; ++side) {
     uint32_t n = side ? v : u, m = side ? u : v;
@@ -828,12 +934,13 @@ void Builder::clear_mark(uint32_t n, uint32_t m) {
 void Builder::retry_deferred(uint32_t n) {
   deferred_[n] = 0;
   uint32_t* l = nbrs_.at(n);
+  const uint32_t* ids = nbrs_.aux_at(n);
   for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
     if (!(l[i] & kDeferred)) continue;
     uint32_t m = l[i] & kIdMask;
     l[i] = m;
     clear_mark(m, n);
-    push(heap_, n, m);
+    queue(ids[i], n, m);
   }
 }
 
@@ -977,31 +1084,46 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   }
   live_edges_ -= nbrs_.cnt[u] + nbrs_.cnt[v] - 1;
   live_edges_ += tmp_nbrs_.size();
+  {
+    // The edge (u, v) itself goes; its id is found on u's side.
+    const uint32_t* l = nbrs_.at(u);
+    const uint32_t* ids = nbrs_.aux_at(u);
+    for (uint32_t i = 0; i < nbrs_.cnt[u]; ++i)
+      if ((l[i] & kIdMask) == v) heap_.remove(ids[i]);
+  }
+  // (x, u) and (x, v) become the one edge (x, p), which keeps the first one's id.
+  tmp_ids_.clear();
   for (uint32_t x : tmp_nbrs_) {
     uint32_t* l = nbrs_.at(x);
-    bool seen = false;
+    uint32_t* ids = nbrs_.aux_at(x);
+    uint32_t kept = kNone;
     for (uint32_t i = 0; i < nbrs_.cnt[x];) {
       uint32_t y = l[i] & kIdMask;
       if (y == u || y == v) {
-        if (seen) {
-          l[i] = l[--nbrs_.cnt[x]];
+        if (kept != kNone) {
+          heap_.remove(ids[i]);
+          --nbrs_.cnt[x];
+          l[i] = l[nbrs_.cnt[x]];
+          ids[i] = ids[nbrs_.cnt[x]];
           continue;
         }
         l[i] = p;
-        seen = true;
+        kept = ids[i];
       }
       ++i;
     }
+    tmp_ids_.push_back(kept);
   }
 
   uint32_t* fl = faces_.allocate(p, uint32_t(tmp_faces_.size()), h_.parent);
   std::copy(tmp_faces_.begin(), tmp_faces_.end(), fl);
   uint32_t* nl = nbrs_.allocate(p, uint32_t(tmp_nbrs_.size()), h_.parent);
   std::copy(tmp_nbrs_.begin(), tmp_nbrs_.end(), nl);
+  std::copy(tmp_ids_.begin(), tmp_ids_.end(), nbrs_.aux_at(p));
 
   for (uint32_t x : tmp_nbrs_)
     if (deferred_[x]) retry_deferred(x);
-  for (uint32_t x : tmp_nbrs_) push(heap_, p, x);
+  for (size_t i = 0; i < tmp_nbrs_.size(); ++i) queue(tmp_ids_[i], p, tmp_nbrs_[i]);
 }
 
 Hierarchy Builder::run() {
@@ -1031,15 +1153,17 @@ Hierarchy Builder::run() {
   }
   const uint64_t step = std::max<uint64_t>(1, expected / 200);
 
-  heap_.reserve(2 * live_edges_ + 1024);
+  heap_.init(live_edges_);
   forced_.reserve(live_edges_ + 1024);
   tmp_faces_.reserve(64);
   tmp_nbrs_.reserve(64);
+  tmp_ids_.reserve(64);
   ef_.reserve(8);
   for (uint32_t v = 0; v < V_; ++v) {
     const uint32_t* l = nbrs_.at(v);
+    const uint32_t* ids = nbrs_.aux_at(v);
     for (uint32_t i = 0; i < nbrs_.cnt[v]; ++i)
-      if (l[i] > v) push(heap_, v, l[i]);
+      if (l[i] > v) queue(ids[i], v, l[i]);
   }
 
   // The loop. The main heap holds candidates checked at kStrict. When it runs dry while
@@ -1084,10 +1208,6 @@ Hierarchy Builder::run() {
     } else if (!from_forced) {
       defer(u, v);
     }
-    // Most entries go stale before they reach the top. Purging whenever they outnumber
-    // the live edges keeps the heap at most twice the live edge count (it shrinks as the
-    // mesh does, and stays in cache) at amortised O(1) per push.
-    if (heap_.size() > 2 * live_edges_ + 4096) heap_.purge(dead);
   }
   finish();
   if (opt_.progress && !opt_.progress(1.0f))

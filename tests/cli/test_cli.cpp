@@ -1,15 +1,8 @@
 // End-to-end tests of the semisimp command-line tool: exit codes, messages, outputs.
-#include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
-
-#include "test_support.h"
+#include "cli_test.h"
 
 namespace semisimp::test {
 namespace {
-
-std::string cli() { return std::string(SEMISIMP_CLI); }
-std::string q(const std::string& s) { return "'" + s + "'"; }
 
 TEST(Cli, HelpListsSubcommandsAndExitsZero) {
   CommandResult r = run(cli() + " --help");

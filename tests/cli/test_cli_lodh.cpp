@@ -1,21 +1,8 @@
 // End-to-end tests of `semisimp build` and of .lodh inputs to info, simplify, lods, measure.
-#include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
-
-#include "test_support.h"
+#include "cli_test.h"
 
 namespace semisimp::test {
 namespace {
-
-std::string cli() { return std::string(SEMISIMP_CLI); }
-std::string q(const std::string& s) { return "'" + s + "'"; }
-
-nlohmann::json info(const std::string& path) {
-  CommandResult r = run(cli() + " info --json " + q(path));
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  return nlohmann::json::parse(r.out.empty() ? "{}" : r.out);
-}
 
 TEST(CliLodh, BuildThenUseTheStoredHierarchy) {
   std::string dir = temp_dir();

@@ -1,29 +1,8 @@
 // End-to-end tests of `semisimp simplify`, `lods` and `measure` on the bundled models.
-#include <gtest/gtest.h>
-
-#include <nlohmann/json.hpp>
-
-#include "test_support.h"
+#include "cli_test.h"
 
 namespace semisimp::test {
 namespace {
-
-std::string cli() { return std::string(SEMISIMP_CLI); }
-std::string q(const std::string& s) { return "'" + s + "'"; }
-
-nlohmann::json info(const std::string& path) {
-  CommandResult r = run(cli() + " info --json " + q(path));
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  return nlohmann::json::parse(r.out);
-}
-
-nlohmann::json validate(const std::string& path) {
-  CommandResult r = run("node " + q(std::string(SEMISIMP_SOURCE_DIR) + "/tests/tools/validate_gltf.mjs") + " " +
-                        q(SEMISIMP_GLTF_VALIDATOR_DIR) + " " + q(path));
-  EXPECT_NE(r.exit_code, 127) << "node is not installed";
-  EXPECT_NE(r.exit_code, 2) << "validator did not run: " << r.err;
-  return nlohmann::json::parse(r.out.empty() ? "{}" : r.out);
-}
 
 TEST(CliSimplify, CowAtThePapersFaceCount) {
   std::string out = temp_dir() + "/cow588.obj";
@@ -44,7 +23,7 @@ TEST(CliSimplify, RatioAndErrorTargets) {
   uint32_t faces = info(dir + "/a.glb")["faces"].get<uint32_t>();
   EXPECT_LE(faces, (in_faces + 3) / 4);
   EXPECT_GE(faces, (in_faces + 3) / 4 - 4);
-  EXPECT_EQ(validate(dir + "/a.glb")["issues"]["numErrors"], 0);
+  EXPECT_EQ(validate_gltf(dir + "/a.glb")["issues"]["numErrors"], 0);
 
   // A tighter error bound keeps at least as many faces as a looser one.
   ASSERT_EQ(run(cli() + " simplify " + q(data_path("cow.obj")) + " -o " + q(dir + "/e1.ply") + " --error 0.001").exit_code, 0);
@@ -72,7 +51,7 @@ TEST(CliLods, ChainIsValidGltfWithMsftLod) {
   std::string out = dir + "/cow_lods.gltf";
   CommandResult r = run(cli() + " lods " + q(data_path("cow.obj")) + " -o " + q(out) + " --faces 5804,2000,588,150");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  nlohmann::json report = validate(out);
+  nlohmann::json report = validate_gltf(out);
   EXPECT_EQ(report["issues"]["numErrors"], 0) << report.dump(2);
   nlohmann::json gltf = nlohmann::json::parse(read_text(out));
   ASSERT_TRUE(gltf["nodes"][0].contains("extensions"));
@@ -86,7 +65,7 @@ TEST(CliLods, ChainIsValidGltfWithMsftLod) {
   std::string glb = dir + "/bunny.glb";
   r = run(cli() + " lods " + q(data_path("stanford-bunny.obj")) + " -o " + q(glb) + " --ratios 1,0.1,0.01");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(validate(glb)["issues"]["numErrors"], 0);
+  EXPECT_EQ(validate_gltf(glb)["issues"]["numErrors"], 0);
   EXPECT_EQ(run(cli() + " lods " + q(data_path("cow.obj")) + " -o " + q(dir + "/bad.glb") + " --faces 100,200").exit_code, 2);
   EXPECT_FALSE(file_exists(dir + "/bad.glb"));
 }

@@ -1,10 +1,35 @@
-// semisimp/runtime.h — the runtime an engine links: load a .lodh hierarchy, keep
-// per-instance cuts, select view-dependent cuts, pick with Embree. Never depends on the
-// authoring library. No exception crosses this API.
-// (View-dependent selection is issue 5; this header currently exposes versioning.)
+// semisimp/runtime.h — the runtime an engine links: load a .lodh hierarchy once, keep any
+// number of per-instance cuts over it, select view-dependent cuts by screen-space error,
+// and emit the cut's render buffers incrementally. Never depends on the authoring library.
+// A C API over this header is in semisimp/runtime_c.h; the design is in docs/runtime.md.
+//
+// Conventions used throughout:
+//
+//  * No exception crosses this API. Fallible calls return a Status (a code and a one-line
+//    message naming the file, the offset or element, and what was expected). Calls that
+//    cannot fail once their object exists (selection, refresh) are noexcept: every buffer
+//    they touch is allocated when the Instance is created, so the cut-update loop neither
+//    allocates nor makes virtual calls.
+//  * Ids are 32-bit indices into the hierarchy's flat arrays (docs/format.md); kNone (~0u)
+//    means "none". Nodes [0, leaf_count) are the leaves; a parent's id is greater than its
+//    children's.
+//  * Units are the model's own for geometry; screen errors are in pixels of the viewport.
+//    Matrices are 4×4 floats, column-major, OpenGL conventions (camera looks down −z, clip
+//    space x, y in [−w, w]); glm::value_ptr of glm::perspective / lookAt fits.
+//  * Ownership and lifetime: a Hierarchy is immutable and held by std::shared_ptr; every
+//    Instance keeps its Hierarchy alive. A mapped Hierarchy keeps its file mapping alive.
+//  * Thread safety: a Hierarchy may be used by any number of threads at once. An Instance
+//    is not synchronised: distinct instances (of one hierarchy or several) may be updated
+//    on different threads at the same time; one instance must not be used by two threads
+//    at once. Spans returned by an Instance stay valid until its next non-const call.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <utility>
 
 namespace semisimp::runtime {
 
@@ -13,5 +38,273 @@ const char* version();
 
 /// The .lodh major version this runtime reads.
 uint32_t format_major_version();
+
+/// The invalid id.
+inline constexpr uint32_t kNone = ~0u;
+
+/// A node of the simplification hierarchy (a strong 32-bit id; ~0u is invalid).
+struct NodeId {
+  uint32_t value = kNone;
+  constexpr NodeId() = default;
+  constexpr explicit NodeId(uint32_t v) : value(v) {}
+  constexpr bool valid() const { return value != kNone; }
+  friend constexpr bool operator==(NodeId a, NodeId b) { return a.value == b.value; }
+};
+
+// ---------------------------------------------------------------------------------------
+// Status
+// ---------------------------------------------------------------------------------------
+
+enum class ErrorCode : uint32_t {
+  kOk = 0,
+  kIo = 1,               ///< the file is missing, unreadable, or cannot be mapped
+  kInvalidFile = 2,      ///< not a valid .lodh file (the message carries the decoder's reason)
+  kInvalidArgument = 3,  ///< a bad argument: null pointer, id out of range, bad option
+  kOutOfMemory = 4,      ///< an allocation failed (nothing was changed)
+  kInternal = 5,         ///< a bug: an unexpected exception was caught at the boundary
+};
+
+/// Short stable name of a code ("ok", "io", ...). Never null.
+const char* error_code_name(ErrorCode code);
+
+class [[nodiscard]] Status {
+ public:
+  Status() = default;  ///< ok
+  Status(ErrorCode code, std::string message) : code_(code), message_(std::move(message)) {}
+  bool ok() const { return code_ == ErrorCode::kOk; }
+  ErrorCode code() const { return code_; }
+  /// One line, e.g. "load_file 'a.lodh': truncated: section SKEL at byte 40: ...".
+  const std::string& message() const { return message_; }
+
+ private:
+  ErrorCode code_ = ErrorCode::kOk;
+  std::string message_;
+};
+
+// ---------------------------------------------------------------------------------------
+// Hierarchy: the immutable, shared part
+// ---------------------------------------------------------------------------------------
+
+struct HierarchyData;  // internal
+
+/// Per-wedge attributes present in the vertex buffer (same bits as format::Attribute).
+enum Attribute : uint32_t {
+  kAttrNormal = 1u << 0,   ///< 3 floats
+  kAttrUV0 = 1u << 1,      ///< 2 floats
+  kAttrUV1 = 1u << 2,      ///< 2 floats
+  kAttrColor = 1u << 3,    ///< 4 floats, linear RGBA
+  kAttrJoints = 1u << 4,   ///< 4 floats (the uint16 joint indices, converted exactly)
+  kAttrWeights = 1u << 5,  ///< 4 floats
+};
+
+/// A loaded .lodh hierarchy: the decoded (or mapped) arrays plus arrays derived once at
+/// load (per node the faces its split adds, per wedge its children and leaf interval, per
+/// node its leaf interval and position in the order list). Immutable; share it.
+class Hierarchy {
+ public:
+  ~Hierarchy();
+  Hierarchy(const Hierarchy&) = delete;
+  Hierarchy& operator=(const Hierarchy&) = delete;
+
+  uint32_t leaf_count() const;
+  uint32_t node_count() const;
+  uint32_t interior_count() const;  ///< == order().size()
+  uint32_t face_count() const;      ///< faces of the original mesh
+  uint32_t wedge_count() const;     ///< mesh wedges + interior wedges
+  uint32_t leaf_wedge_count() const;
+  uint32_t attributes() const;      ///< bit mask of Attribute
+  bool mapped() const;              ///< true when the arrays live in a file mapping
+
+  /// Floats per vertex of an Instance's vertex buffer: 3 (position) + the attributes of
+  /// attributes(), in the order of the Attribute bits.
+  uint32_t vertex_stride() const;
+  /// Offset in floats of an attribute inside a vertex, or kNone when absent.
+  uint32_t attribute_offset(Attribute a) const;
+
+  std::span<const uint32_t> order() const;     ///< the order list (interior node ids)
+  std::span<const uint32_t> parent() const;    ///< per node
+  std::span<const uint32_t> children() const;  ///< 2 per node
+  std::span<const float> error_bound() const;  ///< per node, model units
+  std::span<const uint32_t> face_material() const;  ///< per original face
+
+  /// Number of original faces alive at LOD position k (first k collapses applied).
+  /// O(k) — for tools, not per frame.
+  uint32_t faces_at_position(uint32_t k) const;
+
+  /// Bytes held by this object (decoded arrays or 0 when mapped, plus derived arrays).
+  size_t memory_bytes() const;
+
+  const HierarchyData& data() const { return *d_; }  ///< internal
+
+  explicit Hierarchy(std::unique_ptr<HierarchyData> d);  ///< internal: use the loaders
+
+ private:
+  std::unique_ptr<HierarchyData> d_;
+};
+
+struct LoadOptions {
+  /// Verify the CRC-32C of every section (the header's and table's always are).
+  bool verify_checksums = true;
+  /// Refuse a file whose decoded arrays would take more bytes than this.
+  uint64_t max_decoded_bytes = uint64_t(4) << 30;
+};
+
+/// Reads and decodes a .lodh file (packed or flat). On error *out is left null.
+Status load_file(const std::string& path, std::shared_ptr<const Hierarchy>* out, const LoadOptions& options = {});
+
+/// Decodes a .lodh file held in memory (copied; the caller may free `data` afterwards).
+Status load_memory(const uint8_t* data, size_t size, std::shared_ptr<const Hierarchy>* out,
+                   const LoadOptions& options = {});
+
+/// Memory-maps a flat .lodh file and uses its arrays in place (no copy of the per-node
+/// data; only the derived arrays are allocated). The file must not change while mapped.
+/// A packed file cannot be used in place: it is decoded from the mapping, which is then
+/// released (mapped() tells which happened).
+Status map_file(const std::string& path, std::shared_ptr<const Hierarchy>* out, const LoadOptions& options = {});
+
+// ---------------------------------------------------------------------------------------
+// Cameras and selection options
+// ---------------------------------------------------------------------------------------
+
+struct Camera {
+  float view[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};        ///< world → eye
+  float projection[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};  ///< eye → clip (perspective)
+  float viewport_width = 1920, viewport_height = 1080;                   ///< pixels
+};
+
+struct SelectOptions {
+  /// Screen-space error threshold τ in pixels: a node is split while the projection of
+  /// its error_bound exceeds τ. > 0.
+  float tau_pixels = 1.0f;
+  /// Hysteresis h in [0, 1): a node is collapsed only once its projected error is below
+  /// τ·(1 − h) (and culling uses spheres grown by h), so a cut does not flicker.
+  float hysteresis = 0.25f;
+  bool frustum_cull = true;   ///< do not refine nodes whose sphere is outside the frustum
+  bool backface_cull = true;  ///< do not refine nodes whose normal cone faces away
+  /// Refuse a split or collapse that would flip (or flatten) a surviving face's normal.
+  /// Refusals are counted in SelectStats::refused_foldovers.
+  bool prevent_foldovers = true;
+};
+
+/// What one selection call did.
+struct SelectStats {
+  uint32_t splits = 0, collapses = 0;
+  uint32_t refused_foldovers = 0;  ///< operations refused because a face would fold over
+  uint32_t front_nodes = 0;        ///< nodes in the cut afterwards
+  uint32_t faces = 0;              ///< faces in the cut afterwards
+};
+
+/// The projected error of a node in pixels and its visibility, as selection sees it
+/// (exposed so tests and tools can check a cut against τ).
+struct NodeView {
+  float error_pixels = 0;  ///< conservative screen-space size of error_bound
+  bool outside_frustum = false;
+  bool back_facing = false;
+};
+
+/// A range [first, first + count) of elements (vertices or indices) that changed.
+struct Range {
+  uint32_t first = 0, count = 0;
+};
+
+/// The changes since the previous refresh(), for a GPU upload.
+struct BufferUpdate {
+  std::span<const Range> vertex_ranges;  ///< in vertices (multiply by the stride for floats)
+  std::span<const Range> index_ranges;   ///< in indices (3 per face)
+  uint32_t vertex_count = 0;             ///< vertices in use: [0, vertex_count)
+  uint32_t index_count = 0;              ///< indices in use: [0, index_count)
+};
+
+/// Lifetime counters of an Instance.
+struct Counters {
+  uint64_t splits = 0, collapses = 0, refused_foldovers = 0;
+};
+
+// ---------------------------------------------------------------------------------------
+// Instance: one cut, one transform, one pair of render buffers
+// ---------------------------------------------------------------------------------------
+
+struct InstanceData;  // internal
+
+/// One cut of a shared Hierarchy with its own transform and render buffers. A new
+/// instance shows the coarsest cut (LOD position interior_count(): the roots).
+///
+/// Render buffers: the vertex buffer holds one vertex per hierarchy wedge used by a face
+/// of the cut (position of the wedge's cut node, the wedge's attributes; vertex_stride()
+/// floats each); the index buffer holds 3 vertex indices per face of the cut, counter-
+/// clockwise. Both are dense ([0, count) is all in use) and change in place: a split or a
+/// collapse rewrites only the slots of the faces and vertices around the changed nodes
+/// (freed slots are filled by moving the last one). refresh() lists the changed ranges.
+class Instance {
+ public:
+  /// Creates an instance; allocates every buffer it will ever need (about
+  /// 60 bytes per node + 40 per face + stride × 4 per leaf wedge).
+  static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<Instance>* out);
+  ~Instance();
+  Instance(const Instance&) = delete;
+  Instance& operator=(const Instance&) = delete;
+
+  const Hierarchy& hierarchy() const;
+
+  /// Model → world transform (column-major 4×4; rotation, translation, uniform or
+  /// non-uniform scale — errors are scaled by the largest axis scale). Default identity.
+  void set_transform(const float model_to_world[16]) noexcept;
+
+  /// View-dependent selection: starting from the current cut, splits every front node
+  /// whose projected error exceeds τ and that is visible (in the frustum, not back-facing,
+  /// when culling is on), and collapses every pair whose parent's projected error is below
+  /// τ·(1 − h) or whose parent is culled. Cost: O(front + changes). Afterwards every
+  /// visible front node has error ≤ τ unless a fold-over refusal kept it.
+  SelectStats select(const Camera& camera, const SelectOptions& options = {}) noexcept;
+
+  /// Triangle-budget selection: the cut with at most `max_faces` faces that minimises the
+  /// largest projected error of a visible front node (greedy best-first: split the node of
+  /// largest error while its split fits, collapsing pairs of smaller error to make room).
+  /// Culled nodes count as error 0. O((front + changes) log front).
+  SelectStats select_budget(const Camera& camera, uint32_t max_faces, const SelectOptions& options = {}) noexcept;
+
+  /// LOD-position mode (the editor's slider): makes the cut exactly that of position k of
+  /// the order list (k clamped to interior_count()). Cost O(|k − current position|) from
+  /// a position cut, O(interior_count) once after view-dependent selection. Never refuses
+  /// (fold-over prevention does not apply: the order list is the author's).
+  SelectStats set_lod_position(uint32_t k) noexcept;
+
+  /// The LOD position of the current cut, or kNone when the cut is not a position cut.
+  uint32_t lod_position() const noexcept;
+
+  /// Single operations (for tools and tests). split: n must be in the front and interior;
+  /// collapse: both children of n must be in the front. Returns false (and changes
+  /// nothing) when the operation is not legal or, with `check_foldover`, would fold a face.
+  bool split(NodeId n, bool check_foldover = false) noexcept;
+  bool collapse(NodeId n, bool check_foldover = false) noexcept;
+
+  /// How selection sees node n under `camera` with the current transform.
+  NodeView view_of(const Camera& camera, NodeId n, const SelectOptions& options = {}) const noexcept;
+
+  // The cut.
+  std::span<const uint8_t> applied() const noexcept;  ///< per node: 1 if applied (leaves: 1)
+  std::span<const uint32_t> front() const noexcept;   ///< the cut's nodes, in no order
+  uint32_t face_count() const noexcept;
+  uint32_t vertex_count() const noexcept;
+
+  // The render buffers (see the class comment).
+  std::span<const float> vertices() const noexcept;       ///< vertex_count() × stride floats
+  std::span<const uint32_t> indices() const noexcept;     ///< 3 × face_count()
+  std::span<const uint32_t> face_ids() const noexcept;    ///< per face slot: original face id
+  std::span<const uint32_t> vertex_wedges() const noexcept;  ///< per vertex: hierarchy wedge
+  std::span<const uint32_t> vertex_nodes() const noexcept;   ///< per vertex: its cut node
+
+  /// The ranges of vertices and indices written since the previous refresh() (merged,
+  /// sorted, clipped to the counts), then forgets them. The spans live until the next
+  /// call that changes the instance.
+  BufferUpdate refresh() noexcept;
+
+  Counters counters() const noexcept;
+
+  explicit Instance(std::unique_ptr<InstanceData> d);  ///< internal: use create()
+
+ private:
+  std::unique_ptr<InstanceData> d_;
+};
 
 }  // namespace semisimp::runtime

@@ -1,0 +1,432 @@
+// .lodh size and speed benchmark (issue 4, items 3 and 5): how many bits per input vertex
+// the container takes, where they go, how fast it decodes, and how it compares with the
+// single-rate coders Draco (gltf-transform draco) and meshopt (gltfpack -cc) run on the
+// same mesh in the same run, and with the 47.5 bits/vertex Hoppe reports for progressive
+// meshes (Hoppe 1996, "Progressive meshes", §5, a constant here).
+//
+// Per mesh (the bunny, the cow and the bunny Loop-subdivided twice, 1.1M triangles) the
+// hierarchy is built with default BuildOptions and turned into the Asset write_lodh writes;
+// then, all printed by this executable:
+//  1. Google Benchmark cases: decode() of the packed quantized (16-bit), packed exact and
+//     flat files, and View::open of a memory-mapped flat file, single thread, with a rate
+//     in bytes of decoded output per second (output = every array of the Asset at element
+//     size, see decoded_bytes).
+//  2. A fixed-format report. Sizes: whole files of each layout; the issue's metric
+//     "positions + connectivity + hierarchy + per-node errors", measured as the packed
+//     file of the core asset (see core_asset: every other part replaced by constants that
+//     encode to next to nothing); that metric's parts by ablation (one part removed at a
+//     time) and by section and chunk stream; what spheres, cones and quadric errors add.
+//     Speed: median over repeated runs of thread CPU time. Peers: the original mesh
+//     exported as .glb, run through both tools at their default and at 16-bit positions.
+//     Sizes are the same on every run; times vary with the machine.
+//
+// Flags (besides Google Benchmark's own): --report-only skips part 1; --no-report skips
+// part 2; --quick leaves the 1M-triangle mesh out; --no-peers skips the npm tools.
+#include <benchmark/benchmark.h>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bench_support.h"
+#include "format_support.h"
+
+namespace {
+
+using namespace semisimp;
+using namespace semisimp::bench;
+
+bool g_quick = false;
+bool g_peers = true;
+
+constexpr double kHoppeBitsPerVertex = 47.5;  // Hoppe 1996 §5: PM representation, bits per vertex
+constexpr double kTargetBitsPerVertex = 32.0;
+constexpr double kTargetDecodeMBps = 500.0;
+
+const char* kBigMesh = "bunny-loop2";
+
+std::string short_name(const std::string& file) { return file.substr(0, file.find('.')); }
+
+std::string tmp_dir() {
+  std::filesystem::path p = std::filesystem::temp_directory_path() / "semisimp_bench_format";
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+double cpu_now() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+std::vector<uint8_t> encode_or_die(const format::Asset& asset, const format::EncodeOptions& options) {
+  std::vector<uint8_t> out;
+  format::Status st = format::encode(asset, options, &out);
+  if (!st.ok()) throw Error(ErrorCode::kInvalidData, "encode: " + st.to_string());
+  return out;
+}
+
+format::EncodeOptions packed(uint32_t position_bits = 16) {
+  format::EncodeOptions o;
+  o.position_bits = position_bits;
+  return o;
+}
+format::EncodeOptions packed_exact() {
+  format::EncodeOptions o;
+  o.quantize = false;
+  return o;
+}
+format::EncodeOptions flat() {
+  format::EncodeOptions o;
+  o.layout = format::Layout::kFlat;
+  return o;
+}
+
+/// Everything measured about one mesh, built on first use and kept for the process.
+struct FormatCase {
+  std::string name;  // short
+  const BenchMesh* input = nullptr;
+  format::Asset full, core;
+  std::vector<uint8_t> packed16, exact, flat;
+  uint64_t decoded = 0;  // bytes of the decoded Asset (the same for the three layouts)
+  uint32_t vertices() const { return input->mesh.vertex_count(); }
+  double bpv(uint64_t bytes) const { return 8.0 * double(bytes) / double(vertices()); }
+};
+
+const FormatCase& format_case(const std::string& mesh) {
+  static std::map<std::string, std::unique_ptr<FormatCase>> cache;
+  auto it = cache.find(mesh);
+  if (it != cache.end()) return *it->second;
+  auto c = std::make_unique<FormatCase>();
+  c->name = short_name(mesh);
+  c->input = &bench_mesh(mesh);
+  const Hierarchy h = build_hierarchy(c->input->mesh);
+  c->full = make_asset(c->input->mesh, h);
+  c->core = core_asset(c->full);
+  c->packed16 = encode_or_die(c->full, packed());
+  c->exact = encode_or_die(c->full, packed_exact());
+  c->flat = encode_or_die(c->full, flat());
+  c->decoded = decoded_bytes(c->full);
+  return *cache.emplace(mesh, std::move(c)).first->second;
+}
+
+std::vector<std::string> meshes() {
+  std::vector<std::string> m = {"stanford-bunny.obj", "cow.obj"};
+  if (!g_quick) m.push_back(kBigMesh);
+  return m;
+}
+
+/// A read-only private map of a whole file (the way a runtime would load a flat .lodh).
+class MappedFile {
+ public:
+  explicit MappedFile(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    if (fd < 0) throw Error(ErrorCode::kIo, path + ": cannot open");
+    struct stat st {};
+    if (fstat(fd, &st) == 0 && st.st_size > 0) {
+      size_ = size_t(st.st_size);
+      void* p = mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+      if (p != MAP_FAILED) data_ = static_cast<const uint8_t*>(p);
+    }
+    ::close(fd);
+    if (!data_) throw Error(ErrorCode::kIo, path + ": cannot map");
+  }
+  ~MappedFile() { munmap(const_cast<uint8_t*>(data_), size_); }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  const uint8_t* data() const { return data_; }
+  size_t size() const { return size_; }
+
+ private:
+  const uint8_t* data_ = nullptr;
+  size_t size_ = 0;
+};
+
+std::string flat_path(const FormatCase& c) {
+  const std::string path = tmp_dir() + "/" + c.name + ".flat.lodh";
+  write_file_atomic(path, c.flat.data(), c.flat.size());
+  return path;
+}
+
+// ---- part 1: Google Benchmark cases ------------------------------------------------------
+
+void bm_decode(benchmark::State& state, const std::string& mesh, int layout) {
+  const FormatCase& c = format_case(mesh);
+  const std::vector<uint8_t>& file = layout == 0 ? c.packed16 : layout == 1 ? c.exact : c.flat;
+  for (auto _ : state) {
+    auto decoded = format::decode(file.data(), file.size());
+    if (!decoded.ok()) {
+      state.SkipWithError(decoded.status().to_string().c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(decoded->hierarchy.positions.data());
+  }
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(c.decoded));
+  state.counters["file_MB"] = double(file.size()) / 1e6;
+}
+
+void bm_view_open(benchmark::State& state, const std::string& mesh, bool checksums) {
+  const FormatCase& c = format_case(mesh);
+  MappedFile map(flat_path(c));
+  format::DecodeOptions o;
+  o.verify_checksums = checksums;
+  for (auto _ : state) {
+    auto view = format::View::open(map.data(), map.size(), o);
+    if (!view.ok()) {
+      state.SkipWithError(view.status().to_string().c_str());
+      return;
+    }
+    benchmark::DoNotOptimize(view->positions().data());
+  }
+  state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(map.size()));
+}
+
+void register_benchmarks() {
+  static const char* const kLayouts[] = {"packed16", "exact", "flat"};
+  for (const std::string& mesh : meshes()) {
+    const std::string name = short_name(mesh);
+    for (int layout = 0; layout < 3; ++layout)
+      benchmark::RegisterBenchmark(("decode/" + name + "/" + kLayouts[layout]).c_str(),
+                                   [mesh, layout](benchmark::State& s) { bm_decode(s, mesh, layout); })
+          ->Unit(benchmark::kMillisecond);
+    for (bool checksums : {true, false})
+      benchmark::RegisterBenchmark(("view_open/" + name + (checksums ? "/crc" : "/no_crc")).c_str(),
+                                   [mesh, checksums](benchmark::State& s) { bm_view_open(s, mesh, checksums); })
+          ->Unit(benchmark::kMillisecond);
+  }
+}
+
+// ---- part 2: the report ------------------------------------------------------------------
+
+/// Median thread CPU seconds of `runs` calls of `fn`.
+template <class Fn>
+double median_seconds(int runs, Fn&& fn) {
+  std::vector<double> t;
+  for (int i = 0; i < runs; ++i) {
+    const double start = cpu_now();
+    fn();
+    t.push_back(cpu_now() - start);
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+struct PeerSizes {
+  uint64_t glb = 0, draco14 = 0, draco16 = 0, meshopt14 = 0, meshopt16 = 0;
+};
+
+/// The original mesh as .glb and through both peers; 0 for a tool that failed.
+PeerSizes run_peers(const FormatCase& c) {
+  PeerSizes p;
+  const std::string dir = tmp_dir() + "/" + c.name;
+  std::filesystem::create_directories(dir);
+  const std::string glb = dir + "/original.glb";
+  export_mesh(c.input->mesh, glb);
+  p.glb = file_size(glb);
+  if (!g_peers) return p;
+  const std::string bin = std::string(SEMISIMP_SOURCE_DIR) + "/.tools/node_modules/.bin/";
+  auto run = [&](const std::string& tool, const std::string& args, const std::string& out) -> uint64_t {
+    std::filesystem::remove(out);
+    if (run_quiet("'" + bin + tool + "' " + args) != 0) return 0;
+    return file_size(out);
+  };
+  const std::string d14 = dir + "/draco14.glb", d16 = dir + "/draco16.glb";
+  const std::string m14 = dir + "/meshopt14.glb", m16 = dir + "/meshopt16.glb";
+  p.draco14 = run("gltf-transform", "draco '" + glb + "' '" + d14 + "'", d14);
+  p.draco16 = run("gltf-transform", "draco --quantize-position 16 '" + glb + "' '" + d16 + "'", d16);
+  p.meshopt14 = run("gltfpack", "-i '" + glb + "' -o '" + m14 + "' -cc", m14);
+  p.meshopt16 = run("gltfpack", "-i '" + glb + "' -o '" + m16 + "' -cc -vp 16", m16);
+  return p;
+}
+
+std::string met(bool yes) { return yes ? "met" : "NOT met"; }
+
+void run_report() {
+  std::printf("\n== .lodh size and speed report (bits/V = 8 * bytes / input vertices) ==\n");
+  struct Summary {
+    std::string mesh;
+    double core_bpv = 0, min_decode = 0;
+    PeerSizes peers;
+    uint64_t core_bytes = 0;
+  };
+  std::vector<Summary> summaries;
+  for (const std::string& mesh : meshes()) {
+    const FormatCase& c = format_case(mesh);
+    const BenchMesh& in = *c.input;
+    Summary sum;
+    sum.mesh = c.name;
+    std::printf("\n-- %s: %u vertices, %u faces, %u nodes, %u wedges --\n", c.name.c_str(), c.vertices(),
+                in.mesh.face_count(), c.full.hierarchy.node_count, c.full.hierarchy.wedge_count());
+
+    // Whole files.
+    std::printf("%-44s %12s %10s\n", "file", "bytes", "bits/V");
+    auto line = [&](const char* what, uint64_t bytes) {
+      std::printf("%-44s %12llu %10.2f\n", what, (unsigned long long)bytes, c.bpv(bytes));
+    };
+    line("full, packed quantized 16-bit", c.packed16.size());
+    line("full, packed exact", c.exact.size());
+    line("full, flat", c.flat.size());
+
+    // The issue's metric and its parts.
+    const std::vector<uint8_t> core16 = encode_or_die(c.core, packed());
+    const std::vector<uint8_t> core14 = encode_or_die(c.core, packed(14));
+    const std::vector<uint8_t> core_exact = encode_or_die(c.core, packed_exact());
+    sum.core_bytes = core16.size();
+    sum.core_bpv = c.bpv(core16.size());
+    line("core (pos+conn+hier+errors), packed q16", core16.size());
+    line("core, packed q14", core14.size());
+    line("core, packed exact", core_exact.size());
+
+    std::printf("%-44s %12s %10s\n", "core q16 ablation: part removed", "saves bytes", "bits/V");
+    auto diff = [&](const char* what, const format::Asset& variant) {
+      const std::vector<uint8_t> v = encode_or_die(variant, packed());
+      const long long d = (long long)core16.size() - (long long)v.size();
+      std::printf("%-44s %12lld %10.2f\n", what, d, 8.0 * double(d) / double(c.vertices()));
+    };
+    diff("  positions (all zero)", without_positions(c.core));
+    diff("  faces (F = 0)", without_faces(c.core));
+    diff("  per-node error bounds (all zero)", without_errors(c.core));
+    diff("  hierarchy (N = L: the mesh alone)", without_hierarchy(c.core));
+    std::printf("%-44s %12s %10s\n", "core q16 plus one part of the full file", "adds bytes", "bits/V");
+    auto add = [&](const char* what, const format::Asset& variant) {
+      const std::vector<uint8_t> v = encode_or_die(variant, packed());
+      const long long d = (long long)v.size() - (long long)core16.size();
+      std::printf("%-44s %12lld %10.2f\n", what, d, 8.0 * double(d) / double(c.vertices()));
+    };
+    add("  + spheres", with_spheres(c.core, c.full));
+    add("  + normal cones", with_cones(c.core, c.full));
+    add("  + quadric errors (qslim_error)", with_qslim_error(c.core, c.full));
+
+    auto sections = [&](const char* what, const std::vector<uint8_t>& file) {
+      std::printf("%s sections:", what);
+      for (const SectionSize& s : section_sizes(file))
+        std::printf(" %s %llu (%.2f)", s.type.c_str(), (unsigned long long)s.stored, c.bpv(s.stored));
+      std::printf("\n");
+    };
+    sections("core q16", core16);
+    sections("full q16", c.packed16);
+    auto streams = [&](const char* what, const std::vector<uint8_t>& file) {
+      const StreamSizes s = stream_sizes(file, format::EncodeOptions{}.zstd_level);
+      std::printf("%s STRM: %u chunks, table %llu bytes, frames %llu bytes; per stream raw -> zstd alone (bits/V):\n",
+                  what, s.chunks, (unsigned long long)s.chunk_table, (unsigned long long)s.frames);
+      for (int k = 0; k < StreamSizes::kCount; ++k) {
+        if (s.raw[k] == 0) continue;
+        std::printf("  %-16s %12llu -> %10llu (%.2f)\n", StreamSizes::name(k), (unsigned long long)s.raw[k],
+                    (unsigned long long)s.alone[k], c.bpv(s.alone[k]));
+      }
+    };
+    streams("core q16", core16);
+    streams("full q16", c.packed16);
+
+    // Speed.
+    const int runs = in.mesh.face_count() > 500000 ? 5 : 15;
+    std::printf("%-44s %12s %10s %10s\n", "decode (single thread, median CPU)", "ms", "MB out", "MB/s");
+    double min_rate = 1e30;
+    auto decode_line = [&](const char* what, const std::vector<uint8_t>& file) {
+      const double s = median_seconds(runs, [&] {
+        auto a = format::decode(file.data(), file.size());
+        if (!a.ok()) throw Error(ErrorCode::kInvalidData, std::string(what) + ": " + a.status().to_string());
+      });
+      const double rate = double(c.decoded) / 1e6 / s;
+      min_rate = std::min(min_rate, rate);
+      std::printf("%-44s %12.2f %10.2f %10.0f\n", what, 1e3 * s, double(c.decoded) / 1e6, rate);
+    };
+    decode_line("  decode packed quantized 16-bit", c.packed16);
+    decode_line("  decode packed exact", c.exact);
+    decode_line("  decode flat", c.flat);
+    sum.min_decode = min_rate;
+    {
+      MappedFile map(flat_path(c));
+      for (bool crc : {true, false}) {
+        format::DecodeOptions o;
+        o.verify_checksums = crc;
+        const double s = median_seconds(runs, [&] {
+          auto v = format::View::open(map.data(), map.size(), o);
+          if (!v.ok()) throw Error(ErrorCode::kInvalidData, "View::open: " + v.status().to_string());
+        });
+        std::printf("%-44s %12.2f %10.2f %10.0f\n", crc ? "  View::open mmapped flat, checksums" : "  View::open mmapped flat, no checksums",
+                    1e3 * s, double(map.size()) / 1e6, double(map.size()) / 1e6 / s);
+      }
+      auto v = format::View::open(map.data(), map.size());
+      const uint8_t* lo = map.data();
+      const uint8_t* hi = map.data() + map.size();
+      auto inside = [&](const void* p) {
+        const uint8_t* b = static_cast<const uint8_t*>(p);
+        return b >= lo && b < hi;
+      };
+      const bool in_place = v.ok() && inside(v->positions().data()) && inside(v->children().data()) &&
+                            inside(v->error_bound().data()) && inside(v->spheres().data()) &&
+                            inside(v->cones().data()) && inside(v->order().data()) && inside(v->corners().data());
+      std::printf("  View hot arrays point into the map (used in place): %s\n", in_place ? "yes" : "no");
+    }
+
+    // Peers.
+    sum.peers = run_peers(c);
+    const PeerSizes& p = sum.peers;
+    std::printf("%-44s %12s %10s\n", "peers (same mesh, single-rate)", "bytes", "bits/V");
+    line("  original .glb (export_mesh)", p.glb);
+    line("  Draco, gltf-transform draco (14-bit)", p.draco14);
+    line("  Draco, --quantize-position 16", p.draco16);
+    line("  meshopt, gltfpack -cc (14-bit)", p.meshopt14);
+    line("  meshopt, gltfpack -cc -vp 16", p.meshopt16);
+    std::printf("%-44s %12s %10.2f\n", "  Hoppe 1996 progressive mesh (reported)", "-", kHoppeBitsPerVertex);
+    summaries.push_back(sum);
+  }
+
+  std::printf("\n== summary: core q16 (positions + connectivity + hierarchy + per-node errors) ==\n");
+  std::printf("%-12s %8s %9s %9s %9s %9s %9s %10s %10s %12s\n", "mesh", "bits/V", "/draco14", "/draco16", "/mopt14",
+              "/mopt16", "/hoppe", "32 b/V", "decode MB/s", "500 MB/s");
+  for (const Summary& s : summaries) {
+    auto ratio = [&](uint64_t peer) { return peer ? double(s.core_bytes) / double(peer) : 0.0; };
+    std::printf("%-12s %8.2f %9.2f %9.2f %9.2f %9.2f %9.2f %10s %10.0f %12s\n", s.mesh.c_str(), s.core_bpv,
+                ratio(s.peers.draco14), ratio(s.peers.draco16), ratio(s.peers.meshopt14), ratio(s.peers.meshopt16),
+                s.core_bpv / kHoppeBitsPerVertex, met(s.core_bpv <= kTargetBitsPerVertex).c_str(), s.min_decode,
+                met(s.min_decode >= kTargetDecodeMBps).c_str());
+  }
+  std::printf("(ratios: our core q16 bytes / the peer's file bytes; decode MB/s: the slowest of the three layouts)\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool report = true, timing = true;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--report-only") == 0) {
+      timing = false;
+    } else if (std::strcmp(argv[i], "--no-report") == 0) {
+      report = false;
+    } else if (std::strcmp(argv[i], "--quick") == 0) {
+      g_quick = true;
+    } else if (std::strcmp(argv[i], "--no-peers") == 0) {
+      g_peers = false;
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  argc = kept;
+  register_benchmarks();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  try {
+    if (timing) benchmark::RunSpecifiedBenchmarks();
+    if (report) run_report();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "semisimp_bench_format: %s\n", e.what());
+    return 1;
+  }
+  benchmark::Shutdown();
+  return 0;
+}

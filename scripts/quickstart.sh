@@ -12,8 +12,10 @@ cli="$build/tools/semisimp"
 model="$here/tests/data/cow.obj"
 echo "== semisimp info $model"
 "$cli" info "$model"
+echo "== the whole simplification hierarchy as .lodh"
+"$cli" build "$model" -o "$here/out/cow.lodh"
 echo "== the paper's figure 9 level: the cow at 588 faces"
-"$cli" simplify "$model" -o "$here/out/cow_588.obj" --faces 588
+"$cli" simplify "$here/out/cow.lodh" -o "$here/out/cow_588.obj" --faces 588
 echo "== a discrete LOD chain in one glTF (MSFT_lod)"
 "$cli" lods "$model" -o "$here/out/cow_lods.glb" --faces 5804,2000,588,150
 echo "== how far the 588-face cow is from the original"

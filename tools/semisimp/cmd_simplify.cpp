@@ -109,15 +109,24 @@ void add_lods_command(CLI::App& app, Globals& g, Action& action) {
       const Hierarchy& h = hierarchy_of(g, input);
       float diag = compute_stats(mesh).diagonal();
       std::vector<Mesh> lods;
-      std::vector<float> errors;
+      std::vector<float> bounds;
+      std::vector<double> errors;  // measured symmetric Hausdorff distance to the input
       for (uint32_t target : targets) {
         CutMapping mapping;
         lods.push_back(extract_cut_at_position(h, mesh, position_for_face_count(h, target), &mapping));
-        errors.push_back(cut_error(h, mapping));
+        bounds.push_back(cut_error(h, mapping));
+        ProgressBar bar(g, "measure");
+        MeasureOptions mo;
+        mo.progress = bar.fn();
+        errors.push_back(lods.back().face_count() == mesh.face_count() && lods.back().vertex_count() == mesh.vertex_count()
+                             ? 0.0
+                             : measure_distance(mesh, lods.back(), mo).hausdorff);
       }
       // MSFT_screencoverage[i] is the smallest screen-area fraction at which LOD i is shown.
-      // LOD i+1 may take over once its error projects to at most one pixel: with the object's
-      // diagonal spanning about sqrt(coverage)·H pixels, that is coverage <= (diag/(e·H))².
+      // LOD i+1 may take over once its measured error projects to at most one pixel: with
+      // the object's diagonal spanning about sqrt(coverage)·H pixels, that is
+      // coverage <= (diag/(e·H))². (The conservative bound would be safe but, counting
+      // tangential sliding, switches far too late.)
       const double H = double(args->viewport);
       std::vector<float> coverage(lods.size());
       for (size_t i = 0; i < lods.size(); ++i) {
@@ -132,9 +141,9 @@ void add_lods_command(CLI::App& app, Globals& g, Action& action) {
       export_lod_chain(lods, coverage, args->out);
       std::printf("wrote %s: %zu LODs\n", args->out.c_str(), lods.size());
       for (size_t i = 0; i < lods.size(); ++i)
-        std::printf("  LOD%zu  %7u faces  error bound %-10.4g (%.4g%% of diagonal)  screen coverage >= %g\n", i,
-                    lods[i].face_count(), double(errors[i]), diag > 0 ? 100.0 * double(errors[i] / diag) : 0.0,
-                    double(coverage[i]));
+        std::printf("  LOD%zu  %7u faces  Hausdorff %-10.4g (%.3g%% of diagonal; bound %.3g%%)  screen coverage >= %g\n",
+                    i, lods[i].face_count(), errors[i], diag > 0 ? 100.0 * errors[i] / double(diag) : 0.0,
+                    diag > 0 ? 100.0 * double(bounds[i] / diag) : 0.0, double(coverage[i]));
       return int(kExitOk);
     };
   });

@@ -21,6 +21,7 @@
 #include <cmath>
 
 #include "semisimp/authoring.h"
+#include "simplify_memory.h"
 
 namespace semisimp {
 namespace {
@@ -88,9 +89,14 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
   const uint32_t N = h.node_count(), L = h.leaf_count;
   if (mesh.vertex_count() != L || mesh.face_count() != h.face_count)
     throw Error(ErrorCode::kInvalidArgument, "compute_bounds: the mesh is not the one the hierarchy was built from");
-  std::vector<Sphere> sph(N);
-  std::vector<Cone> cone(N);
-  std::vector<double> R(N, 0.0), E(N, 0.0);
+  // Children are read at random: huge pages spare the TLB on big hierarchies.
+  std::vector<Sphere> sph;
+  std::vector<Cone> cone;
+  std::vector<double> R, E;
+  detail::assign_huge(sph, N, Sphere{});
+  detail::assign_huge(cone, N, Cone{});
+  detail::assign_huge(R, N, 0.0);
+  detail::assign_huge(E, N, 0.0);
   auto P = [&](uint32_t n, double out[3]) {
     for (int k = 0; k < 3; ++k) out[k] = h.position[3 * size_t(n) + k];
   };

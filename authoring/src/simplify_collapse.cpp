@@ -18,11 +18,13 @@
 // Invariants kept by the loop:
 //  * Node and wedge ids grow with creation: parent > child, wedge_parent > wedge.
 //  * The cost of an edge depends only on its two endpoint nodes, which are immutable once
-//    created (quadrics, wedges, the faces shared by both). So a heap entry stays exact until
-//    an endpoint dies, and "both endpoints alive" is the whole staleness test — no version
-//    stamps. Legality (flips, link condition, valence) depends on the neighbourhood and is
-//    checked when an entry is popped; a rejected edge is marked on both endpoints and
-//    re-evaluated when a collapse next touches either endpoint's one-ring.
+//    created (quadrics, wedges, the faces shared by both). So a queued cost stays exact
+//    until an endpoint dies. Edges have ids (kept when (x, u) and (x, v) merge into (x, p));
+//    the main queue holds each live, not rejected edge once, re-keyed in place when a
+//    collapse replaces an endpoint. Legality (flips, link condition, valence) depends on
+//    the neighbourhood and is checked when an edge is popped; a rejected edge leaves the
+//    queue, is marked on both endpoints and re-queued when a collapse next touches either
+//    endpoint's one-ring.
 //  * Per live node: the live faces around it and its neighbours (edges of the current
 //    mesh plus edges left by faces that died, so a component stays connected to the end).
 //  * Wedges join only when a removed face had both as corners, so a wedge's leaf wedges
@@ -33,20 +35,29 @@
 //  * Seam planes go on UV/colour/skinning/material discontinuities only: a crease that
 //    differs only in normals is held by the face planes on its two sides.
 //  * No allocation in the loop beyond amortised growth of reused buffers: list pools are
-//    compacted in place, stale heap entries purged in place.
+//    compacted in place; the queue is sized once (edges only merge).
+//
+// Speed. The loop is bound by memory latency, not arithmetic: each collapse touches a few
+// dozen nodes scattered over arrays of hundreds of megabytes. Hence the indexed heap (no
+// stale entries to sift through), prefetches issued as soon as the addresses are known so
+// the misses overlap, and huge pages for the big arrays (simplify_memory.h).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <numeric>
 #include <string>
 
+
 #include "quadric.h"
+#include "simplify_memory.h"
 #include "semisimp/authoring.h"
 
 namespace semisimp {
 namespace {
 
+using detail::assign_huge;
 using detail::Quadric;
+using detail::reserve_huge;
 
 constexpr uint32_t kNone = ~0u;
 constexpr uint32_t kDeferred = 1u << 31;  // mark on a neighbour-list entry: edge was rejected
@@ -129,24 +140,46 @@ class CandidateHeap {
 // (u, v) is unique among live edges, so the pop order is the same total order.
 class EdgeHeap {
  public:
+  // The heap never holds more than the initial edge count: edges only merge.
   void init(size_t edges) {
-    slot_.assign(edges, kNone);
-    e_.reserve(edges);
+    assign_huge(slot_, edges, kNone);
+    // The four children of entry i are e_[4i+1..4i+4]: offsetting the array by 3 entries
+    // from a 64-byte boundary puts them in one cache line, so each level of a sift costs
+    // one miss instead of two.
+    assign_huge(buf_, edges + 8, Entry{});
+    uintptr_t line = (reinterpret_cast<uintptr_t>(buf_.data()) + 63) & ~uintptr_t(63);
+    e_ = reinterpret_cast<Entry*>(line) + 3;
+    n_ = 0;
   }
-  bool empty() const { return e_.empty(); }
+  bool empty() const { return n_ == 0; }
   bool contains(uint32_t id) const { return slot_[id] != kNone; }
+  // Cache hints for an update of `id` soon: its slot, then (once that has arrived) its entry
+  // and its children's line, where a raised cost sifts down to.
+  void prefetch_slot(uint32_t id) const { __builtin_prefetch(&slot_[id]); }
+  void prefetch_entry(uint32_t id) const {
+    uint32_t i = slot_[id];
+    if (i == kNone) return;
+    __builtin_prefetch(&e_[i]);
+    if (4 * size_t(i) + 1 < n_) __builtin_prefetch(&e_[4 * size_t(i) + 1]);
+  }
+
+  // Initial filling: append() every edge, then heapify() once (Floyd: linear time, and
+  // sequential memory access instead of a random sift-up per edge).
+  void append(uint32_t id, double cost, uint32_t u, uint32_t v) {
+    slot_[id] = n_;
+    e_[n_++] = entry(id, cost, u, v);
+  }
+  void heapify() {
+    for (uint32_t i = n_ / 4 + 1; i-- > 0;)
+      if (i < n_) sift_down(i, e_[i]);
+  }
 
   // Inserts edge `id` with key (cost, u < v), or re-keys it if present.
   void set(uint32_t id, double cost, uint32_t u, uint32_t v) {
-    float c = float(cost);
-    uint32_t bits;
-    std::memcpy(&bits, &c, 4);
-    if (!(c >= 0)) bits = 0x7f800000u;  // NaN sorts last, as +inf
-    Entry x{uint64_t(bits) << 32 | u, uint64_t(v) << 32 | id};
+    Entry x = entry(id, cost, u, v);
     uint32_t i = slot_[id];
     if (i == kNone) {
-      i = uint32_t(e_.size());
-      e_.push_back(x);
+      i = n_++;
       sift_up(i, x);
     } else if (less(x, e_[i])) {
       sift_up(i, x);
@@ -159,14 +192,16 @@ class EdgeHeap {
     uint32_t i = slot_[id];
     if (i == kNone) return;
     slot_[id] = kNone;
-    Entry last = e_.back();
-    e_.pop_back();
-    if (i == e_.size()) return;
+    Entry last = e_[--n_];
+    if (i == n_) return;
     if (i > 0 && less(last, e_[(i - 1) / 4]))
       sift_up(i, last);
     else
       sift_down(i, last);
   }
+
+  // The endpoints of the minimum, without removing it.
+  void peek(uint32_t* u, uint32_t* v) const { *u = uint32_t(e_[0].key), *v = uint32_t(e_[0].v >> 32); }
 
   // Removes the minimum; returns its edge id and endpoints.
   uint32_t pop(uint32_t* u, uint32_t* v) {
@@ -183,6 +218,13 @@ class EdgeHeap {
     uint64_t v;    // v << 32 | edge id
   };
   static bool less(const Entry& a, const Entry& b) { return a.key != b.key ? a.key < b.key : a.v < b.v; }
+  static Entry entry(uint32_t id, double cost, uint32_t u, uint32_t v) {
+    float c = float(cost);
+    uint32_t bits;
+    std::memcpy(&bits, &c, 4);
+    if (!(c >= 0)) bits = 0x7f800000u;  // NaN sorts last, as +inf
+    return Entry{uint64_t(bits) << 32 | u, uint64_t(v) << 32 | id};
+  }
 
   void sift_up(uint32_t i, Entry x) {
     while (i > 0) {
@@ -197,7 +239,7 @@ class EdgeHeap {
   }
 
   void sift_down(uint32_t i, Entry x) {
-    const size_t n = e_.size();
+    const size_t n = n_;
     for (;;) {
       size_t c = 4 * size_t(i) + 1;
       if (c >= n) break;
@@ -214,7 +256,9 @@ class EdgeHeap {
     slot_[uint32_t(x.v)] = i;
   }
 
-  std::vector<Entry> e_;
+  std::vector<Entry> buf_;  // storage of e_
+  Entry* e_ = nullptr;
+  uint32_t n_ = 0;
   std::vector<uint32_t> slot_;  // per edge id: its index in e_, kNone when not queued
 };
 
@@ -247,8 +291,9 @@ struct ListPool {
       }
       used = w;
       if (used + size > data.size() / 2) {
-        data.resize(std::max(data.size() * 2, used + size + 1024));
-        if (!aux.empty()) aux.resize(data.size());
+        size_t n = std::max(data.size() * 2, used + size + 1024);
+        detail::grow_huge(data, used, n);
+        if (!aux.empty()) detail::grow_huge(aux, used, n);
       }
     }
     off[node] = uint32_t(used);
@@ -435,28 +480,28 @@ void Builder::setup() {
   grid_ = std::ldexp(1.0, std::ilogb(diag_) - 36);
 
   const uint32_t max_nodes = V_ ? 2 * V_ - 1 : 0;
-  pos_.assign(3 * size_t(max_nodes), 0.0);
+  assign_huge(pos_, 3 * size_t(max_nodes), 0.0);
   for (uint32_t v = 0; v < V_; ++v)
     for (int k = 0; k < 3; ++k) pos_[3 * v + k] = double(m_.positions[3 * v + k]) - center_[k];
-  qg_.assign(max_nodes, Quadric{});
-  deferred_.assign(max_nodes, 0);
-  mark_.assign(max_nodes, 0);
-  count_.assign(max_nodes, 0);
+  assign_huge(qg_, max_nodes, Quadric{});
+  assign_huge(deferred_, max_nodes, 0);
+  assign_huge(mark_, max_nodes, 0);
+  assign_huge(count_, max_nodes, 0);
 
   h_.leaf_count = V_;
   h_.leaf_wedge_count = W;
   h_.face_count = F_;
   h_.attributes = m_.attributes;
-  h_.children.assign(2 * size_t(max_nodes), NodeId());
-  h_.parent.assign(max_nodes, NodeId());
-  h_.qslim_error.assign(max_nodes, 0.0f);
-  h_.faces_removed.assign(max_nodes, 0u);
-  h_.face_death.assign(F_, NodeId());
+  assign_huge(h_.children, 2 * size_t(max_nodes), NodeId());
+  assign_huge(h_.parent, max_nodes, NodeId());
+  assign_huge(h_.qslim_error, max_nodes, 0.0f);
+  assign_huge(h_.faces_removed, max_nodes, 0u);
+  assign_huge(h_.face_death, F_, NodeId());
 
   // Faces: current corners, and which are live (three distinct vertices).
-  fnode_.resize(3 * size_t(F_));
-  fwedge_.resize(3 * size_t(F_));
-  falive_.assign(F_, 0);
+  assign_huge(fnode_, 3 * size_t(F_), 0u);
+  assign_huge(fwedge_, 3 * size_t(F_), 0u);
+  assign_huge(falive_, F_, 0);
   for (uint32_t f = 0; f < F_; ++f) {
     for (int k = 0; k < 3; ++k) {
       fwedge_[3 * f + k] = m_.corners[3 * f + k].value;
@@ -472,14 +517,14 @@ void Builder::setup() {
   }
 
   // Vertex -> faces (the leaves' face lists), in the pool.
-  faces_.off.assign(max_nodes, 0);
-  faces_.cnt.assign(max_nodes, 0);
+  assign_huge(faces_.off, max_nodes, 0);
+  assign_huge(faces_.cnt, max_nodes, 0);
   for (uint32_t f = 0; f < F_; ++f)
     if (falive_[f])
       for (int k = 0; k < 3; ++k) faces_.cnt[fnode_[3 * f + k]]++;
   size_t total = 0;
   for (uint32_t v = 0; v < V_; ++v) faces_.off[v] = uint32_t(total), total += faces_.cnt[v];
-  faces_.data.assign(2 * total + 1024, 0);
+  assign_huge(faces_.data, 2 * total + 1024, 0);
   faces_.used = total;
   std::vector<uint32_t> fill(V_, 0);
   for (uint32_t f = 0; f < F_; ++f)
@@ -490,13 +535,13 @@ void Builder::setup() {
       }
 
   // Vertex -> wedges.
-  woff_.assign(max_nodes, 0);
-  wcnt_.assign(max_nodes, 0);
+  assign_huge(woff_, max_nodes, 0);
+  assign_huge(wcnt_, max_nodes, 0);
   for (uint32_t w = 0; w < W; ++w) wcnt_[m_.wedge_vertex[w].value]++;
   total = 0;
   for (uint32_t v = 0; v < V_; ++v) woff_[v] = uint32_t(total), total += wcnt_[v];
+  reserve_huge(wlist_, 3 * size_t(W) + 64);
   wlist_.assign(total, 0);
-  wlist_.reserve(3 * size_t(W) + 64);
   std::fill(fill.begin(), fill.end(), 0u);
   for (uint32_t w = 0; w < W; ++w) {
     uint32_t v = m_.wedge_vertex[w].value;
@@ -504,15 +549,15 @@ void Builder::setup() {
   }
 
   // Leaf wedges: copies of the Mesh's.
-  h_.wedge_node.reserve(2 * size_t(W) + 64);
-  h_.wedge_parent.reserve(2 * size_t(W) + 64);
+  reserve_huge(h_.wedge_node, 2 * size_t(W) + 64);
+  reserve_huge(h_.wedge_parent, 2 * size_t(W) + 64);
   for (uint32_t w = 0; w < W; ++w) {
     h_.wedge_node.push_back(NodeId(m_.wedge_vertex[w].value));
     h_.wedge_parent.push_back(WedgeId());
   }
   auto copy = [&](uint32_t bit, const auto& src, auto& dst) {
     if (m_.attributes & bit) {
-      dst.reserve(2 * src.size() + 64);
+      reserve_huge(dst, 2 * src.size() + 64);
       dst.assign(src.begin(), src.end());
     }
   };
@@ -524,15 +569,15 @@ void Builder::setup() {
   copy(kAttrWeights, m_.weights, h_.weights);
 
   setup_channels();
+  reserve_huge(wq_, size_t(K_) * (2 * size_t(W) + 64));
   wq_.assign(size_t(K_) * W, 0.0);
-  wq_.reserve(size_t(K_) * (2 * size_t(W) + 64));
   block_.assign(K_, 0.0);
 
   add_face_quadrics();
   add_edge_constraints_and_neighbours();
 
   if (comps_ > 0) {
-    qc_.assign(max_nodes, Quadric{});
+    assign_huge(qc_, max_nodes, Quadric{});
     for (uint32_t v = 0; v < V_; ++v) {
       qc_[v] = qg_[v];
       for (uint32_t i = 0; i < wcnt_[v]; ++i) qc_[v] += reduce(&wq_[size_t(K_) * wlist_[woff_[v] + i]]);
@@ -634,7 +679,8 @@ void Builder::add_edge_constraints_and_neighbours() {
     if (falive_[f])
       for (int k = 0; k < 3; ++k) start[std::min(fnode_[3 * f + k], fnode_[3 * f + (k + 1) % 3]) + 1]++;
   for (uint32_t v = 0; v < V_; ++v) start[v + 1] += start[v];
-  std::vector<E> edges(start[V_]);
+  std::vector<E> edges;
+  assign_huge(edges, start[V_], E{});
   {
     std::vector<uint32_t> at(start.begin(), start.end() - 1);
     for (uint32_t f = 0; f < F_; ++f) {
@@ -673,10 +719,10 @@ void Builder::add_edge_constraints_and_neighbours() {
     qg_[e.hi] += q;
   };
 
-  nbrs_.off.assign(qg_.size(), 0);
-  nbrs_.cnt.assign(qg_.size(), 0);
+  assign_huge(nbrs_.off, qg_.size(), 0);
+  assign_huge(nbrs_.cnt, qg_.size(), 0);
   std::vector<uint32_t> pairs;  // unique (lo, hi), flattened
-  pairs.reserve(edges.size());
+  reserve_huge(pairs, edges.size());
   for (size_t i = 0; i < edges.size();) {
     size_t j = i;
     while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
@@ -712,8 +758,8 @@ void Builder::add_edge_constraints_and_neighbours() {
   live_edges_ = pairs.size() / 2;
   size_t total = 0;
   for (uint32_t v = 0; v < V_; ++v) nbrs_.off[v] = uint32_t(total), total += nbrs_.cnt[v];
-  nbrs_.data.assign(2 * total + 1024, 0);
-  nbrs_.aux.assign(nbrs_.data.size(), 0);
+  assign_huge(nbrs_.data, 2 * total + 1024, 0);
+  assign_huge(nbrs_.aux, nbrs_.data.size(), 0);
   nbrs_.used = total;
   std::vector<uint32_t> fill(V_, 0);
   for (size_t i = 0; i < pairs.size(); i += 2) {
@@ -743,6 +789,7 @@ void Builder::gather_edge_faces(uint32_t u, uint32_t v) {
 }
 
 uint32_t Builder::local_wedge(uint32_t node, uint32_t wedge) const {
+  if (wcnt_[node] == 1) return 0;  // the common case, without touching wlist_
   const uint32_t* wl = &wlist_[woff_[node]];
   for (uint32_t i = 0, n = wcnt_[node]; i < n; ++i)
     if (wl[i] == wedge) return i;
@@ -961,6 +1008,55 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   const uint32_t nu = wcnt_[u], nw = nu + wcnt_[v];
   auto wedge_at = [&](uint32_t i) { return i < nu ? wlist_[woff_[u] + i] : wlist_[woff_[v] + i - nu]; };
 
+  // Neighbours: N(u) ∪ N(v) minus u, v; each of them now sees p instead of u and v.
+  uint32_t s = next_stamp();
+  mark_[u] = mark_[v] = s;
+  tmp_nbrs_.clear();
+  for (int side = 0; side < 2; ++side) {
+    uint32_t n = side ? v : u;
+    const uint32_t* l = nbrs_.at(n);
+    for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
+      uint32_t x = l[i] & kIdMask;
+      if (mark_[x] != s) mark_[x] = s, tmp_nbrs_.push_back(x);
+    }
+  }
+  live_edges_ -= nbrs_.cnt[u] + nbrs_.cnt[v] - 1;
+  live_edges_ += tmp_nbrs_.size();
+  // The rest of the collapse touches, per neighbour, its lists, position, quadric and flags
+  // and, per edge of u and v, its heap entry: all at addresses far apart, mostly known now.
+  // Requesting them here, and the lists once their offsets have arrived, overlaps the cache
+  // misses with the work on faces and wedges instead of taking them one after another.
+  for (uint32_t x : tmp_nbrs_) {
+    __builtin_prefetch(&faces_.off[x]);
+    __builtin_prefetch(&faces_.cnt[x]);
+    __builtin_prefetch(&nbrs_.off[x]);
+    __builtin_prefetch(&nbrs_.cnt[x]);
+    __builtin_prefetch(&deferred_[x]);
+    __builtin_prefetch(&pos_[3 * size_t(x)]);
+    __builtin_prefetch(&qcost_[x]);
+    __builtin_prefetch(reinterpret_cast<const char*>(&qcost_[x]) + 72);
+  }
+  for (int side = 0; side < 2; ++side) {
+    uint32_t n = side ? v : u;
+    const uint32_t* ids = nbrs_.aux_at(n);
+    for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) heap_.prefetch_slot(ids[i]);
+  }
+  // Likewise for the edge most likely to be popped next, whose evaluation starts with
+  // these same arrays.
+  uint32_t next_u = kNone, next_v = kNone;
+  if (!heap_.empty()) {
+    heap_.peek(&next_u, &next_v);
+    for (uint32_t x : {next_u, next_v}) {
+      __builtin_prefetch(&faces_.off[x]);
+      __builtin_prefetch(&faces_.cnt[x]);
+      __builtin_prefetch(&nbrs_.off[x]);
+      __builtin_prefetch(&nbrs_.cnt[x]);
+      __builtin_prefetch(&wcnt_[x]);
+      __builtin_prefetch(&pos_[3 * size_t(x)]);
+      __builtin_prefetch(&qcost_[x]);
+      __builtin_prefetch(reinterpret_cast<const char*>(&qcost_[x]) + 72);
+    }
+  }
   // The edge's faces die here; their third corners lose them.
   for (const EdgeFace& e : ef_) {
     falive_[e.face] = 0;
@@ -991,6 +1087,17 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
       live_[find(li)] = 1;
     }
   }
+
+  // Stage two of the prefetch: the lists, whose offsets have arrived by now.
+  for (uint32_t x : tmp_nbrs_) {
+    __builtin_prefetch(nbrs_.at(x));
+    __builtin_prefetch(nbrs_.aux_at(x));
+  }
+  if (next_u != kNone)
+    for (uint32_t x : {next_u, next_v}) {
+      __builtin_prefetch(faces_.at(x));
+      __builtin_prefetch(nbrs_.at(x));
+    }
 
   // p's wedges: one per live group, in order of the group's lowest member.
   newid_.assign(nw, kNone);
@@ -1070,20 +1177,11 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
       }
     }
 
-  // Neighbours: N(u) ∪ N(v) minus u, v; each of them now sees p instead of u and v.
-  uint32_t s = next_stamp();
-  mark_[u] = mark_[v] = s;
-  tmp_nbrs_.clear();
   for (int side = 0; side < 2; ++side) {
     uint32_t n = side ? v : u;
-    const uint32_t* l = nbrs_.at(n);
-    for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
-      uint32_t x = l[i] & kIdMask;
-      if (mark_[x] != s) mark_[x] = s, tmp_nbrs_.push_back(x);
-    }
+    const uint32_t* ids = nbrs_.aux_at(n);
+    for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) heap_.prefetch_entry(ids[i]);
   }
-  live_edges_ -= nbrs_.cnt[u] + nbrs_.cnt[v] - 1;
-  live_edges_ += tmp_nbrs_.size();
   {
     // The edge (u, v) itself goes; its id is found on u's side.
     const uint32_t* l = nbrs_.at(u);
@@ -1163,8 +1261,9 @@ Hierarchy Builder::run() {
     const uint32_t* l = nbrs_.at(v);
     const uint32_t* ids = nbrs_.aux_at(v);
     for (uint32_t i = 0; i < nbrs_.cnt[v]; ++i)
-      if (l[i] > v) queue(ids[i], v, l[i]);
+      if (l[i] > v) heap_.append(ids[i], estimate(v, l[i]), v, l[i]);
   }
+  heap_.heapify();
 
   // The loop. The main heap holds candidates checked at kStrict. When it runs dry while
   // edges remain, every remaining edge is illegal at kStrict: they all go into `forced_`,
@@ -1197,6 +1296,24 @@ Hierarchy Builder::run() {
       continue;
     }
     if (dead(u, v)) continue;
+    // Evaluation, legality and collapse read the faces' corners and the neighbours' marks
+    // and positions, far apart in memory: request them all before the first is needed.
+    for (uint32_t n : {u, v}) {
+      __builtin_prefetch(&wcnt_[n]);
+      __builtin_prefetch(&woff_[n]);
+      const uint32_t* fl = faces_.at(n);
+      for (uint32_t i = 0; i < faces_.cnt[n]; ++i) {
+        __builtin_prefetch(&fnode_[3 * size_t(fl[i])]);
+        __builtin_prefetch(&fwedge_[3 * size_t(fl[i])]);
+      }
+      const uint32_t* nl = nbrs_.at(n);
+      for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
+        uint32_t x = nl[i] & kIdMask;
+        __builtin_prefetch(&mark_[x]);
+        __builtin_prefetch(&pos_[3 * size_t(x)]);
+      }
+    }
+    for (uint32_t n : {u, v}) __builtin_prefetch(&wlist_[woff_[n]]);
     double p[3];
     bool veto;
     double cost = evaluate(u, v, p, &veto);
@@ -1221,11 +1338,13 @@ void Builder::finish() {
   h_.parent.resize(N);
   h_.qslim_error.resize(N);
   h_.faces_removed.resize(N);
+  reserve_huge(h_.position, 3 * size_t(N));
   h_.position.resize(3 * size_t(N));
   for (uint32_t v = 0; v < V_; ++v)
     for (int k = 0; k < 3; ++k) h_.position[3 * v + k] = m_.positions[3 * v + k];
   for (uint32_t n = V_; n < N; ++n)
     for (int k = 0; k < 3; ++k) h_.position[3 * n + k] = float(pos_[3 * n + k] + center_[k]);
+  reserve_huge(h_.quadric, 10 * size_t(N));
   h_.quadric.resize(10 * size_t(N));
   for (uint32_t n = 0; n < N; ++n) {
     Quadric q = qg_[n].translated(center_);

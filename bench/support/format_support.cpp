@@ -214,6 +214,15 @@ format::Asset with_qslim_error(const format::Asset& core, const format::Asset& f
   return a;
 }
 
+format::Asset with_wedges(const format::Asset& core, const format::Asset& full) {
+  format::Asset a = core;
+  a.mesh.wedge_vertex = full.mesh.wedge_vertex;
+  a.mesh.corners = full.mesh.corners;
+  a.hierarchy.wedge_node = full.hierarchy.wedge_node;
+  a.hierarchy.wedge_parent = full.hierarchy.wedge_parent;
+  return a;
+}
+
 std::vector<SectionSize> section_sizes(const std::vector<uint8_t>& file) {
   std::vector<SectionSize> out;
   const uint32_t count = read_le<uint32_t>(file, 20);

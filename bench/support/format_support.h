@@ -43,6 +43,8 @@ format::Asset without_hierarchy(const format::Asset& core);
 format::Asset with_spheres(const format::Asset& core, const format::Asset& full);
 format::Asset with_cones(const format::Asset& core, const format::Asset& full);
 format::Asset with_qslim_error(const format::Asset& core, const format::Asset& full);
+/// The builder's own wedge hierarchy (and the mesh wedges faces index), for the trivial one.
+format::Asset with_wedges(const format::Asset& core, const format::Asset& full);
 
 /// A section of an encoded file, from its section table.
 struct SectionSize {

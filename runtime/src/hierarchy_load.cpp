@@ -7,7 +7,7 @@
 //  * per wedge, in CSR, its child wedges, and per wedge the interval of leaf-wedge ranks
 //    below it (a depth-first numbering), so "is leaf wedge l below wedge w" is one
 //    subtraction and one comparison; likewise leaf intervals for nodes;
-//  * per node its index in the order list, for the LOD-position mode.
+//  * per node the half-angle of its normal cone (for the culling hysteresis).
 // Parents have greater ids than their children (checked by the decoder), so every sweep is
 // a single pass in id order, whatever the depth of the trees.
 #include <fcntl.h>
@@ -15,7 +15,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <new>
@@ -94,8 +96,8 @@ std::string derive(HierarchyData& d) {
   };
   intervals(W, d.LW, d.wedge_parent, d.wedge_lo, d.wedge_span);
   intervals(N, L, d.parent, d.node_lo, d.node_span);
-  d.order_index.assign(N, kNone);
-  for (uint32_t i = 0; i < d.order.size(); ++i) d.order_index[d.order[i]] = i;
+  d.cone_angle.resize(N);
+  for (uint32_t n = 0; n < N; ++n) d.cone_angle[n] = std::acos(std::clamp(d.cones[4 * size_t(n) + 3], -1.0f, 1.0f));
   // Every interior wedge must hold leaf wedges (the interval test relies on it).
   for (uint32_t w = d.LW; w < W; ++w)
     if (d.wedge_span[w] == 0) return "wedge " + std::to_string(w) + " has no leaf wedge below it";
@@ -343,7 +345,7 @@ size_t Hierarchy::memory_bytes() const {
   add(d.wedge_span);
   add(d.node_lo);
   add(d.node_span);
-  add(d.order_index);
+  add(d.cone_angle);
   return b;
 }
 

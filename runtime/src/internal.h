@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -35,7 +36,7 @@ struct HierarchyData {
   std::vector<uint32_t> wchild_offset, wchild;      // CSR per wedge: child wedges
   std::vector<uint32_t> wedge_lo, wedge_span;       // leaf-wedge interval of every wedge
   std::vector<uint32_t> node_lo, node_span;         // leaf interval of every node
-  std::vector<uint32_t> order_index;                // per node: index in `order` (kNone: leaf)
+  std::vector<float> cone_angle;                    // per node: acos of the cone's cosine
   uint32_t root_faces = 0;  // faces alive at the roots (death kNone)
   uint32_t leaf_dead_faces = 0;  // faces never alive (death is a leaf)
 
@@ -68,6 +69,7 @@ struct InstanceData {
   // intrusive doubly-linked list of the corners using each wedge.
   std::vector<uint32_t> corner_wedge, corner_next, corner_prev;
   std::vector<uint32_t> wedge_head;  // per wedge: first corner using it
+  std::vector<uint32_t> leaf_hint;   // per leaf wedge: the last cut wedge given to one of its corners
   // Wedges with a vertex slot, listed per cut node (intrusive list).
   std::vector<uint32_t> node_whead, wedge_wnext, wedge_wprev, wedge_cutnode;
   // Vertex slots.
@@ -84,9 +86,13 @@ struct InstanceData {
 
   // Scratch for selection (reserved at create).
   std::vector<std::pair<float, uint32_t>> heap_a, heap_b;
-  std::vector<float> node_error;  // per node, valid for the nodes a selection touched
+  std::vector<float> morph;       // geomorph: 4 floats per vertex slot
 
   Counters counters;
+
+  // Picking (pick.cpp): the Embree device and scene, and the cut version they show.
+  std::shared_ptr<void> picker;
+  uint64_t picker_version = ~uint64_t(0);
 };
 
 /// Operations of cut_update.cpp used by selection (cut_select.cpp).

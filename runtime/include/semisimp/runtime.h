@@ -98,8 +98,8 @@ enum Attribute : uint32_t {
 };
 
 /// A loaded .lodh hierarchy: the decoded (or mapped) arrays plus arrays derived once at
-/// load (per node the faces its split adds, per wedge its children and leaf interval, per
-/// node its leaf interval and position in the order list). Immutable; share it.
+/// load (per node the faces its split adds, its leaf interval and cone angle; per wedge its
+/// children and leaf interval). Immutable; share it.
 class Hierarchy {
  public:
   ~Hierarchy();
@@ -215,6 +215,15 @@ struct BufferUpdate {
   uint32_t index_count = 0;              ///< indices in use: [0, index_count)
 };
 
+/// The first surface a ray meets in an instance's current cut (see Instance::pick).
+struct PickHit {
+  bool hit = false;
+  uint32_t face = kNone;        ///< original face id (face_ids() of the hit slot)
+  uint32_t face_slot = kNone;   ///< index of the face in the index buffer (3 indices each)
+  float t = 0;                  ///< ray parameter: hit point = origin + t · direction
+  float u = 0, v = 0;           ///< barycentrics of corners 1 and 2 of the face slot
+};
+
 /// Lifetime counters of an Instance.
 struct Counters {
   uint64_t splits = 0, collapses = 0, refused_foldovers = 0;
@@ -237,8 +246,8 @@ struct InstanceData;  // internal
 /// (freed slots are filled by moving the last one). refresh() lists the changed ranges.
 class Instance {
  public:
-  /// Creates an instance; allocates every buffer it will ever need (about
-  /// 60 bytes per node + 40 per face + stride × 4 per leaf wedge).
+  /// Creates an instance; allocates every buffer it will ever need (about 45 bytes per
+  /// node, 57 per face, 20 per wedge and 37 + 4 × stride per leaf wedge).
   static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<Instance>* out);
   ~Instance();
   Instance(const Instance&) = delete;
@@ -298,6 +307,22 @@ class Instance {
   /// sorted, clipped to the counts), then forgets them. The spans live until the next
   /// call that changes the instance.
   BufferUpdate refresh() noexcept;
+
+  /// Geomorph data for smooth transitions, per vertex (the slots of vertices()): 4 floats,
+  /// the *coarse* position (that of the parent of the vertex's cut node, where the vertex
+  /// goes when that node collapses; its own for a root) and a weight t in [0, 1]. Draw at
+  /// mix(coarse, position, t). t = clamp((e_p − τ) / (h·τ), 0, 1) with e_p the parent's
+  /// projected error: 0 when the split has just happened (e_p = τ) and through the whole
+  /// hysteresis band, so neither a split nor a collapse pops; 1 once e_p ≥ τ(1 + h). While
+  /// morphing, the drawn deviation is bounded by τ(1 + h) instead of τ. O(vertices); call
+  /// after a selection with the same camera and options. Valid until the next change.
+  std::span<const float> geomorph(const Camera& camera, const SelectOptions& options = {}) noexcept;
+
+  /// Casts a world-space ray (origin + t · direction, t in [0, t_max]) against the current
+  /// cut with Embree. The first call after the cut changed rebuilds the instance's Embree
+  /// scene over its own buffers (shared, not copied: O(faces)); the first call also creates
+  /// an Embree device for this instance. Returns kOutOfMemory / kInternal if Embree fails.
+  Status pick(const float origin[3], const float direction[3], float t_max, PickHit* hit) noexcept;
 
   Counters counters() const noexcept;
 

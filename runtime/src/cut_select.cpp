@@ -1,0 +1,335 @@
+// View-dependent cut selection (Li & Watson §4's runtime; Hoppe 1997 / Luebke & Erikson
+// 1997 style front refinement) over the incremental operations of cut_update.cpp.
+//
+// Screen error. A node's error_bound e bounds how far any point of its patch is drawn from
+// where it belongs (docs/hierarchy.md). A displacement of length e at eye-space point
+// (x, y, z) (z the depth) moves its projection by at most
+//     e · K / z · sqrt(1 + tx² + ty²),    tx = |x|/z, ty = |y|/z,
+// K the pixels per unit at depth 1 (the largest eigenvalue of the projection's Jacobian).
+// Over the node's sphere (centre c, radius r) z ≥ c_z − r and the tangents are at most
+// (|c_x| + r)/(c_z − r), clamped to the frustum's; a sphere that reaches the eye plane
+// gets an infinite error. This is a linearisation: the second-order term (of relative
+// size e/z) is the "slack" the tests allow.
+//
+// Visibility. A node is culled when its sphere is outside a side or the near plane of the
+// frustum, or when its normal cone (axis a, half-angle θ < 90°) faces away from every
+// point of the sphere: a·(c − eye) ≥ sin θ · |c − eye| + r (1 + sin θ). For coarsening,
+// spheres are grown by h and cones widened by h · 0.5 rad (hysteresis).
+//
+// Front refinement (select). One pass over the front, which grows as it is visited: a
+// visible interior node with error > τ is split (its children join the end of the front);
+// a node whose parent has error < τ(1 − h), or is culled with its sphere grown by h, and
+// whose sibling is in the front, is collapsed into the parent. The split and collapse
+// tests of one node exclude each other, so no node is both split and made in one pass and
+// the pass ends after at most one operation per node: O(front + changes).
+//
+// Budget (select_budget). Greedy best-first with two lazy heaps (splittable front nodes by
+// largest error, collapsible parents by smallest): split the largest while its faces fit,
+// collapse a smaller parent when that makes room, then fill with smaller splits that fit.
+// Since errors are monotone, every node split before the first one that does not fit has
+// to be split in any cut of smaller maximal error: the result minimises the largest
+// projected error among cuts within the budget (up to fold-over refusals).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "internal.h"
+
+namespace semisimp::runtime {
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+void mul(const float a[16], const float b[16], float out[16]) {
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) {
+      float s = 0;
+      for (int k = 0; k < 4; ++k) s += a[k * 4 + r] * b[c * 4 + k];
+      out[c * 4 + r] = s;
+    }
+}
+
+struct Eval {
+  const HierarchyData* h;
+  float mv[16];
+  float planes[5][4];
+  float K, tan_x, tan_y, scale;
+  bool frustum, backface;
+
+  Eval(const InstanceData& s, const Camera& cam, const SelectOptions& o) : h(s.h) {
+    mul(cam.view, s.model, mv);
+    const float* P = cam.projection;
+    for (int i = 0; i < 4; ++i) {
+      const float r0 = P[i * 4 + 0], r1 = P[i * 4 + 1], r2 = P[i * 4 + 2], r3 = P[i * 4 + 3];
+      planes[0][i] = r3 + r0;
+      planes[1][i] = r3 - r0;
+      planes[2][i] = r3 + r1;
+      planes[3][i] = r3 - r1;
+      planes[4][i] = r3 + r2;
+    }
+    for (auto& p : planes) {
+      float l = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+      if (l > 0)
+        for (float& x : p) x /= l;
+    }
+    const float px = std::fabs(P[0]), py = std::fabs(P[5]);
+    K = std::max(0.5f * cam.viewport_width * px, 0.5f * cam.viewport_height * py);
+    tan_x = px > 0 ? 1.0f / px : kInf;
+    tan_y = py > 0 ? 1.0f / py : kInf;
+    scale = 0;
+    for (int c = 0; c < 3; ++c)
+      scale = std::max(scale, std::sqrt(s.model[c * 4] * s.model[c * 4] + s.model[c * 4 + 1] * s.model[c * 4 + 1] +
+                                        s.model[c * 4 + 2] * s.model[c * 4 + 2]));
+    frustum = o.frustum_cull;
+    backface = o.backface_cull;
+  }
+
+  // grow: relative growth of the sphere for the culling tests (hysteresis).
+  NodeView node(uint32_t n, float grow) const {
+    NodeView v;
+    const float* sp = &h->spheres[4 * size_t(n)];
+    float c[3];
+    for (int r = 0; r < 3; ++r) c[r] = mv[r] * sp[0] + mv[4 + r] * sp[1] + mv[8 + r] * sp[2] + mv[12 + r];
+    const float r = sp[3] * scale;
+    const float z = -c[2];
+    const float zmin = z - r;
+    const float e = h->error_bound[n] * scale;
+    if (zmin <= 0) {
+      v.error_pixels = e > 0 ? kInf : 0;
+    } else {
+      const float tx = std::min(tan_x, (std::fabs(c[0]) + r) / zmin);
+      const float ty = std::min(tan_y, (std::fabs(c[1]) + r) / zmin);
+      v.error_pixels = e * K / zmin * std::sqrt(1 + tx * tx + ty * ty);
+    }
+    const float rg = r * (1 + grow);
+    if (frustum)
+      for (const auto& p : planes)
+        if (p[0] * c[0] + p[1] * c[1] + p[2] * c[2] + p[3] < -rg) v.outside_frustum = true;
+    if (backface) {
+      const float* cone = &h->cones[4 * size_t(n)];
+      float cs = cone[3];
+      // Hysteresis in angle too: for coarsening, the cone is widened by h · 0.5 rad, so
+      // a patch near its silhouette does not flicker as the view direction wobbles.
+      if (grow > 0 && cs > 0) cs = std::cos(std::min(1.5707964f, h->cone_angle[n] + 0.5f * grow));
+      if (cs > 1e-6f) {
+        float a[3];
+        for (int i = 0; i < 3; ++i) a[i] = mv[i] * cone[0] + mv[4 + i] * cone[1] + mv[8 + i] * cone[2];
+        const float al = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+        if (al > 0) {
+          const float sn = std::sqrt(std::max(0.0f, 1 - cs * cs));
+          const float dist = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+          const float d = (a[0] * c[0] + a[1] * c[1] + a[2] * c[2]) / al;
+          if (d >= sn * dist + rg * (1 + sn)) v.back_facing = true;
+        }
+      }
+    }
+    return v;
+  }
+};
+
+inline bool culled(const NodeView& v) { return v.outside_frustum || v.back_facing; }
+
+void finish_stats(const InstanceData& s, SelectStats& st, uint64_t refused_before) {
+  st.refused_foldovers = uint32_t(s.counters.refused_foldovers - refused_before);
+  st.front_nodes = uint32_t(s.front.size());
+  st.faces = s.face_count;
+}
+
+}  // namespace
+
+NodeView Instance::view_of(const Camera& camera, NodeId n, const SelectOptions& options) const noexcept {
+  if (n.value >= d_->h->N) return NodeView{};
+  return Eval(*d_, camera, options).node(n.value, 0);
+}
+
+SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexcept {
+  InstanceData& s = *d_;
+  const HierarchyData& h = *s.h;
+  const Eval ev(s, camera, o);
+  const float tau = o.tau_pixels, low = o.tau_pixels * (1 - o.hysteresis), grow = o.hysteresis;
+  SelectStats st;
+  const uint64_t refused = s.counters.refused_foldovers;
+  uint64_t budget = 4 * uint64_t(h.N) + 16;  // safety: one pass makes at most ~N operations
+  size_t i = 0;
+  while (i < s.front.size() && budget > 0) {
+    const uint32_t n = s.front[i];
+    if (n >= h.L) {
+      const NodeView v = ev.node(n, 0);
+      if (v.error_pixels > tau && !culled(v) && op_split(s, n, o.prevent_foldovers)) {
+        st.splits++;
+        --budget;
+        continue;
+      }
+    }
+    const uint32_t p = h.parent[n];
+    if (p != kNone) {
+      const uint32_t a = h.children[2 * size_t(p)], b = h.children[2 * size_t(p) + 1];
+      if (in_front(s, a == n ? b : a)) {
+        const NodeView v = ev.node(p, grow);
+        if ((v.error_pixels < low || culled(v)) && op_collapse(s, p, o.prevent_foldovers)) {
+          st.collapses++;
+          --budget;
+          continue;
+        }
+      }
+    }
+    ++i;
+  }
+  finish_stats(s, st, refused);
+  return st;
+}
+
+SelectStats Instance::select_budget(const Camera& camera, uint32_t max_faces, const SelectOptions& o) noexcept {
+  InstanceData& s = *d_;
+  const HierarchyData& h = *s.h;
+  const Eval ev(s, camera, o);
+  SelectStats st;
+  const uint64_t refused = s.counters.refused_foldovers;
+  auto priority = [&](uint32_t n) {
+    const NodeView v = ev.node(n, 0);
+    return culled(v) ? 0.0f : v.error_pixels;
+  };
+  auto& split_heap = s.heap_a;    // max-heap on error
+  auto& merge_heap = s.heap_b;    // min-heap on error (stored negated)
+  split_heap.clear();
+  merge_heap.clear();
+  auto push_split = [&](uint32_t n) {
+    if (n < h.L || split_heap.size() == split_heap.capacity()) return;
+    split_heap.emplace_back(priority(n), n);
+    std::push_heap(split_heap.begin(), split_heap.end());
+  };
+  auto mergeable = [&](uint32_t p) {
+    return p != kNone && !s.applied[p] && in_front(s, h.children[2 * size_t(p)]) &&
+           in_front(s, h.children[2 * size_t(p) + 1]);
+  };
+  auto push_merge = [&](uint32_t p) {
+    if (!mergeable(p) || merge_heap.size() == merge_heap.capacity()) return;
+    merge_heap.emplace_back(-priority(p), p);
+    std::push_heap(merge_heap.begin(), merge_heap.end());
+  };
+  for (uint32_t n : s.front) {
+    push_split(n);
+    const uint32_t p = h.parent[n];
+    if (p != kNone && h.children[2 * size_t(p)] == n) push_merge(p);
+  }
+  auto clean = [&]() {
+    while (!split_heap.empty() && !in_front(s, split_heap.front().second)) {
+      std::pop_heap(split_heap.begin(), split_heap.end());
+      split_heap.pop_back();
+    }
+    while (!merge_heap.empty() && !mergeable(merge_heap.front().second)) {
+      std::pop_heap(merge_heap.begin(), merge_heap.end());
+      merge_heap.pop_back();
+    }
+  };
+  auto pop = [](auto& heap) {
+    std::pop_heap(heap.begin(), heap.end());
+    auto top = heap.back();
+    heap.pop_back();
+    return top;
+  };
+  auto do_merge = [&]() {
+    const uint32_t p = pop(merge_heap).second;
+    if (op_collapse(s, p, o.prevent_foldovers)) {
+      st.collapses++;
+      push_split(p);
+      push_merge(h.parent[p]);
+    }
+  };
+  auto do_split = [&](uint32_t n) {
+    if (op_split(s, n, o.prevent_foldovers)) {
+      st.splits++;
+      push_split(h.children[2 * size_t(n)]);
+      push_split(h.children[2 * size_t(n) + 1]);
+      push_merge(n);
+    }
+  };
+  uint64_t guard = 4 * uint64_t(h.N) + 16;
+  while (guard-- > 0) {
+    clean();
+    if (s.face_count > max_faces) {
+      if (merge_heap.empty()) break;
+      do_merge();
+      continue;
+    }
+    if (split_heap.empty()) break;
+    const auto top = split_heap.front();
+    if (top.first <= 0) break;  // nothing visible with error left
+    if (uint64_t(s.face_count) + h.added_count(top.second) <= max_faces) {
+      pop(split_heap);
+      do_split(top.second);
+      continue;
+    }
+    if (!merge_heap.empty() && -merge_heap.front().first < top.first) {
+      do_merge();
+      continue;
+    }
+    break;
+  }
+  // Fill: smaller splits that still fit.
+  while (guard-- > 0) {
+    clean();
+    if (split_heap.empty()) break;
+    const auto top = pop(split_heap);
+    if (top.first <= 0) break;
+    if (uint64_t(s.face_count) + h.added_count(top.second) <= max_faces) do_split(top.second);
+  }
+  finish_stats(s, st, refused);
+  return st;
+}
+
+std::span<const float> Instance::geomorph(const Camera& camera, const SelectOptions& o) noexcept {
+  InstanceData& s = *d_;
+  const HierarchyData& h = *s.h;
+  const Eval ev(s, camera, o);
+  const float tau = o.tau_pixels, band = std::max(o.hysteresis, 1e-3f) * o.tau_pixels;
+  uint32_t last_parent = kNone;
+  float last_t = 1;
+  for (uint32_t v = 0; v < s.vertex_count; ++v) {
+    const uint32_t n = s.slot_node[v], p = h.parent[n];
+    float* m = &s.morph[4 * size_t(v)];
+    const float* pos = &h.positions[3 * size_t(p == kNone ? n : p)];
+    m[0] = pos[0], m[1] = pos[1], m[2] = pos[2];
+    if (p == kNone) {
+      m[3] = 1;
+      continue;
+    }
+    if (p != last_parent) {  // vertices of one node are often adjacent slots
+      last_parent = p;
+      last_t = std::clamp((ev.node(p, 0).error_pixels - tau) / band, 0.0f, 1.0f);
+    }
+    m[3] = last_t;
+  }
+  return std::span<const float>(s.morph.data(), 4 * size_t(s.vertex_count));
+}
+
+SelectStats Instance::set_lod_position(uint32_t k) noexcept {
+  InstanceData& s = *d_;
+  const HierarchyData& h = *s.h;
+  const uint32_t I = uint32_t(h.order.size());
+  k = std::min(k, I);
+  SelectStats st;
+  const uint64_t refused = s.counters.refused_foldovers;
+  const uint64_t splits0 = s.counters.splits, collapses0 = s.counters.collapses;
+  if (!s.is_position) {
+    // Back to a position cut: undo applied nodes late in the order (latest first, so each
+    // is in the front when split), then apply the early ones (earliest first).
+    for (uint32_t i = I; i-- > k;)
+      if (s.applied[h.order[i]]) op_split(s, h.order[i], false);
+    for (uint32_t i = 0; i < k; ++i)
+      if (!s.applied[h.order[i]]) op_collapse(s, h.order[i], false);
+    s.is_position = true;
+    s.position = k;
+  } else {
+    while (s.position < k)
+      if (!op_collapse(s, h.order[s.position], false)) break;
+    while (s.position > k)
+      if (!op_split(s, h.order[s.position - 1], false)) break;
+  }
+  st.splits = uint32_t(s.counters.splits - splits0);
+  st.collapses = uint32_t(s.counters.collapses - collapses0);
+  finish_stats(s, st, refused);
+  return st;
+}
+
+}  // namespace semisimp::runtime

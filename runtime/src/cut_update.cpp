@@ -1,0 +1,468 @@
+// Incremental cut update: split and collapse one node of a per-instance cut and keep the
+// render buffers of the cut exact, at a cost proportional to the faces around the change.
+//
+// Method. A face is in the cut exactly when its death node is not applied (Li & Watson
+// §5.1; docs/hierarchy.md). Each corner of an alive face is drawn with its *cut wedge*:
+// the highest wedge on the chain from the corner's leaf wedge up the wedge hierarchy whose
+// node is applied (a chain can stop early at a retired wedge; its vertex then sits at the
+// cut node above it). The instance keeps, per wedge in use, an intrusive list of the
+// corners using it and one vertex slot, and per cut node an intrusive list of the wedges
+// in use whose vertices sit at it. Then:
+//  * collapse (a, b → n): the faces whose death node is n leave the cut; the corners of
+//    every wedge listed at a or b move to the wedge's parent (a wedge of n), or, for a
+//    retired wedge, the wedge stays and its vertex moves to n. Nothing else changes.
+//  * split (n → a, b): the corners of each wedge of n move to the child wedge whose
+//    leaf-wedge interval holds the corner's leaf wedge (one comparison per child); retired
+//    wedges below n move to a or b by the nodes' leaf intervals; the faces whose death
+//    node is n enter, their corners found by walking up from their leaf wedges.
+// So the work is O(faces around the changed node) plus, for the (about two) faces a split
+// adds, a short walk from the last cut wedge of their leaf wedges. Freed vertex and face slots
+// are filled by moving the last slot in, so both buffers stay dense; every written slot is
+// marked dirty for refresh(). No allocation: every array is sized at Instance::create.
+//
+// Fold-overs. Without Hoppe's vsplit neighbourhood records, legality is checked directly
+// (an "equal check"): with check_foldover, an operation is refused when a face that
+// survives it would have its normal reversed or flattened (dot(before, after) <= 0).
+#include <algorithm>
+#include <cstring>
+#include <new>
+
+#include "internal.h"
+
+namespace semisimp::runtime {
+namespace {
+
+inline const float* node_pos(const HierarchyData& h, uint32_t n) { return &h.positions[3 * size_t(n)]; }
+
+inline void mark_vertex(InstanceData& s, uint32_t slot) {
+  if (!s.vdirty[slot]) {
+    s.vdirty[slot] = 1;
+    s.vdirty_list.push_back(slot);
+  }
+}
+inline void mark_face(InstanceData& s, uint32_t slot) {
+  if (!s.fdirty[slot]) {
+    s.fdirty[slot] = 1;
+    s.fdirty_list.push_back(slot);
+  }
+}
+
+void write_vertex(InstanceData& s, uint32_t slot) {
+  const HierarchyData& h = *s.h;
+  const uint32_t w = s.slot_wedge[slot], n = s.slot_node[slot];
+  float* v = &s.vertices[size_t(slot) * h.stride];
+  std::memcpy(v, node_pos(h, n), 3 * sizeof(float));
+  if (h.attr_offset[0] != kNone) std::memcpy(v + h.attr_offset[0], &h.normals[3 * size_t(w)], 3 * sizeof(float));
+  if (h.attr_offset[1] != kNone) std::memcpy(v + h.attr_offset[1], &h.uv0[2 * size_t(w)], 2 * sizeof(float));
+  if (h.attr_offset[2] != kNone) std::memcpy(v + h.attr_offset[2], &h.uv1[2 * size_t(w)], 2 * sizeof(float));
+  if (h.attr_offset[3] != kNone) std::memcpy(v + h.attr_offset[3], &h.colors[4 * size_t(w)], 4 * sizeof(float));
+  if (h.attr_offset[4] != kNone)
+    for (int i = 0; i < 4; ++i) v[h.attr_offset[4] + i] = float(h.joints[4 * size_t(w) + i]);
+  if (h.attr_offset[5] != kNone) std::memcpy(v + h.attr_offset[5], &h.weights[4 * size_t(w)], 4 * sizeof(float));
+  mark_vertex(s, slot);
+}
+
+// Wedges in use, listed at their cut node.
+void link_wedge(InstanceData& s, uint32_t w, uint32_t node) {
+  s.wedge_cutnode[w] = node;
+  s.wedge_wprev[w] = kNone;
+  s.wedge_wnext[w] = s.node_whead[node];
+  if (s.node_whead[node] != kNone) s.wedge_wprev[s.node_whead[node]] = w;
+  s.node_whead[node] = w;
+}
+void unlink_wedge(InstanceData& s, uint32_t w) {
+  uint32_t p = s.wedge_wprev[w], n = s.wedge_wnext[w];
+  if (p != kNone) s.wedge_wnext[p] = n;
+  else s.node_whead[s.wedge_cutnode[w]] = n;
+  if (n != kNone) s.wedge_wprev[n] = p;
+  s.wedge_cutnode[w] = kNone;
+}
+
+inline void write_index(InstanceData& s, uint32_t c) {
+  const uint32_t slot = s.face_slot[c / 3];
+  s.indices[3 * size_t(slot) + c % 3] = s.wedge_slot[s.corner_wedge[c]];
+  mark_face(s, slot);
+}
+
+void alloc_vertex(InstanceData& s, uint32_t w, uint32_t cutnode) {
+  const uint32_t slot = s.vertex_count++;
+  s.wedge_slot[w] = slot;
+  s.slot_wedge[slot] = w;
+  s.slot_node[slot] = cutnode;
+  link_wedge(s, w, cutnode);
+  write_vertex(s, slot);
+}
+
+void free_vertex(InstanceData& s, uint32_t w) {
+  const uint32_t slot = s.wedge_slot[w], last = --s.vertex_count;
+  unlink_wedge(s, w);
+  s.wedge_slot[w] = kNone;
+  if (slot == last) return;
+  const uint32_t moved = s.slot_wedge[last], stride = s.h->stride;
+  s.slot_wedge[slot] = moved;
+  s.slot_node[slot] = s.slot_node[last];
+  s.wedge_slot[moved] = slot;
+  std::memcpy(&s.vertices[size_t(slot) * stride], &s.vertices[size_t(last) * stride], stride * sizeof(float));
+  mark_vertex(s, slot);
+  for (uint32_t c = s.wedge_head[moved]; c != kNone; c = s.corner_next[c]) write_index(s, c);
+}
+
+void attach(InstanceData& s, uint32_t c, uint32_t w, uint32_t cutnode) {
+  s.corner_wedge[c] = w;
+  s.leaf_hint[s.h->corners[c]] = w;
+  s.corner_prev[c] = kNone;
+  s.corner_next[c] = s.wedge_head[w];
+  if (s.wedge_head[w] != kNone) s.corner_prev[s.wedge_head[w]] = c;
+  s.wedge_head[w] = c;
+  if (s.wedge_slot[w] == kNone) alloc_vertex(s, w, cutnode);
+  write_index(s, c);
+}
+
+void detach(InstanceData& s, uint32_t c) {
+  const uint32_t w = s.corner_wedge[c], p = s.corner_prev[c], n = s.corner_next[c];
+  if (p != kNone) s.corner_next[p] = n;
+  else s.wedge_head[w] = n;
+  if (n != kNone) s.corner_prev[n] = p;
+  s.corner_wedge[c] = kNone;
+  if (s.wedge_head[w] == kNone) free_vertex(s, w);
+}
+
+// The cut wedge and cut node of a corner. The walk starts at the last cut wedge any corner
+// of the same leaf wedge was given (a wedge on the leaf wedge's chain): down to the child
+// holding the leaf wedge while its node is not applied, then up while the parent's node
+// is. A face a split adds usually shares its corners' leaf wedges with faces in the cut,
+// so the walk is a step or two rather than the depth of the tree.
+void walk_corner(const InstanceData& s, uint32_t c, uint32_t* wedge, uint32_t* node) {
+  const HierarchyData& h = *s.h;
+  const uint32_t leaf = h.corners[c];
+  uint32_t w = s.leaf_hint[leaf] != kNone ? s.leaf_hint[leaf] : leaf;
+  while (!s.applied[h.wedge_node[w]]) {
+    uint32_t down = leaf;
+    for (uint32_t i = h.wchild_offset[w]; i < h.wchild_offset[w + 1]; ++i)
+      if (h.wedge_contains(h.wchild[i], leaf)) {
+        down = h.wchild[i];
+        break;
+      }
+    w = down;
+  }
+  while (h.wedge_parent[w] != kNone && s.applied[h.wedge_node[h.wedge_parent[w]]]) w = h.wedge_parent[w];
+  *wedge = w;
+  if (s.wedge_slot[w] != kNone) {
+    *node = s.wedge_cutnode[w];
+  } else if (h.wedge_parent[w] != kNone) {
+    *node = h.wedge_node[w];  // its parent wedge's node is not applied: its own is a cut node
+  } else {                    // retired: the cut node is above it
+    uint32_t n = h.wedge_node[w];
+    while (h.parent[n] != kNone && s.applied[h.parent[n]]) n = h.parent[n];
+    *node = n;
+  }
+}
+
+void add_face(InstanceData& s, uint32_t f) {
+  const uint32_t slot = s.face_count++;
+  s.face_slot[f] = slot;
+  s.slot_face[slot] = f;
+  for (uint32_t k = 0; k < 3; ++k) {
+    uint32_t w, n;
+    walk_corner(s, 3 * f + k, &w, &n);
+    attach(s, 3 * f + k, w, n);
+  }
+}
+
+void remove_face(InstanceData& s, uint32_t f) {
+  for (uint32_t k = 0; k < 3; ++k) detach(s, 3 * f + k);
+  const uint32_t slot = s.face_slot[f], last = --s.face_count;
+  s.face_slot[f] = kNone;
+  if (slot == last) return;
+  const uint32_t moved = s.slot_face[last];
+  s.slot_face[slot] = moved;
+  s.face_slot[moved] = slot;
+  for (int k = 0; k < 3; ++k) s.indices[3 * size_t(slot) + k] = s.indices[3 * size_t(last) + k];
+  mark_face(s, slot);
+}
+
+void front_add(InstanceData& s, uint32_t n) {
+  s.front_pos[n] = uint32_t(s.front.size());
+  s.front.push_back(n);
+}
+void front_remove(InstanceData& s, uint32_t n) {
+  const uint32_t i = s.front_pos[n], last = s.front.back();
+  s.front[i] = last;
+  s.front_pos[last] = i;
+  s.front.pop_back();
+  s.front_pos[n] = kNone;
+}
+
+// Normal of a face of the cut with the vertices at node `from` (or `from2`) drawn at the
+// position chosen by `moved`.
+template <class Moved>
+bool folds(const InstanceData& s, uint32_t f, Moved&& moved) {
+  const HierarchyData& h = *s.h;
+  const uint32_t slot = s.face_slot[f];
+  float before[3][3], after[3][3];
+  for (uint32_t k = 0; k < 3; ++k) {
+    const uint32_t v = s.indices[3 * size_t(slot) + k];
+    const float* p = &s.vertices[size_t(v) * h.stride];
+    const float* q = moved(s.slot_node[v], 3 * f + k);
+    for (int i = 0; i < 3; ++i) {
+      before[k][i] = p[i];
+      after[k][i] = q ? q[i] : p[i];
+    }
+  }
+  auto normal = [](const float t[3][3], double out[3]) {
+    double e1[3], e2[3];
+    for (int i = 0; i < 3; ++i) {
+      e1[i] = double(t[1][i]) - t[0][i];
+      e2[i] = double(t[2][i]) - t[0][i];
+    }
+    out[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    out[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    out[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  };
+  double nb[3], na[3];
+  normal(before, nb);
+  normal(after, na);
+  const double nb2 = nb[0] * nb[0] + nb[1] * nb[1] + nb[2] * nb[2];
+  const double dot = nb[0] * na[0] + nb[1] * na[1] + nb[2] * na[2];
+  return nb2 > 0 && dot <= 0;
+}
+
+bool collapse_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
+  const HierarchyData& h = *s.h;
+  auto moved = [&](uint32_t node, uint32_t) -> const float* { return node == a || node == b ? node_pos(h, n) : nullptr; };
+  for (uint32_t x : {a, b})
+    for (uint32_t w = s.node_whead[x]; w != kNone; w = s.wedge_wnext[w])
+      for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner_next[c])
+        if (h.face_death[c / 3] != n && folds(s, c / 3, moved)) return true;
+  return false;
+}
+
+bool split_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
+  const HierarchyData& h = *s.h;
+  auto moved = [&](uint32_t node, uint32_t corner) -> const float* {
+    if (node != n) return nullptr;
+    return node_pos(h, h.node_contains(a, h.wedge_node[h.corners[corner]]) ? a : b);
+  };
+  for (uint32_t w = s.node_whead[n]; w != kNone; w = s.wedge_wnext[w])
+    for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner_next[c])
+      if (folds(s, c / 3, moved)) return true;
+  return false;
+}
+
+}  // namespace
+
+bool in_front(const InstanceData& s, uint32_t n) noexcept { return s.front_pos[n] != kNone; }
+
+bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
+  const HierarchyData& h = *s.h;
+  if (n >= h.N || n < h.L || !in_front(s, n)) return false;
+  const uint32_t a = h.children[2 * size_t(n)], b = h.children[2 * size_t(n) + 1];
+  if (check_foldover && split_folds(s, n, a, b)) {
+    s.counters.refused_foldovers++;
+    return false;
+  }
+  s.applied[n] = 0;
+  front_remove(s, n);
+  front_add(s, a);
+  front_add(s, b);
+  uint32_t w;
+  while ((w = s.node_whead[n]) != kNone) {
+    if (h.wedge_node[w] == n) {
+      uint32_t c;
+      while ((c = s.wedge_head[w]) != kNone) {
+        const uint32_t leaf = h.corners[c];
+        uint32_t to = kNone;
+        for (uint32_t i = h.wchild_offset[w]; i < h.wchild_offset[w + 1]; ++i)
+          if (h.wedge_contains(h.wchild[i], leaf)) {
+            to = h.wchild[i];
+            break;
+          }
+        uint32_t node;
+        if (to != kNone) node = h.wedge_node[to];
+        else walk_corner(s, c, &to, &node);  // unreachable for a consistent hierarchy
+        detach(s, c);
+        attach(s, c, to, node);
+      }
+    } else {  // a retired wedge below n: its vertex moves to the child holding it
+      const uint32_t to = h.node_contains(a, h.wedge_node[w]) ? a : b;
+      unlink_wedge(s, w);
+      link_wedge(s, w, to);
+      s.slot_node[s.wedge_slot[w]] = to;
+      write_vertex(s, s.wedge_slot[w]);
+    }
+  }
+  for (uint32_t i = h.added_offset[n]; i < h.added_offset[n + 1]; ++i) add_face(s, h.added_faces[i]);
+  if (s.is_position && s.position > 0 && h.order[s.position - 1] == n) s.position--;
+  else s.is_position = false;
+  s.counters.splits++;
+  return true;
+}
+
+bool op_collapse(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
+  const HierarchyData& h = *s.h;
+  if (n >= h.N || n < h.L || s.applied[n]) return false;
+  const uint32_t a = h.children[2 * size_t(n)], b = h.children[2 * size_t(n) + 1];
+  if (!in_front(s, a) || !in_front(s, b)) return false;
+  if (check_foldover && collapse_folds(s, n, a, b)) {
+    s.counters.refused_foldovers++;
+    return false;
+  }
+  for (uint32_t i = h.added_offset[n]; i < h.added_offset[n + 1]; ++i) remove_face(s, h.added_faces[i]);
+  s.applied[n] = 1;
+  front_remove(s, a);
+  front_remove(s, b);
+  front_add(s, n);
+  for (uint32_t x : {a, b}) {
+    uint32_t w;
+    while ((w = s.node_whead[x]) != kNone) {
+      const uint32_t p = h.wedge_parent[w];
+      if (p != kNone) {
+        uint32_t c;
+        while ((c = s.wedge_head[w]) != kNone) {
+          detach(s, c);
+          attach(s, c, p, n);
+        }
+      } else {  // retired: stays, drawn at n
+        unlink_wedge(s, w);
+        link_wedge(s, w, n);
+        s.slot_node[s.wedge_slot[w]] = n;
+        write_vertex(s, s.wedge_slot[w]);
+      }
+    }
+  }
+  if (s.is_position && s.position < h.order.size() && h.order[s.position] == n) s.position++;
+  else s.is_position = false;
+  s.counters.collapses++;
+  return true;
+}
+
+void init_roots(InstanceData& s) {
+  const HierarchyData& h = *s.h;
+  std::fill(s.applied.begin(), s.applied.end(), uint8_t(1));
+  s.front.clear();
+  for (uint32_t n = 0; n < h.N; ++n)
+    if (h.parent[n] == kNone) front_add(s, n);
+  for (uint32_t f = 0; f < h.F; ++f)
+    if (h.face_death[f] == kNone) add_face(s, f);
+  s.position = uint32_t(h.order.size());
+  s.is_position = true;
+}
+
+// ---------------------------------------------------------------------------------------
+// Instance: creation, state and buffers
+// ---------------------------------------------------------------------------------------
+
+Status Instance::create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<Instance>* out) {
+  if (!out) return Status(ErrorCode::kInvalidArgument, "Instance::create: null output pointer");
+  out->reset();
+  if (!hierarchy) return Status(ErrorCode::kInvalidArgument, "Instance::create: null hierarchy");
+  try {
+    auto d = std::make_unique<InstanceData>();
+    const HierarchyData& h = hierarchy->data();
+    d->owner = std::move(hierarchy);
+    d->h = &h;
+    const size_t N = h.N, W = h.W, F = h.F;
+    // Vertex slots: one per wedge in use. In a consistent cut every leaf wedge reaches one
+    // wedge in use, so at most LW are; while one wedge's corners move to its parent or
+    // children, it and its successors coexist for a moment: one slot of headroom.
+    const size_t LW = size_t(h.LW) + 1;
+    d->applied.assign(N, 1);
+    d->front.reserve(std::max<size_t>(h.L, 1));
+    d->front_pos.assign(N, kNone);
+    d->corner_wedge.assign(3 * F, kNone);
+    d->corner_next.assign(3 * F, kNone);
+    d->corner_prev.assign(3 * F, kNone);
+    d->wedge_head.assign(W, kNone);
+    d->leaf_hint.assign(h.LW, kNone);
+    d->node_whead.assign(N, kNone);
+    d->wedge_wnext.assign(W, kNone);
+    d->wedge_wprev.assign(W, kNone);
+    d->wedge_cutnode.assign(W, kNone);
+    d->wedge_slot.assign(W, kNone);
+    d->slot_wedge.assign(LW, kNone);
+    d->slot_node.assign(LW, kNone);
+    d->vertices.assign(LW * h.stride, 0.0f);
+    d->face_slot.assign(F, kNone);
+    d->slot_face.assign(F, kNone);
+    d->indices.assign(3 * F, 0);
+    d->vdirty.assign(LW, 0);
+    d->fdirty.assign(F, 0);
+    d->vdirty_list.reserve(LW);
+    d->fdirty_list.reserve(F);
+    d->vranges.reserve(LW);
+    d->iranges.reserve(F);
+    d->heap_a.reserve(2 * N + 16);
+    d->heap_b.reserve(2 * N + 16);
+    d->morph.assign(4 * LW, 0.0f);
+    init_roots(*d);
+    *out = std::make_unique<Instance>(std::move(d));
+    return Status();
+  } catch (const std::bad_alloc&) {
+    return Status(ErrorCode::kOutOfMemory, "Instance::create: out of memory");
+  } catch (...) {
+    return Status(ErrorCode::kInternal, "Instance::create: unexpected exception");
+  }
+}
+
+Instance::Instance(std::unique_ptr<InstanceData> d) : d_(std::move(d)) {}
+Instance::~Instance() = default;
+const Hierarchy& Instance::hierarchy() const { return *d_->owner; }
+void Instance::set_transform(const float m[16]) noexcept {
+  if (m) std::memcpy(d_->model, m, sizeof d_->model);
+}
+uint32_t Instance::lod_position() const noexcept { return d_->is_position ? d_->position : kNone; }
+bool Instance::split(NodeId n, bool check) noexcept { return op_split(*d_, n.value, check); }
+bool Instance::collapse(NodeId n, bool check) noexcept { return op_collapse(*d_, n.value, check); }
+std::span<const uint8_t> Instance::applied() const noexcept { return d_->applied; }
+std::span<const uint32_t> Instance::front() const noexcept { return d_->front; }
+uint32_t Instance::face_count() const noexcept { return d_->face_count; }
+uint32_t Instance::vertex_count() const noexcept { return d_->vertex_count; }
+std::span<const float> Instance::vertices() const noexcept {
+  return std::span<const float>(d_->vertices.data(), size_t(d_->vertex_count) * d_->h->stride);
+}
+std::span<const uint32_t> Instance::indices() const noexcept {
+  return std::span<const uint32_t>(d_->indices.data(), 3 * size_t(d_->face_count));
+}
+std::span<const uint32_t> Instance::face_ids() const noexcept {
+  return std::span<const uint32_t>(d_->slot_face.data(), d_->face_count);
+}
+std::span<const uint32_t> Instance::vertex_wedges() const noexcept {
+  return std::span<const uint32_t>(d_->slot_wedge.data(), d_->vertex_count);
+}
+std::span<const uint32_t> Instance::vertex_nodes() const noexcept {
+  return std::span<const uint32_t>(d_->slot_node.data(), d_->vertex_count);
+}
+Counters Instance::counters() const noexcept { return d_->counters; }
+
+namespace {
+// Sorted dirty slots → ranges (gaps of up to 4 slots are merged: one upload beats many),
+// clipped to `limit` slots, scaled by `scale` elements per slot.
+void to_ranges(std::vector<uint32_t>& list, std::vector<uint8_t>& marks, uint32_t limit, uint32_t scale,
+               std::vector<Range>& out) {
+  out.clear();
+  std::sort(list.begin(), list.end());
+  for (uint32_t slot : list) {
+    marks[slot] = 0;
+    if (slot >= limit) continue;
+    if (!out.empty() && slot * scale <= out.back().first + out.back().count + 4 * scale)
+      out.back().count = (slot + 1) * scale - out.back().first;
+    else
+      out.push_back(Range{slot * scale, scale});
+  }
+  list.clear();
+}
+}  // namespace
+
+BufferUpdate Instance::refresh() noexcept {
+  InstanceData& s = *d_;
+  to_ranges(s.vdirty_list, s.vdirty, s.vertex_count, 1, s.vranges);
+  to_ranges(s.fdirty_list, s.fdirty, s.face_count, 3, s.iranges);
+  BufferUpdate u;
+  u.vertex_ranges = s.vranges;
+  u.index_ranges = s.iranges;
+  u.vertex_count = s.vertex_count;
+  u.index_count = 3 * s.face_count;
+  return u;
+}
+
+}  // namespace semisimp::runtime

@@ -1,0 +1,208 @@
+// The C API (semisimp/runtime_c.h): opaque handles over the C++ objects, codes and a
+// per-thread last-error message. Every entry point catches everything.
+#include "semisimp/runtime_c.h"
+
+#include <atomic>
+#include <memory>
+#include <string>
+
+#include "semisimp/runtime.h"
+
+using namespace semisimp::runtime;
+
+struct ssr_hierarchy {
+  std::shared_ptr<const Hierarchy> h;
+  std::atomic<uint32_t> refs{1};
+};
+struct ssr_instance {
+  std::unique_ptr<Instance> instance;
+};
+
+static_assert(sizeof(ssr_range) == sizeof(Range), "ssr_range mirrors Range");
+
+namespace {
+
+thread_local std::string g_last_error;
+
+ssr_result report(const Status& s) {
+  g_last_error = s.ok() ? std::string() : s.message();
+  return ssr_result(s.code());
+}
+ssr_result bad(const char* what) {
+  return report(Status(ErrorCode::kInvalidArgument, std::string(what) + ": null argument"));
+}
+
+template <class F>
+ssr_result guard(const char* what, F&& body) {
+  try {
+    return body();
+  } catch (const std::bad_alloc&) {
+    return report(Status(ErrorCode::kOutOfMemory, std::string(what) + ": out of memory"));
+  } catch (...) {
+    return report(Status(ErrorCode::kInternal, std::string(what) + ": unexpected exception"));
+  }
+}
+
+ssr_result wrap(Status s, std::shared_ptr<const Hierarchy> h, ssr_hierarchy** out) {
+  if (!s.ok()) return report(s);
+  *out = new ssr_hierarchy;
+  (*out)->h = std::move(h);
+  return report(Status());
+}
+
+Camera to_camera(const ssr_camera& c) {
+  Camera cam;
+  for (int i = 0; i < 16; ++i) {
+    cam.view[i] = c.view[i];
+    cam.projection[i] = c.projection[i];
+  }
+  cam.viewport_width = c.viewport_width;
+  cam.viewport_height = c.viewport_height;
+  return cam;
+}
+
+SelectOptions to_options(const ssr_select_options* o) {
+  SelectOptions s;
+  if (!o) return s;
+  s.tau_pixels = o->tau_pixels;
+  s.hysteresis = o->hysteresis;
+  s.frustum_cull = o->frustum_cull != 0;
+  s.backface_cull = o->backface_cull != 0;
+  s.prevent_foldovers = o->prevent_foldovers != 0;
+  return s;
+}
+
+Status check_options(const SelectOptions& o) {
+  if (!(o.tau_pixels > 0)) return Status(ErrorCode::kInvalidArgument, "select: tau_pixels must be > 0");
+  if (!(o.hysteresis >= 0 && o.hysteresis < 1))
+    return Status(ErrorCode::kInvalidArgument, "select: hysteresis must be in [0, 1)");
+  return Status();
+}
+
+void to_stats(const SelectStats& s, ssr_select_stats* out) {
+  if (out) *out = ssr_select_stats{s.splits, s.collapses, s.refused_foldovers, s.front_nodes, s.faces};
+}
+
+}  // namespace
+
+extern "C" {
+
+void ssr_select_options_default(ssr_select_options* o) {
+  if (!o) return;
+  SelectOptions d;
+  *o = ssr_select_options{d.tau_pixels, d.hysteresis, d.frustum_cull, d.backface_cull, d.prevent_foldovers};
+}
+
+const char* ssr_version(void) { return version(); }
+const char* ssr_last_error_message(void) { return g_last_error.c_str(); }
+
+ssr_result ssr_hierarchy_load_file(const char* path, ssr_hierarchy** out) {
+  return guard("ssr_hierarchy_load_file", [&] {
+    if (!path || !out) return bad("ssr_hierarchy_load_file");
+    std::shared_ptr<const Hierarchy> h;
+    Status s = load_file(path, &h);
+    return wrap(std::move(s), std::move(h), out);
+  });
+}
+ssr_result ssr_hierarchy_load_memory(const void* data, size_t size, ssr_hierarchy** out) {
+  return guard("ssr_hierarchy_load_memory", [&] {
+    if (!out) return bad("ssr_hierarchy_load_memory");
+    std::shared_ptr<const Hierarchy> h;
+    Status s = load_memory(static_cast<const uint8_t*>(data), size, &h);
+    return wrap(std::move(s), std::move(h), out);
+  });
+}
+ssr_result ssr_hierarchy_map_file(const char* path, ssr_hierarchy** out) {
+  return guard("ssr_hierarchy_map_file", [&] {
+    if (!path || !out) return bad("ssr_hierarchy_map_file");
+    std::shared_ptr<const Hierarchy> h;
+    Status s = map_file(path, &h);
+    return wrap(std::move(s), std::move(h), out);
+  });
+}
+void ssr_hierarchy_retain(ssr_hierarchy* h) {
+  if (h) h->refs.fetch_add(1, std::memory_order_relaxed);
+}
+void ssr_hierarchy_release(ssr_hierarchy* h) {
+  if (h && h->refs.fetch_sub(1, std::memory_order_acq_rel) == 1) delete h;
+}
+uint32_t ssr_hierarchy_node_count(const ssr_hierarchy* h) { return h ? h->h->node_count() : 0; }
+uint32_t ssr_hierarchy_interior_count(const ssr_hierarchy* h) { return h ? h->h->interior_count() : 0; }
+uint32_t ssr_hierarchy_face_count(const ssr_hierarchy* h) { return h ? h->h->face_count() : 0; }
+uint32_t ssr_hierarchy_vertex_stride(const ssr_hierarchy* h) { return h ? h->h->vertex_stride() : 0; }
+
+ssr_result ssr_instance_create(ssr_hierarchy* h, ssr_instance** out) {
+  return guard("ssr_instance_create", [&] {
+    if (!h || !out) return bad("ssr_instance_create");
+    std::unique_ptr<Instance> inst;
+    Status s = Instance::create(h->h, &inst);
+    if (!s.ok()) return report(s);
+    *out = new ssr_instance{std::move(inst)};
+    return report(Status());
+  });
+}
+void ssr_instance_release(ssr_instance* i) { delete i; }
+
+ssr_result ssr_instance_set_transform(ssr_instance* i, const float m[16]) {
+  if (!i || !m) return bad("ssr_instance_set_transform");
+  i->instance->set_transform(m);
+  return report(Status());
+}
+ssr_result ssr_instance_select(ssr_instance* i, const ssr_camera* c, const ssr_select_options* o,
+                               ssr_select_stats* stats) {
+  if (!i || !c) return bad("ssr_instance_select");
+  SelectOptions opt = to_options(o);
+  if (Status s = check_options(opt); !s.ok()) return report(s);
+  to_stats(i->instance->select(to_camera(*c), opt), stats);
+  return report(Status());
+}
+ssr_result ssr_instance_select_budget(ssr_instance* i, const ssr_camera* c, uint32_t max_faces,
+                                      const ssr_select_options* o, ssr_select_stats* stats) {
+  if (!i || !c) return bad("ssr_instance_select_budget");
+  SelectOptions opt = to_options(o);
+  if (Status s = check_options(opt); !s.ok()) return report(s);
+  to_stats(i->instance->select_budget(to_camera(*c), max_faces, opt), stats);
+  return report(Status());
+}
+ssr_result ssr_instance_set_lod_position(ssr_instance* i, uint32_t k, ssr_select_stats* stats) {
+  if (!i) return bad("ssr_instance_set_lod_position");
+  to_stats(i->instance->set_lod_position(k), stats);
+  return report(Status());
+}
+
+const float* ssr_instance_vertices(const ssr_instance* i, uint32_t* count) {
+  if (!i) return nullptr;
+  if (count) *count = i->instance->vertex_count();
+  return i->instance->vertices().data();
+}
+const uint32_t* ssr_instance_indices(const ssr_instance* i, uint32_t* count) {
+  if (!i) return nullptr;
+  if (count) *count = 3 * i->instance->face_count();
+  return i->instance->indices().data();
+}
+const uint32_t* ssr_instance_face_ids(const ssr_instance* i, uint32_t* count) {
+  if (!i) return nullptr;
+  if (count) *count = i->instance->face_count();
+  return i->instance->face_ids().data();
+}
+ssr_result ssr_instance_refresh(ssr_instance* i, const ssr_range** vr, uint32_t* vn, const ssr_range** ir,
+                                uint32_t* in) {
+  if (!i || !vr || !vn || !ir || !in) return bad("ssr_instance_refresh");
+  BufferUpdate u = i->instance->refresh();
+  *vr = reinterpret_cast<const ssr_range*>(u.vertex_ranges.data());
+  *vn = uint32_t(u.vertex_ranges.size());
+  *ir = reinterpret_cast<const ssr_range*>(u.index_ranges.data());
+  *in = uint32_t(u.index_ranges.size());
+  return report(Status());
+}
+
+ssr_result ssr_instance_pick(ssr_instance* i, const float origin[3], const float direction[3], float t_max,
+                             ssr_pick_hit* hit) {
+  if (!i || !origin || !direction || !hit) return bad("ssr_instance_pick");
+  PickHit h;
+  Status s = i->instance->pick(origin, direction, t_max, &h);
+  *hit = ssr_pick_hit{h.hit ? 1 : 0, h.face, h.face_slot, h.t, h.u, h.v};
+  return report(s);
+}
+
+}  // extern "C"

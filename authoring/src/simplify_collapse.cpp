@@ -153,14 +153,11 @@ class EdgeHeap {
   }
   bool empty() const { return n_ == 0; }
   bool contains(uint32_t id) const { return slot_[id] != kNone; }
-  // Cache hints for an update of `id` soon: its slot, then (once that has arrived) its entry
-  // and its children's line, where a raised cost sifts down to.
+  // Cache hints for an update of `id` soon: its slot, then (once that has arrived) its entry.
   void prefetch_slot(uint32_t id) const { __builtin_prefetch(&slot_[id]); }
   void prefetch_entry(uint32_t id) const {
     uint32_t i = slot_[id];
-    if (i == kNone) return;
-    __builtin_prefetch(&e_[i]);
-    if (4 * size_t(i) + 1 < n_) __builtin_prefetch(&e_[4 * size_t(i) + 1]);
+    if (i != kNone) __builtin_prefetch(&e_[i]);
   }
 
   // Initial filling: append() every edge, then heapify() once (Floyd: linear time, and

@@ -327,9 +327,9 @@ TEST(RuntimeC, RoundTripMatchesCpp) {
   ASSERT_EQ(ssr_instance_select_budget(inst, &cam, 500, nullptr, &st), SSR_OK);
   EXPECT_LE(st.faces, 500u);
   EXPECT_EQ(ssr_instance_select(nullptr, &cam, nullptr, &st), SSR_ERROR_INVALID_ARGUMENT);
-  const float o[3] = {b.center[0], b.center[1], b.center[2] + 5 * b.radius}, d[3] = {0, 0, -1};
+  const float ro[3] = {b.center[0], b.center[1], b.center[2] + 5 * b.radius}, rd[3] = {0, 0, -1};
   ssr_pick_hit ph{};
-  ASSERT_EQ(ssr_instance_pick(inst, o, d, 1e30f, &ph), SSR_OK);
+  ASSERT_EQ(ssr_instance_pick(inst, ro, rd, 1e30f, &ph), SSR_OK);
   EXPECT_EQ(ph.hit, 1);
   EXPECT_GT(ph.t, 3 * b.radius);
   EXPECT_LT(ph.t, 6 * b.radius);

@@ -1,6 +1,7 @@
 // semisimp/runtime.h — the runtime an engine links: load a .lodh hierarchy once, keep any
 // number of per-instance cuts over it, select view-dependent cuts by screen-space error,
-// and emit the cut's render buffers incrementally. Never depends on the authoring library.
+// emit the cut's render buffers incrementally and pick with Embree. Never depends on the
+// authoring library.
 // A C API over this header is in semisimp/runtime_c.h; the design is in docs/runtime.md.
 //
 // Conventions used throughout:

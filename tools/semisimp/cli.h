@@ -30,6 +30,7 @@ void add_measure_command(CLI::App& app, Globals& g, Action& action);
 void add_simplify_command(CLI::App& app, Globals& g, Action& action);
 void add_lods_command(CLI::App& app, Globals& g, Action& action);
 void add_build_command(CLI::App& app, Globals& g, Action& action);
+void add_render_command(CLI::App& app, Globals& g, Action& action);
 
 /// A progress bar on stderr: drawn only when stderr is a terminal and not --quiet.
 /// Returns an empty ProgressFn when disabled, so libraries skip reporting entirely.

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   add_simplify_command(app, g, action);
   add_lods_command(app, g, action);
   add_build_command(app, g, action);
+  add_render_command(app, g, action);
 
   try {
     app.parse(argc, argv);

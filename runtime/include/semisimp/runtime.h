@@ -31,6 +31,7 @@
 #include <span>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace semisimp::runtime {
 
@@ -332,5 +333,63 @@ class Instance {
  private:
   std::unique_ptr<InstanceData> d_;
 };
+
+// ---------------------------------------------------------------------------------------
+// Pictures: a headless ray-cast render of a cut (render.cpp)
+// ---------------------------------------------------------------------------------------
+
+/// An 8-bit sRGB picture: width × height pixels, 3 bytes (R, G, B) each, rows top first
+/// (the order PNG expects).
+struct Image {
+  uint32_t width = 0, height = 0;
+  std::vector<uint8_t> rgb;  ///< 3 × width × height bytes
+};
+
+/// How to draw. Colours are linear RGB in [0, 1] (shading and supersampling average in
+/// linear light; the image is sRGB-encoded).
+struct RenderOptions {
+  float background[3] = {1, 1, 1};         ///< where the primary ray misses
+  float base_color[3] = {0.62f, 0.66f, 0.72f};  ///< surface colour without --patches
+  /// Shading = colour × (ambient + (1 − ambient)·|n·d|): a Lambert headlight (the light is
+  /// at the eye), two-sided, flat (the face's geometric normal n, the ray direction d).
+  float ambient = 0.15f;
+  /// Draw every edge of the cut: a sample is wire when its screen distance to an edge of
+  /// the face it hit is below wire_width_pixels / 2 (both faces of an edge draw half).
+  bool wireframe = false;
+  float wire_width_pixels = 1.0f;
+  float wire_color[3] = {0.02f, 0.02f, 0.02f};
+  /// Colour each sample by the cut node of the nearest corner of the face it hit (a hash
+  /// colour per node), so each cut node shows as a patch around its vertex.
+  bool patches = false;
+  /// Samples per pixel along each axis (1 = one centred ray; 2 = a 2×2 grid). In [1, 4].
+  uint32_t supersample = 1;
+  /// Model → world transform to draw with (column-major; the Instance's own is not
+  /// exposed: pass what was given to Instance::set_transform). Default identity.
+  float model_to_world[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+};
+
+/// Triangles to draw, borrowed for the duration of the call: `vertices` holds `stride`
+/// floats per vertex, the position first; `indices` 3 per face. `vertex_nodes` (one per
+/// vertex) is needed only for RenderOptions::patches. An Instance's buffers fit as they are.
+struct RenderMesh {
+  std::span<const float> vertices;
+  uint32_t stride = 3;
+  std::span<const uint32_t> indices;
+  std::span<const uint32_t> vertex_nodes;
+};
+
+/// Ray-casts `mesh` with Embree from `camera` into *out, which gets
+/// round(camera.viewport_width) × round(camera.viewport_height) pixels (each in
+/// [1, 16384]). The camera maps the whole image: pixel (x, y), y down, samples normalised
+/// device coordinates (2(x + s)/W − 1, 1 − 2(y + s)/H); a ray runs from the near plane to
+/// the far plane of view × projection (perspective or orthographic). Builds its own Embree
+/// device and scene (O(faces), a world-space copy of the positions), then casts
+/// supersample² rays per pixel on the calling thread. Deterministic: the same input gives
+/// the same bytes. Thread-safe (touches nothing shared). kInvalidArgument for a bad size,
+/// option, index or a singular view × projection; kOutOfMemory / kInternal if Embree fails.
+Status render(const RenderMesh& mesh, const Camera& camera, const RenderOptions& options, Image* out) noexcept;
+
+/// Renders an instance's current cut (its vertices(), indices() and vertex_nodes()).
+Status render(const Instance& instance, const Camera& camera, const RenderOptions& options, Image* out) noexcept;
 
 }  // namespace semisimp::runtime

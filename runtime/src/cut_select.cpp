@@ -84,45 +84,65 @@ struct Eval {
     backface = o.backface_cull;
   }
 
-  // grow: relative growth of the sphere for the culling tests (hysteresis).
-  NodeView node(uint32_t n, float grow) const {
-    NodeView v;
+  // The pieces of node(), separate so that select() can skip the culling tests once the
+  // error alone decides (same arithmetic, so the same results bit for bit).
+  struct Sphere {
+    float c[3], r;
+  };
+  Sphere sphere(uint32_t n) const {
+    Sphere q;
     const float* sp = &h->spheres[4 * size_t(n)];
-    float c[3];
-    for (int r = 0; r < 3; ++r) c[r] = mv[r] * sp[0] + mv[4 + r] * sp[1] + mv[8 + r] * sp[2] + mv[12 + r];
-    const float r = sp[3] * scale;
-    const float z = -c[2];
-    const float zmin = z - r;
+    for (int r = 0; r < 3; ++r) q.c[r] = mv[r] * sp[0] + mv[4 + r] * sp[1] + mv[8 + r] * sp[2] + mv[12 + r];
+    q.r = sp[3] * scale;
+    return q;
+  }
+  float error(uint32_t n, const Sphere& q) const {
+    const float z = -q.c[2];
+    const float zmin = z - q.r;
     const float e = h->error_bound[n] * scale;
-    if (zmin <= 0) {
-      v.error_pixels = e > 0 ? kInf : 0;
-    } else {
-      const float tx = std::min(tan_x, (std::fabs(c[0]) + r) / zmin);
-      const float ty = std::min(tan_y, (std::fabs(c[1]) + r) / zmin);
-      v.error_pixels = e * K / zmin * std::sqrt(1 + tx * tx + ty * ty);
-    }
-    const float rg = r * (1 + grow);
+    if (zmin <= 0) return e > 0 ? kInf : 0;
+    const float tx = std::min(tan_x, (std::fabs(q.c[0]) + q.r) / zmin);
+    const float ty = std::min(tan_y, (std::fabs(q.c[1]) + q.r) / zmin);
+    return e * K / zmin * std::sqrt(1 + tx * tx + ty * ty);
+  }
+  // grow: relative growth of the sphere for the culling tests (hysteresis).
+  bool outside(const Sphere& q, float grow) const {
+    const float rg = q.r * (1 + grow);
+    bool out = false;
     if (frustum)
       for (const auto& p : planes)
-        if (p[0] * c[0] + p[1] * c[1] + p[2] * c[2] + p[3] < -rg) v.outside_frustum = true;
-    if (backface) {
-      const float* cone = &h->cones[4 * size_t(n)];
-      float cs = cone[3];
-      // Hysteresis in angle too: for coarsening, the cone is widened by h · 0.5 rad, so
-      // a patch near its silhouette does not flicker as the view direction wobbles.
-      if (grow > 0 && cs > 0) cs = std::cos(std::min(1.5707964f, h->cone_angle[n] + 0.5f * grow));
-      if (cs > 1e-6f) {
-        float a[3];
-        for (int i = 0; i < 3; ++i) a[i] = mv[i] * cone[0] + mv[4 + i] * cone[1] + mv[8 + i] * cone[2];
-        const float al = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-        if (al > 0) {
-          const float sn = std::sqrt(std::max(0.0f, 1 - cs * cs));
-          const float dist = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-          const float d = (a[0] * c[0] + a[1] * c[1] + a[2] * c[2]) / al;
-          if (d >= sn * dist + rg * (1 + sn)) v.back_facing = true;
-        }
+        if (p[0] * q.c[0] + p[1] * q.c[1] + p[2] * q.c[2] + p[3] < -rg) out = true;
+    return out;
+  }
+  bool back_facing(uint32_t n, const Sphere& q, float grow) const {
+    if (!backface) return false;
+    const float* c = q.c;
+    const float rg = q.r * (1 + grow);
+    const float* cone = &h->cones[4 * size_t(n)];
+    float cs = cone[3];
+    // Hysteresis in angle too: for coarsening, the cone is widened by h · 0.5 rad, so
+    // a patch near its silhouette does not flicker as the view direction wobbles.
+    if (grow > 0 && cs > 0) cs = std::cos(std::min(1.5707964f, h->cone_angle[n] + 0.5f * grow));
+    if (cs > 1e-6f) {
+      float a[3];
+      for (int i = 0; i < 3; ++i) a[i] = mv[i] * cone[0] + mv[4 + i] * cone[1] + mv[8 + i] * cone[2];
+      const float al = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+      if (al > 0) {
+        const float sn = std::sqrt(std::max(0.0f, 1 - cs * cs));
+        const float dist = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+        const float d = (a[0] * c[0] + a[1] * c[1] + a[2] * c[2]) / al;
+        if (d >= sn * dist + rg * (1 + sn)) return true;
       }
     }
+    return false;
+  }
+
+  NodeView node(uint32_t n, float grow) const {
+    NodeView v;
+    const Sphere q = sphere(n);
+    v.error_pixels = error(n, q);
+    v.outside_frustum = outside(q, grow);
+    v.back_facing = back_facing(n, q, grow);
     return v;
   }
 };
@@ -150,12 +170,18 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
   SelectStats st;
   const uint64_t refused = s.counters.refused_foldovers;
   uint64_t budget = 4 * uint64_t(h.N) + 16;  // safety: one pass makes at most ~N operations
+  if (++s.pass == 0) {  // wrapped: forget every stamp
+    std::fill(s.kept_pass.begin(), s.kept_pass.end(), 0u);
+    s.pass = 1;
+  }
+  const uint32_t pass = s.pass;
   size_t i = 0;
   while (i < s.front.size() && budget > 0) {
     const uint32_t n = s.front[i];
     if (n >= h.L) {
-      const NodeView v = ev.node(n, 0);
-      if (v.error_pixels > tau && !culled(v) && op_split(s, n, o.prevent_foldovers)) {
+      const Eval::Sphere q = ev.sphere(n);
+      if (ev.error(n, q) > tau && !ev.outside(q, 0) && !ev.back_facing(n, q, 0) &&
+          op_split(s, n, o.prevent_foldovers)) {
         st.splits++;
         --budget;
         continue;
@@ -164,12 +190,18 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
     const uint32_t p = h.parent[n];
     if (p != kNone) {
       const uint32_t a = h.children[2 * size_t(p)], b = h.children[2 * size_t(p) + 1];
-      if (in_front(s, a == n ? b : a)) {
-        const NodeView v = ev.node(p, grow);
-        if ((v.error_pixels < low || culled(v)) && op_collapse(s, p, o.prevent_foldovers)) {
-          st.collapses++;
-          --budget;
-          continue;
+      // The camera's verdict on p is the same at the sibling's visit: evaluate it once.
+      // A fold-over refusal depends on the cut, which may change, so it is not remembered.
+      if (in_front(s, a == n ? b : a) && s.kept_pass[p] != pass) {
+        const Eval::Sphere q = ev.sphere(p);
+        if (ev.error(p, q) < low || ev.outside(q, grow) || ev.back_facing(p, q, grow)) {
+          if (op_collapse(s, p, o.prevent_foldovers)) {
+            st.collapses++;
+            --budget;
+            continue;
+          }
+        } else {
+          s.kept_pass[p] = pass;
         }
       }
     }

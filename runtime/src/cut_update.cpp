@@ -394,6 +394,7 @@ Status Instance::create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_
     d->heap_a.reserve(2 * N + 16);
     d->heap_b.reserve(2 * N + 16);
     d->morph.assign(4 * LW, 0.0f);
+    d->kept_pass.assign(N, 0);
     init_roots(*d);
     *out = std::make_unique<Instance>(std::move(d));
     return Status();
@@ -437,17 +438,30 @@ Counters Instance::counters() const noexcept { return d_->counters; }
 namespace {
 // Sorted dirty slots → ranges (gaps of up to 4 slots are merged: one upload beats many),
 // clipped to `limit` slots, scaled by `scale` elements per slot.
+void append_range(std::vector<Range>& out, uint32_t slot, uint32_t scale) {
+  if (!out.empty() && slot * scale <= out.back().first + out.back().count + 4 * scale)
+    out.back().count = (slot + 1) * scale - out.back().first;
+  else
+    out.push_back(Range{slot * scale, scale});
+}
 void to_ranges(std::vector<uint32_t>& list, std::vector<uint8_t>& marks, uint32_t limit, uint32_t scale,
                std::vector<Range>& out) {
   out.clear();
-  std::sort(list.begin(), list.end());
-  for (uint32_t slot : list) {
-    marks[slot] = 0;
-    if (slot >= limit) continue;
-    if (!out.empty() && slot * scale <= out.back().first + out.back().count + 4 * scale)
-      out.back().count = (slot + 1) * scale - out.back().first;
-    else
-      out.push_back(Range{slot * scale, scale});
+  if (list.size() >= marks.size() / 32) {
+    // Many dirty slots (a slider sweep dirties most of the buffer): one pass over the
+    // marks, in slot order, is linear and sequential where sorting the list is not.
+    const size_t end = marks.size();
+    for (size_t slot = 0; slot < end; ++slot) {
+      if (!marks[slot]) continue;
+      marks[slot] = 0;
+      if (slot < limit) append_range(out, uint32_t(slot), scale);
+    }
+  } else {
+    std::sort(list.begin(), list.end());
+    for (uint32_t slot : list) {
+      marks[slot] = 0;
+      if (slot < limit) append_range(out, slot, scale);
+    }
   }
   list.clear();
 }

@@ -87,6 +87,10 @@ struct InstanceData {
   // Scratch for selection (reserved at create).
   std::vector<std::pair<float, uint32_t>> heap_a, heap_b;
   std::vector<float> morph;       // geomorph: 4 floats per vertex slot
+  // select(): per node, the pass in which its collapse test failed on the camera alone
+  // (error, frustum, cone), so its other child's visit need not evaluate it again.
+  std::vector<uint32_t> kept_pass;
+  uint32_t pass = 0;
 
   Counters counters;
 

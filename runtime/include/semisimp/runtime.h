@@ -248,7 +248,7 @@ struct InstanceData;  // internal
 /// (freed slots are filled by moving the last one). refresh() lists the changed ranges.
 class Instance {
  public:
-  /// Creates an instance; allocates every buffer it will ever need (about 45 bytes per
+  /// Creates an instance; allocates every buffer it will ever need (about 49 bytes per
   /// node, 57 per face, 20 per wedge and 37 + 4 × stride per leaf wedge).
   static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<Instance>* out);
   ~Instance();

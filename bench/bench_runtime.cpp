@@ -1,0 +1,505 @@
+// Runtime benchmark (issue 5 item 6): the cut operations of semisimp_runtime on a hierarchy
+// built once per model, written to a temporary flat .lodh and memory-mapped (map_file), as
+// an engine would use it.
+//
+//  (a) slider: set_lod_position sweeps from all leaves (position 0) to the roots and back,
+//      with one refresh() per half sweep; counter Mops/s = million splits + collapses per
+//      second.
+//  (b) fly-through: a scripted camera (1920×1080, 60° vertical field of view) approaches the
+//      model from 4 to 1.2 bounding radii, then orbits it once at 1.2–3.2 radii; per frame
+//      select(camera, τ = 1 px) + refresh(). "incremental" keeps the cut from frame to frame;
+//      "scratch" rebuilds it every frame in the same run (set_lod_position(roots), then
+//      select). Per-frame times are taken inside the loop; mean and p99 are reported.
+//  (c) pick: rays per second against the cut of the middle frame of the fly-through, and the
+//      Embree scene update (first pick after a cut change, minus one ray) over 20 frames.
+//  (d) memory: bytes per node of the shared hierarchy (mapped arrays + derived arrays) and of
+//      one Instance (allocation counter around Instance::create) per node, per active face
+//      and per active vertex, against Hoppe 1998 (48 B per vertex + 60 B per active vertex).
+//
+// All times are the calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID): the runtime is
+// single-threaded per instance and the machine is shared, so wall time includes waiting for
+// a core. Wall-clock (steady_clock) per-frame figures are printed next to them.
+//
+// Flags (besides Google Benchmark's own): --quick runs the Stanford bunny only (the
+// 1M-triangle mesh is left out); --frames=N fly-through length (default 300); --report-only
+// skips the Google Benchmark cases and prints the fixed-format report only; --no-report
+// runs the cases only (for profiling one case with --benchmark_filter).
+#include <benchmark/benchmark.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+#include "bench_support.h"
+#include "semisimp/runtime.h"
+
+namespace {
+
+using namespace semisimp;
+using namespace semisimp::bench;
+namespace rt = semisimp::runtime;
+
+bool g_quick = false;
+uint32_t g_frames = 300;
+const char* kBigMesh = "bunny-loop2";
+
+double thread_cpu() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+double wall() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+
+std::string short_name(const std::string& file) { return file.substr(0, file.find('.')); }
+
+/// A model ready for the runtime: hierarchy built, written flat, mapped.
+struct Model {
+  std::string name;
+  uint32_t mesh_faces = 0, mesh_vertices = 0;
+  double build_seconds = 0;
+  uint64_t file_bytes = 0;
+  std::shared_ptr<const rt::Hierarchy> h;
+  float center[3] = {0, 0, 0};
+  float radius = 1;
+};
+
+const Model& model(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<Model>> cache;
+  auto it = cache.find(name);
+  if (it != cache.end()) return *it->second;
+  const BenchMesh& m = bench_mesh(name);
+  auto md = std::make_unique<Model>();
+  md->name = short_name(name);
+  md->mesh_faces = m.mesh.face_count();
+  md->mesh_vertices = m.mesh.vertex_count();
+  const double t0 = thread_cpu();
+  Hierarchy built = build_hierarchy(m.mesh);
+  md->build_seconds = thread_cpu() - t0;
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("semisimp_bench_runtime_" + std::to_string(getpid()) + "_" +
+                                                 md->name + ".lodh"))
+          .string();
+  LodhWriteOptions wo;
+  wo.flat = true;
+  write_lodh(path, m.mesh, built, wo);
+  md->file_bytes = std::filesystem::file_size(path);
+  rt::Status st = rt::map_file(path, &md->h);
+  // The mapping keeps the file's pages; the name can go at once.
+  std::filesystem::remove(path);
+  if (!st.ok()) throw std::runtime_error(st.message());
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < m.mesh.positions.size(); ++i) {
+    lo[i % 3] = std::min(lo[i % 3], m.mesh.positions[i]);
+    hi[i % 3] = std::max(hi[i % 3], m.mesh.positions[i]);
+  }
+  float r2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    md->center[k] = 0.5f * (lo[k] + hi[k]);
+    r2 += 0.25f * (hi[k] - lo[k]) * (hi[k] - lo[k]);
+  }
+  md->radius = std::sqrt(r2);
+  return *cache.emplace(name, std::move(md)).first->second;
+}
+
+std::unique_ptr<rt::Instance> new_instance(const Model& m) {
+  std::unique_ptr<rt::Instance> inst;
+  rt::Status st = rt::Instance::create(m.h, &inst);
+  if (!st.ok()) throw std::runtime_error(st.message());
+  return inst;
+}
+
+// ---- the camera path -------------------------------------------------------------------
+
+/// Frame i of `frames`: the first third approaches along +z from 4 to 1.2 radii, the rest
+/// orbits once around the vertical axis at 1.2–3.2 radii with a gentle bob in elevation.
+rt::Camera camera_at(const Model& m, uint32_t i, uint32_t frames, glm::vec3* eye_out = nullptr) {
+  const float t = float(i) / float(frames);
+  const float R = m.radius;
+  float dist, azimuth = 0, elevation = 0.2f;
+  if (t < 1.0f / 3) {
+    dist = R * (4.0f - 2.8f * (3 * t));
+  } else {
+    const float u = (t - 1.0f / 3) * 1.5f;  // 0 → 1 over the orbit
+    azimuth = 6.2831853f * u;
+    dist = R * (1.2f + 2.0f * 0.5f * (1 - std::cos(2 * azimuth)));
+    elevation = 0.2f + 0.3f * std::sin(azimuth);
+  }
+  const glm::vec3 c(m.center[0], m.center[1], m.center[2]);
+  const glm::vec3 eye = c + dist * glm::vec3(std::sin(azimuth) * std::cos(elevation), std::sin(elevation),
+                                             std::cos(azimuth) * std::cos(elevation));
+  if (eye_out) *eye_out = eye;
+  const glm::mat4 view = glm::lookAt(eye, c, glm::vec3(0, 1, 0));
+  const glm::mat4 proj = glm::perspective(glm::radians(60.0f), 1920.0f / 1080.0f, 0.01f * R, 100.0f * R);
+  rt::Camera cam;
+  std::memcpy(cam.view, glm::value_ptr(view), sizeof cam.view);
+  std::memcpy(cam.projection, glm::value_ptr(proj), sizeof cam.projection);
+  cam.viewport_width = 1920;
+  cam.viewport_height = 1080;
+  return cam;
+}
+
+// ---- (a) slider ------------------------------------------------------------------------
+
+struct SliderResult {
+  uint64_t ops = 0;
+  double cpu = 0, wall = 0, refresh_cpu = 0;
+};
+
+/// One full sweep roots → leaves → roots (the instance starts and ends at the roots).
+SliderResult slider_sweep(rt::Instance& inst) {
+  SliderResult r;
+  const uint32_t I = inst.hierarchy().interior_count();
+  const double c0 = thread_cpu(), w0 = wall();
+  rt::SelectStats down = inst.set_lod_position(0);
+  const double c1 = thread_cpu();
+  (void)inst.refresh();
+  const double c2 = thread_cpu();
+  rt::SelectStats up = inst.set_lod_position(I);
+  const double c3 = thread_cpu();
+  (void)inst.refresh();
+  const double c4 = thread_cpu();
+  r.wall = wall() - w0;
+  r.cpu = c4 - c0;
+  r.refresh_cpu = (c2 - c1) + (c4 - c3);
+  r.ops = uint64_t(down.splits) + down.collapses + up.splits + up.collapses;
+  return r;
+}
+
+void bm_slider(benchmark::State& state, const std::string& mesh) {
+  const Model& m = model(mesh);
+  auto inst = new_instance(m);
+  SliderResult last;
+  for (auto _ : state) {
+    last = slider_sweep(*inst);
+    state.SetIterationTime(last.cpu);
+  }
+  state.counters["Mops/s"] = benchmark::Counter(double(last.ops) / 1e6, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["ops"] = double(last.ops);
+}
+
+// ---- (b) fly-through -------------------------------------------------------------------
+
+struct FlyResult {
+  std::vector<double> cpu_ms, wall_ms;  // per frame
+  double faces = 0, vertices = 0, changes = 0, refused = 0;  // means per frame
+  double mean(const std::vector<double>& v) const {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? 0 : s / double(v.size());
+  }
+  static double p99(std::vector<double> v) {
+    if (v.empty()) return 0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, size_t(std::ceil(0.99 * double(v.size()))) - 1)];
+  }
+};
+
+/// Runs the path once. The instance is first brought to the cut of frame 0 (not timed), so
+/// the incremental figures are those of a running application.
+FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames) {
+  rt::SelectOptions opt;
+  opt.tau_pixels = 1.0f;
+  const uint32_t roots = inst.hierarchy().interior_count();
+  inst.set_lod_position(roots);
+  for (int k = 0; k < 4; ++k) inst.select(camera_at(m, 0, frames), opt);
+  (void)inst.refresh();
+  FlyResult r;
+  r.cpu_ms.reserve(frames);
+  r.wall_ms.reserve(frames);
+  for (uint32_t i = 0; i < frames; ++i) {
+    const rt::Camera cam = camera_at(m, i, frames);
+    const double c0 = thread_cpu(), w0 = wall();
+    uint64_t changes = 0;
+    if (scratch) {
+      rt::SelectStats reset = inst.set_lod_position(roots);
+      changes += uint64_t(reset.splits) + reset.collapses;
+    }
+    const rt::SelectStats st = inst.select(cam, opt);
+    const rt::BufferUpdate up = inst.refresh();
+    benchmark::DoNotOptimize(up.index_count);
+    r.cpu_ms.push_back(1e3 * (thread_cpu() - c0));
+    r.wall_ms.push_back(1e3 * (wall() - w0));
+    changes += uint64_t(st.splits) + st.collapses;
+    r.faces += st.faces;
+    r.vertices += inst.vertex_count();
+    r.changes += double(changes);
+    r.refused += st.refused_foldovers;
+  }
+  r.faces /= frames;
+  r.vertices /= frames;
+  r.changes /= frames;
+  r.refused /= frames;
+  return r;
+}
+
+void set_fly_counters(benchmark::State& state, const FlyResult& r) {
+  state.counters["mean_ms"] = r.mean(r.cpu_ms);
+  state.counters["p99_ms"] = FlyResult::p99(r.cpu_ms);
+  state.counters["faces"] = r.faces;
+  state.counters["changes"] = r.changes;
+  state.counters["refused"] = r.refused;
+}
+
+void bm_fly(benchmark::State& state, const std::string& mesh, bool scratch) {
+  const Model& m = model(mesh);
+  auto inst = new_instance(m);
+  FlyResult last;
+  for (auto _ : state) {
+    last = fly(m, *inst, scratch, g_frames);
+    double s = 0;
+    for (double x : last.cpu_ms) s += x;
+    state.SetIterationTime(1e-3 * s / g_frames);  // per frame
+  }
+  set_fly_counters(state, last);
+}
+
+// ---- (c) picking -----------------------------------------------------------------------
+
+struct PickResult {
+  uint64_t rays = 0, hits = 0;
+  double cpu = 0;               // for `rays` rays, scene up to date
+  double update_ms = 0;         // mean over frames: first pick after a cut change minus one ray
+  double update_faces = 0;      // mean faces of those cuts
+};
+
+/// Rays from the eye of frame `frame` toward uniform points of the model's bounding cube
+/// scaled by 0.6 (fixed seed): most hit, some graze or miss.
+void make_rays(const Model& m, uint32_t frame, uint32_t count, std::vector<float>* o, std::vector<float>* d) {
+  glm::vec3 eye;
+  (void)camera_at(m, frame, g_frames, &eye);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-0.6f, 0.6f);
+  o->assign({eye.x, eye.y, eye.z});
+  d->resize(3 * size_t(count));
+  for (uint32_t i = 0; i < count; ++i)
+    for (int k = 0; k < 3; ++k) (*d)[3 * size_t(i) + k] = m.center[k] + m.radius * u(rng) - eye[k];
+}
+
+PickResult pick_run(const Model& m, uint32_t rays) {
+  PickResult r;
+  auto inst = new_instance(m);
+  rt::SelectOptions opt;
+  const uint32_t mid = g_frames / 2;
+  for (int k = 0; k < 4; ++k) inst->select(camera_at(m, mid, g_frames), opt);
+  std::vector<float> o, d;
+  make_rays(m, mid, rays, &o, &d);
+  rt::PickHit hit;
+  if (!inst->pick(o.data(), &d[0], 1e30f, &hit).ok()) throw std::runtime_error("pick failed");  // builds the scene
+  const double c0 = thread_cpu();
+  for (uint32_t i = 0; i < rays; ++i) {
+    (void)inst->pick(o.data(), &d[3 * size_t(i)], 1e30f, &hit);
+    r.hits += hit.hit;
+  }
+  r.cpu = thread_cpu() - c0;
+  r.rays = rays;
+  const double per_ray = r.cpu / rays;
+  // Scene update: the cut changes (next frames of the path), then one pick.
+  const uint32_t updates = 20;
+  for (uint32_t j = 1; j <= updates; ++j) {
+    inst->select(camera_at(m, mid + j, g_frames), opt);
+    const double t0 = thread_cpu();
+    (void)inst->pick(o.data(), &d[0], 1e30f, &hit);
+    r.update_ms += 1e3 * (thread_cpu() - t0 - per_ray);
+    r.update_faces += inst->face_count();
+  }
+  r.update_ms /= updates;
+  r.update_faces /= updates;
+  return r;
+}
+
+void bm_pick(benchmark::State& state, const std::string& mesh) {
+  const Model& m = model(mesh);
+  PickResult last;
+  for (auto _ : state) {
+    last = pick_run(m, 200000);
+    state.SetIterationTime(last.cpu);
+  }
+  state.counters["Mrays/s"] = benchmark::Counter(double(last.rays) / 1e6, benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["hit%"] = 100.0 * double(last.hits) / double(last.rays);
+  state.counters["update_ms"] = last.update_ms;
+  state.counters["faces"] = last.update_faces;
+}
+
+// ---- (d) memory ------------------------------------------------------------------------
+
+struct MemoryResult {
+  uint64_t mapped_arrays = 0, derived = 0, instance = 0;
+};
+
+/// The arrays a flat file holds and the runtime reads in place (docs/format.md), computed
+/// from the counts; `file_bytes` adds the header, the section table and the padding.
+uint64_t mapped_array_bytes(const rt::Hierarchy& h) {
+  const uint64_t N = h.node_count(), W = h.wedge_count(), F = h.face_count(), I = h.interior_count();
+  const uint64_t attr_floats = h.vertex_stride() - 3;
+  uint64_t b = 0;
+  b += N * (3 + 1 + 4 + 4) * 4;  // positions, error_bound, sphere, cone
+  b += N * (2 + 1) * 4 + I * 4;  // children, parent, order
+  b += W * (1 + 1) * 4;          // wedge_node, wedge_parent
+  b += W * attr_floats * 4;      // wedge attributes (joints are 16-bit: an upper bound)
+  b += F * (3 + 1 + 1) * 4;      // corners, face_material, face_death
+  return b;
+}
+
+MemoryResult memory_of(const Model& m) {
+  MemoryResult r;
+  r.mapped_arrays = mapped_array_bytes(*m.h);
+  r.derived = m.h->memory_bytes();  // mapped: derived arrays only
+  const int64_t before = allocated_bytes();
+  {
+    auto inst = new_instance(m);
+    r.instance = uint64_t(allocated_bytes() - before);
+  }
+  return r;
+}
+
+void bm_instance_create(benchmark::State& state, const std::string& mesh) {
+  const Model& m = model(mesh);
+  for (auto _ : state) {
+    const double c0 = thread_cpu();
+    auto inst = new_instance(m);
+    state.SetIterationTime(thread_cpu() - c0);
+    benchmark::DoNotOptimize(inst.get());
+  }
+  const MemoryResult mem = memory_of(m);
+  state.counters["B/node_shared"] = double(mem.mapped_arrays + mem.derived) / m.h->node_count();
+  state.counters["B/node_inst"] = double(mem.instance) / m.h->node_count();
+}
+
+// ---- registration and report -----------------------------------------------------------
+
+std::vector<std::string> meshes() {
+  std::vector<std::string> v = {"stanford-bunny.obj"};
+  if (!g_quick) v.push_back(kBigMesh);
+  return v;
+}
+
+void register_benchmarks() {
+  for (const std::string& mesh : meshes()) {
+    const std::string name = short_name(mesh);
+    const bool big = mesh == kBigMesh;
+    auto* b = benchmark::RegisterBenchmark(("slider/" + name).c_str(), [mesh](benchmark::State& s) { bm_slider(s, mesh); });
+    b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(big ? 2 : 5);
+    b = benchmark::RegisterBenchmark(("fly/" + name + "/incremental").c_str(),
+                                     [mesh](benchmark::State& s) { bm_fly(s, mesh, false); });
+    b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(big ? 1 : 3);
+    b = benchmark::RegisterBenchmark(("fly/" + name + "/scratch").c_str(),
+                                     [mesh](benchmark::State& s) { bm_fly(s, mesh, true); });
+    b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+    b = benchmark::RegisterBenchmark(("pick/" + name).c_str(), [mesh](benchmark::State& s) { bm_pick(s, mesh); });
+    b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(big ? 1 : 3);
+    b = benchmark::RegisterBenchmark(("instance_create/" + name).c_str(),
+                                     [mesh](benchmark::State& s) { bm_instance_create(s, mesh); });
+    b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(big ? 2 : 5);
+  }
+}
+
+void run_report() {
+  std::printf("\nruntime report (single thread; times are thread CPU unless marked wall; frames=%u, "
+              "1920x1080, fov 60 deg, tau 1 px, hysteresis 0.25)\n",
+              g_frames);
+  for (const std::string& mesh : meshes()) {
+    const Model& m = model(mesh);
+    const rt::Hierarchy& h = *m.h;
+    std::printf("\nmodel %-14s faces %8u vertices %8u nodes %8u leaves %8u interior %8u wedges %8u stride %u "
+                "build %.2f s  file %llu B  mapped %s\n",
+                m.name.c_str(), m.mesh_faces, m.mesh_vertices, h.node_count(), h.leaf_count(), h.interior_count(),
+                h.wedge_count(), h.vertex_stride(), m.build_seconds, (unsigned long long)m.file_bytes,
+                h.mapped() ? "yes" : "no");
+
+    auto inst = new_instance(m);
+    SliderResult best;
+    for (int k = 0; k < 3; ++k) {
+      SliderResult s = slider_sweep(*inst);
+      if (k == 0 || s.cpu < best.cpu) best = s;
+    }
+    const double mops = best.ops / best.cpu / 1e6;
+    std::printf("(a) slider      ops %9llu  cpu %8.2f ms  wall %8.2f ms  refresh %6.2f ms  %6.3f Mops/s  "
+                "(best of 3; target 10: %.3fx %s)\n",
+                (unsigned long long)best.ops, 1e3 * best.cpu, 1e3 * best.wall, 1e3 * best.refresh_cpu, mops,
+                mops / 10.0, mops >= 10 ? "met" : "NOT met");
+
+    for (bool scratch : {false, true}) {
+      FlyResult r = fly(m, *inst, scratch, g_frames);
+      const double mean = r.mean(r.cpu_ms);
+      std::printf("(b) fly %-11s mean %7.3f ms  p99 %7.3f ms  (wall mean %7.3f p99 %7.3f)  faces %9.0f  "
+                  "vertices %9.0f  changes %8.1f  refused %6.1f /frame",
+                  scratch ? "scratch" : "incremental", mean, FlyResult::p99(r.cpu_ms), r.mean(r.wall_ms),
+                  FlyResult::p99(r.wall_ms), r.faces, r.vertices, r.changes, r.refused);
+      if (!scratch) std::printf("  (target 1 ms: %.3fx %s)", mean / 1.0, mean <= 1.0 ? "met" : "NOT met");
+      std::printf("\n");
+    }
+
+    const PickResult p = pick_run(m, 200000);
+    const double mrays = p.rays / p.cpu / 1e6;
+    std::printf("(c) pick        rays %8llu  hit %5.1f%%  %6.3f Mrays/s  embree update %7.3f ms at %.0f faces  "
+                "(target 5 Mrays/s: %.3fx %s)\n",
+                (unsigned long long)p.rays, 100.0 * double(p.hits) / double(p.rays), mrays, p.update_ms,
+                p.update_faces, mrays / 5.0, mrays >= 5 ? "met" : "NOT met");
+
+    const MemoryResult mem = memory_of(m);
+    // Active figures at the mean cut of the incremental fly-through.
+    FlyResult r = fly(m, *inst, false, std::min<uint32_t>(g_frames, 60));
+    const double shared = double(mem.mapped_arrays + mem.derived);
+    std::printf("(d) memory      shared %llu B (mapped arrays %llu + derived %llu) = %.1f B/node, %.1f B/leaf  "
+                "instance %llu B = %.1f B/node, %.1f B/original face; at %.0f active faces / %.0f active vertices: "
+                "%.1f B/active face, %.1f B/active vertex  (Hoppe 1998: 48 B/vertex + 60 B/active vertex)\n",
+                (unsigned long long)(mem.mapped_arrays + mem.derived), (unsigned long long)mem.mapped_arrays,
+                (unsigned long long)mem.derived, shared / h.node_count(), shared / h.leaf_count(),
+                (unsigned long long)mem.instance, double(mem.instance) / h.node_count(),
+                double(mem.instance) / h.face_count(), r.faces, r.vertices, double(mem.instance) / r.faces,
+                double(mem.instance) / r.vertices);
+    std::fflush(stdout);
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool timing = true, report = true;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--quick") == 0) {
+      g_quick = true;
+    } else if (std::strncmp(argv[i], "--frames=", 9) == 0) {
+      g_frames = uint32_t(std::max(10, std::atoi(argv[i] + 9)));
+    } else if (std::strcmp(argv[i], "--report-only") == 0) {
+      timing = false;
+    } else if (std::strcmp(argv[i], "--no-report") == 0) {
+      report = false;
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  argc = kept;
+  install_allocation_counting();
+  register_benchmarks();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  try {
+    if (timing) {
+      benchmark::ConsoleReporter reporter(isatty(fileno(stdout)) ? benchmark::ConsoleReporter::OO_ColorTabular
+                                                                 : benchmark::ConsoleReporter::OO_Tabular);
+      benchmark::RunSpecifiedBenchmarks(&reporter);
+    }
+    if (report) run_report();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "semisimp_bench_runtime: %s\n", e.what());
+    return 1;
+  }
+  benchmark::Shutdown();
+  return 0;
+}

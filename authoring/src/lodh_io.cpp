@@ -122,6 +122,11 @@ format::Asset to_asset(const Mesh& mesh, const Hierarchy& h, const LodhWriteOpti
 
 }  // namespace
 
+void make_lodh_asset(const Mesh& mesh, const Hierarchy& hierarchy, const LodhWriteOptions& options,
+                     format::Asset* out) {
+  *out = to_asset(mesh, hierarchy, options);
+}
+
 bool is_lodh_path(const std::string& path) {
   if (path.size() < 5) return false;
   std::string ext = path.substr(path.size() - 5);

@@ -16,13 +16,6 @@ namespace semisimp::bench {
 
 namespace {
 
-template <class IdT>
-std::vector<uint32_t> to_u32(const std::vector<IdT>& ids) {
-  std::vector<uint32_t> out(ids.size());
-  for (size_t i = 0; i < ids.size(); ++i) out[i] = ids[i].value;
-  return out;
-}
-
 template <class T>
 uint64_t bytes_of(const std::vector<T>& v) {
   return uint64_t(v.size()) * sizeof(T);
@@ -44,57 +37,7 @@ T read_le(const std::vector<uint8_t>& b, uint64_t at) {
 
 format::Asset make_asset(const Mesh& mesh, const Hierarchy& h) {
   format::Asset asset;
-  format::Mesh& m = asset.mesh;
-  m.positions = mesh.positions;
-  m.attributes = mesh.attributes;
-  m.wedge_vertex = to_u32(mesh.wedge_vertex);
-  m.wedges.normals = mesh.normals;
-  m.wedges.uv0 = mesh.uv0;
-  m.wedges.uv1 = mesh.uv1;
-  m.wedges.colors = mesh.colors;
-  m.wedges.joints = mesh.joints;
-  m.wedges.weights = mesh.weights;
-  m.corners = to_u32(mesh.corners);
-  m.face_material = to_u32(mesh.face_material);
-  for (const Material& mat : mesh.materials) {
-    format::Material f;
-    f.name = mat.name;
-    std::memcpy(f.base_color, mat.base_color, sizeof f.base_color);
-    f.metallic = mat.metallic;
-    f.roughness = mat.roughness;
-    f.double_sided = mat.double_sided;
-    f.texture_uri = mat.texture_uri;
-    f.texture_data = mat.texture_data;
-    f.texture_mime = mat.texture_mime;
-    f.texture_texcoord = mat.texture_texcoord;
-    m.materials.push_back(std::move(f));
-  }
-
-  format::Hierarchy& f = asset.hierarchy;
-  f.leaf_count = h.leaf_count;
-  f.node_count = h.node_count();
-  f.children = to_u32(h.children);
-  f.parent = to_u32(h.parent);
-  f.positions = h.position;
-  f.error_bound = h.error_bound;
-  f.qslim_error = h.qslim_error;
-  f.spheres = h.sphere;
-  f.cones = h.cone;
-  f.wedge_node = to_u32(h.wedge_node);
-  f.wedge_parent = to_u32(h.wedge_parent);
-  auto cut = [&](const auto& src, size_t k, auto& dst) {
-    if (!src.empty()) dst.assign(src.begin() + ptrdiff_t(h.leaf_wedge_count * k), src.end());
-  };
-  cut(h.normals, 3, f.interior_wedges.normals);
-  cut(h.uv0, 2, f.interior_wedges.uv0);
-  cut(h.uv1, 2, f.interior_wedges.uv1);
-  cut(h.colors, 4, f.interior_wedges.colors);
-  cut(h.joints, 4, f.interior_wedges.joints);
-  cut(h.weights, 4, f.interior_wedges.weights);
-  f.face_death = to_u32(h.face_death);
-  f.order = to_u32(h.order);
-  asset.metadata.source_name = mesh.source_path;
-  asset.metadata.tool_version = "semisimp 0.1.0";
+  make_lodh_asset(mesh, h, LodhWriteOptions{}, &asset);
   return asset;
 }
 

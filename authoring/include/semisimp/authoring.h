@@ -260,6 +260,9 @@ void export_lod_chain(const std::vector<Mesh>& lods, const std::vector<float>& s
 // ---------------------------------------------------------------------------------------
 
 struct Hierarchy;  // below
+namespace format {
+struct Asset;  // semisimp/format.h
+}
 
 struct LodhWriteOptions {
   /// Packed (zstd, coarse end first, quantized unless `exact`) or flat (exact raw arrays,
@@ -286,6 +289,12 @@ void write_lodh(const std::string& path, const Mesh& mesh, const Hierarchy& hier
 /// section/offset. `journal_json`, when not null, receives the stored edit journal.
 void read_lodh(const std::string& path, Mesh& mesh, Hierarchy& hierarchy,
                std::string* journal_json = nullptr);
+
+/// The format library's in-memory form of `mesh` + `hierarchy`, exactly what write_lodh
+/// encodes (the same arrays relabelled; quadrics only with options.store_quadrics). For
+/// tools that inspect or vary what goes into a file (bench/bench_format.cpp).
+void make_lodh_asset(const Mesh& mesh, const Hierarchy& hierarchy, const LodhWriteOptions& options,
+                     format::Asset* out);
 
 /// True when `path` ends in .lodh (case-insensitive).
 bool is_lodh_path(const std::string& path);

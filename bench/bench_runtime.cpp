@@ -10,8 +10,9 @@
 //      select(camera, τ = 1 px) + refresh(). "incremental" keeps the cut from frame to frame;
 //      "scratch" rebuilds it every frame in the same run (set_lod_position(roots), then
 //      select). Per-frame times are taken inside the loop; mean and p99 are reported.
-//  (c) pick: rays per second against the cut of the middle frame of the fly-through, and the
-//      Embree scene update (first pick after a cut change, minus one ray) over 20 frames.
+//  (c) pick: rays per second against the cut of the middle frame of the fly-through (one
+//      pick() per ray, and pick_many in batches of 1024), and the Embree scene update
+//      (first pick after a cut change, minus one ray) over 20 frames.
 //  (d) memory: bytes per node of the shared hierarchy (mapped arrays + derived arrays) and of
 //      one Instance (allocation counter around Instance::create) per node, per active face
 //      and per active vertex, against Hoppe 1998 (48 B per vertex + 60 B per active vertex).
@@ -271,7 +272,9 @@ void bm_fly(benchmark::State& state, const std::string& mesh, bool scratch) {
 
 struct PickResult {
   uint64_t rays = 0, hits = 0;
-  double cpu = 0;               // for `rays` rays, scene up to date
+  double cpu = 0;               // for `rays` rays, scene up to date, one pick() each
+  double cpu_many = 0;          // the same rays through pick_many (batches of 1024)
+  uint64_t hits_many = 0;
   double update_ms = 0;         // mean over frames: first pick after a cut change minus one ray
   double update_faces = 0;      // mean faces of those cuts
 };
@@ -306,6 +309,17 @@ PickResult pick_run(const Model& m, uint32_t rays) {
   }
   r.cpu = thread_cpu() - c0;
   r.rays = rays;
+  {
+    constexpr uint32_t kBatch = 1024;
+    std::vector<rt::PickHit> hits(kBatch);
+    const double c1 = thread_cpu();
+    for (uint32_t b = 0; b < rays; b += kBatch) {
+      const uint32_t n = std::min(kBatch, rays - b);
+      (void)inst->pick_many(o.data(), 0, &d[3 * size_t(b)], n, 1e30f, hits.data());
+      for (uint32_t i = 0; i < n; ++i) r.hits_many += hits[i].hit;
+    }
+    r.cpu_many = thread_cpu() - c1;
+  }
   const double per_ray = r.cpu / rays;
   // Scene update: the cut changes (next frames of the path), then one pick.
   const uint32_t updates = 20;
@@ -445,10 +459,12 @@ void run_report() {
 
     const PickResult p = pick_run(m, 200000);
     const double mrays = p.rays / p.cpu / 1e6;
-    std::printf("(c) pick        rays %8llu  hit %5.1f%%  %6.3f Mrays/s  embree update %7.3f ms at %.0f faces  "
-                "(target 5 Mrays/s: %.3fx %s)\n",
-                (unsigned long long)p.rays, 100.0 * double(p.hits) / double(p.rays), mrays, p.update_ms,
-                p.update_faces, mrays / 5.0, mrays >= 5 ? "met" : "NOT met");
+    const double mrays_many = p.rays / p.cpu_many / 1e6;
+    std::printf("(c) pick        rays %8llu  hit %5.1f%%  pick %6.3f Mrays/s  pick_many %6.3f Mrays/s (hit %5.1f%%)  "
+                "embree update %7.3f ms at %.0f faces  (target 5 Mrays/s: %.3fx %s)\n",
+                (unsigned long long)p.rays, 100.0 * double(p.hits) / double(p.rays), mrays, mrays_many,
+                100.0 * double(p.hits_many) / double(p.rays), p.update_ms, p.update_faces,
+                std::max(mrays, mrays_many) / 5.0, std::max(mrays, mrays_many) >= 5 ? "met" : "NOT met");
 
     const MemoryResult mem = memory_of(m);
     // Active figures at the mean cut of the incremental fly-through.

@@ -3,14 +3,25 @@
 // The scene is one triangle geometry whose vertex and index buffers are the instance's own
 // render buffers, shared (Embree reads them in place: the vertex buffer's stride is the
 // render stride and it keeps one spare vertex, so Embree's 16-byte reads of the last
-// vertex stay inside it). It is rebuilt lazily: the first pick after a split or collapse
-// commits it again (O(faces)); picks on an unchanged cut cost one traversal. The ray is
-// taken to model space with the inverse of the instance's transform, which keeps t.
+// vertex stay inside it). Scene and geometry live as long as the instance's picker. The
+// first pick after a split or collapse updates them in place: the shared buffers are
+// re-declared only when their item count (or address) changed, otherwise marked with
+// rtcUpdateGeometryBuffer, then geometry and scene are committed again. The scene is
+// RTC_SCENE_FLAG_DYNAMIC with RTC_BUILD_QUALITY_LOW (Embree's fast morton builder): on the
+// bunny its update measured 3-5x cheaper than RTC_BUILD_QUALITY_MEDIUM (1.7 against 5.9-8.2
+// ms at 13.7k faces) for about 15-25 % slower rays, so LOW wins below roughly 40k rays per
+// cut change (see bench/RESULTS.md). Refit (RTC_BUILD_QUALITY_REFIT) is not used: it needs
+// an unchanged topology, and every cut change replaces faces (positions never change alone;
+// geomorphs are a separate buffer). The ray is taken to model space with the inverse of the instance's
+// transform, which keeps t.
 #include <embree3/rtcore.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <new>
+#include <vector>
 
 #include "internal.h"
 
@@ -20,6 +31,11 @@ namespace {
 struct Picker {
   RTCDevice device = nullptr;
   RTCScene scene = nullptr;
+  RTCGeometry geom = nullptr;  // owned by the scene
+  const void* vptr = nullptr;  // shared buffers as last declared to Embree
+  const void* iptr = nullptr;
+  uint32_t vcount = 0, fcount = 0;
+  std::vector<RTCRayHit> batch;  // pick_many scratch
   ~Picker() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
@@ -41,6 +57,89 @@ bool invert_affine(const float m[16], double inv[12]) {
   return true;
 }
 
+// Brings the picker's scene up to the current cut; nullptr with *status set on failure.
+Picker* up_to_date(InstanceData& s, Status* status) {
+  if (!s.picker) {
+    auto p = std::make_shared<Picker>();
+    p->device = rtcNewDevice("threads=1");
+    if (!p->device) {
+      *status = Status(ErrorCode::kInternal, "pick: rtcNewDevice failed");
+      return nullptr;
+    }
+    s.picker = p;
+  }
+  Picker& p = *static_cast<Picker*>(s.picker.get());
+  const uint64_t version = s.counters.splits + s.counters.collapses;
+  if (p.scene && s.picker_version == version) return &p;
+  if (!p.scene) {
+    p.scene = rtcNewScene(p.device);
+    rtcSetSceneFlags(p.scene, RTC_SCENE_FLAG_DYNAMIC);
+    rtcSetSceneBuildQuality(p.scene, RTC_BUILD_QUALITY_LOW);
+    p.geom = rtcNewGeometry(p.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetGeometryBuildQuality(p.geom, RTC_BUILD_QUALITY_LOW);
+    rtcAttachGeometry(p.scene, p.geom);
+    rtcReleaseGeometry(p.geom);  // the scene holds it
+    p.vptr = p.iptr = nullptr;
+    p.vcount = p.fcount = 0;
+  }
+  if (p.vptr != s.vertices.data() || p.vcount != s.vertex_count) {
+    rtcSetSharedGeometryBuffer(p.geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s.vertices.data(), 0,
+                               sizeof(float) * s.h->stride, s.vertex_count);
+    p.vptr = s.vertices.data();
+    p.vcount = s.vertex_count;
+  } else {
+    rtcUpdateGeometryBuffer(p.geom, RTC_BUFFER_TYPE_VERTEX, 0);
+  }
+  if (p.iptr != s.indices.data() || p.fcount != s.face_count) {
+    rtcSetSharedGeometryBuffer(p.geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, s.indices.data(), 0,
+                               3 * sizeof(uint32_t), s.face_count);
+    p.iptr = s.indices.data();
+    p.fcount = s.face_count;
+  } else {
+    rtcUpdateGeometryBuffer(p.geom, RTC_BUFFER_TYPE_INDEX, 0);
+  }
+  rtcCommitGeometry(p.geom);
+  rtcCommitScene(p.scene);
+  if (rtcGetDeviceError(p.device) != RTC_ERROR_NONE) {
+    rtcReleaseScene(p.scene);
+    p.scene = nullptr;
+    p.geom = nullptr;
+    *status = Status(ErrorCode::kInternal, "pick: Embree could not build the scene");
+    return nullptr;
+  }
+  s.picker_version = version;
+  return &p;
+}
+
+void to_model(const double inv[12], const float origin[3], const float direction[3], float t_max, RTCRayHit* rh) {
+  float o[3], d[3];
+  for (int r = 0; r < 3; ++r) {
+    o[r] = float(inv[3 * r] * origin[0] + inv[3 * r + 1] * origin[1] + inv[3 * r + 2] * origin[2] + inv[9 + r]);
+    d[r] = float(inv[3 * r] * direction[0] + inv[3 * r + 1] * direction[1] + inv[3 * r + 2] * direction[2]);
+  }
+  rh->ray.org_x = o[0], rh->ray.org_y = o[1], rh->ray.org_z = o[2];
+  rh->ray.dir_x = d[0], rh->ray.dir_y = d[1], rh->ray.dir_z = d[2];
+  rh->ray.tnear = 0;
+  rh->ray.tfar = t_max;
+  rh->ray.time = 0;
+  rh->ray.mask = ~0u;
+  rh->ray.id = 0;
+  rh->ray.flags = 0;
+  rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+}
+
+void to_hit(const InstanceData& s, const RTCRayHit& rh, PickHit* hit) {
+  *hit = PickHit{};
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return;
+  hit->hit = true;
+  hit->face_slot = rh.hit.primID;
+  hit->face = s.slot_face[rh.hit.primID];
+  hit->t = rh.ray.tfar;
+  hit->u = rh.hit.u;
+  hit->v = rh.hit.v;
+}
+
 }  // namespace
 
 Status Instance::pick(const float origin[3], const float direction[3], float t_max, PickHit* hit) noexcept {
@@ -51,61 +150,53 @@ Status Instance::pick(const float origin[3], const float direction[3], float t_m
   if (!invert_affine(s.model, inv)) return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
   if (s.face_count == 0) return Status();
   try {
-    if (!s.picker) {
-      auto p = std::make_shared<Picker>();
-      p->device = rtcNewDevice("threads=1");
-      if (!p->device) return Status(ErrorCode::kInternal, "pick: rtcNewDevice failed");
-      s.picker = p;
-    }
-    Picker& p = *static_cast<Picker*>(s.picker.get());
-    const uint64_t version = s.counters.splits + s.counters.collapses;
-    if (!p.scene || s.picker_version != version) {
-      if (p.scene) rtcReleaseScene(p.scene);
-      p.scene = rtcNewScene(p.device);
-      RTCGeometry g = rtcNewGeometry(p.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-      rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s.vertices.data(), 0,
-                                 sizeof(float) * s.h->stride, s.vertex_count);
-      rtcSetSharedGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, s.indices.data(), 0,
-                                 3 * sizeof(uint32_t), s.face_count);
-      rtcCommitGeometry(g);
-      rtcAttachGeometry(p.scene, g);
-      rtcReleaseGeometry(g);
-      rtcCommitScene(p.scene);
-      if (rtcGetDeviceError(p.device) != RTC_ERROR_NONE) {
-        rtcReleaseScene(p.scene);
-        p.scene = nullptr;
-        return Status(ErrorCode::kInternal, "pick: Embree could not build the scene");
-      }
-      s.picker_version = version;
-    }
+    Status st;
+    Picker* p = up_to_date(s, &st);
+    if (!p) return st;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    RTCRayHit rh{};
-    float o[3], d[3];
-    for (int r = 0; r < 3; ++r) {
-      o[r] = float(inv[3 * r] * origin[0] + inv[3 * r + 1] * origin[1] + inv[3 * r + 2] * origin[2] + inv[9 + r]);
-      d[r] = float(inv[3 * r] * direction[0] + inv[3 * r + 1] * direction[1] + inv[3 * r + 2] * direction[2]);
-    }
-    rh.ray.org_x = o[0], rh.ray.org_y = o[1], rh.ray.org_z = o[2];
-    rh.ray.dir_x = d[0], rh.ray.dir_y = d[1], rh.ray.dir_z = d[2];
-    rh.ray.tnear = 0;
-    rh.ray.tfar = t_max;
-    rh.ray.mask = ~0u;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(p.scene, &ctx, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return Status();
-    hit->hit = true;
-    hit->face_slot = rh.hit.primID;
-    hit->face = s.slot_face[rh.hit.primID];
-    hit->t = rh.ray.tfar;
-    hit->u = rh.hit.u;
-    hit->v = rh.hit.v;
+    RTCRayHit rh;
+    to_model(inv, origin, direction, t_max, &rh);
+    rtcIntersect1(p->scene, &ctx, &rh);
+    to_hit(s, rh, hit);
     return Status();
   } catch (const std::bad_alloc&) {
     return Status(ErrorCode::kOutOfMemory, "pick: out of memory");
   } catch (...) {
     return Status(ErrorCode::kInternal, "pick: unexpected exception");
+  }
+}
+
+Status Instance::pick_many(const float* origins, size_t origin_stride, const float* directions, size_t count,
+                           float t_max, PickHit* hits) noexcept {
+  if (count == 0) return Status();
+  if (!origins || !directions || !hits) return Status(ErrorCode::kInvalidArgument, "pick_many: null argument");
+  for (size_t i = 0; i < count; ++i) hits[i] = PickHit{};
+  InstanceData& s = *d_;
+  double inv[12];
+  if (!invert_affine(s.model, inv))
+    return Status(ErrorCode::kInvalidArgument, "pick_many: the transform is singular");
+  if (s.face_count == 0) return Status();
+  try {
+    Status st;
+    Picker* p = up_to_date(s, &st);
+    if (!p) return st;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    constexpr size_t kChunk = 1024;
+    p->batch.resize(std::min(count, kChunk));
+    for (size_t b = 0; b < count; b += kChunk) {
+      const size_t n = std::min(kChunk, count - b);
+      for (size_t i = 0; i < n; ++i)
+        to_model(inv, origins + 3 * origin_stride * (b + i), directions + 3 * (b + i), t_max, &p->batch[i]);
+      rtcIntersect1M(p->scene, &ctx, p->batch.data(), unsigned(n), sizeof(RTCRayHit));
+      for (size_t i = 0; i < n; ++i) to_hit(s, p->batch[i], &hits[b + i]);
+    }
+    return Status();
+  } catch (const std::bad_alloc&) {
+    return Status(ErrorCode::kOutOfMemory, "pick_many: out of memory");
+  } catch (...) {
+    return Status(ErrorCode::kInternal, "pick_many: unexpected exception");
   }
 }
 

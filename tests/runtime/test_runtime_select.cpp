@@ -204,6 +204,40 @@ TEST(RuntimePick, MatchesBruteForceOnTheCurrentCut) {
   EXPECT_EQ(inst->pick(o, d, 1, &hit).code(), rt::ErrorCode::kInvalidArgument);
 }
 
+TEST(RuntimePick, ManyEqualsOneAtATime) {
+  const Built& b = built("spot.obj");
+  auto inst = make(b);
+  inst->set_lod_position(b.rh->interior_count() / 3);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1, 1);
+  // More rays than one internal chunk, half from one shared eye (origin_stride 0).
+  const size_t n = 2500;
+  std::vector<float> origins(3 * n), targets(3 * n), directions(3 * n);
+  for (size_t i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      origins[3 * i + k] = b.center[k] + 3 * b.radius * u(rng);
+      targets[3 * i + k] = b.center[k] + 0.5f * b.radius * u(rng);
+    }
+  for (size_t stride : {size_t(1), size_t(0)}) {  // one origin per ray, one shared
+    for (size_t i = 0; i < 3 * n; ++i) directions[i] = targets[i] - origins[stride * i + (stride ? 0 : i % 3)];
+    std::vector<rt::PickHit> many(n);
+    ASSERT_TRUE(inst->pick_many(origins.data(), stride, directions.data(), n, 1e30f, many.data()).ok());
+    uint32_t hits = 0;
+    for (size_t i = 0; i < n; ++i) {
+      rt::PickHit one;
+      ASSERT_TRUE(inst->pick(&origins[3 * stride * i], &directions[3 * i], 1e30f, &one).ok());
+      ASSERT_EQ(one.hit, many[i].hit) << i;
+      if (!one.hit) continue;
+      ++hits;
+      EXPECT_EQ(one.face, many[i].face) << i;
+      EXPECT_EQ(one.t, many[i].t) << i;
+      // The cut node under the hit: the vertex of the nearest corner.
+      EXPECT_LT(inst->vertex_nodes()[inst->indices()[3 * many[i].face_slot]], b.rh->node_count());
+    }
+    EXPECT_GT(hits, n / 10) << "stride " << stride;
+  }
+}
+
 TEST(RuntimeBudget, RespectsTheBudgetAndUsesIt) {
   const Built& b = built("spot.obj");
   auto inst = make(b);

@@ -321,10 +321,18 @@ class Instance {
   std::span<const float> geomorph(const Camera& camera, const SelectOptions& options = {}) noexcept;
 
   /// Casts a world-space ray (origin + t · direction, t in [0, t_max]) against the current
-  /// cut with Embree. The first call after the cut changed rebuilds the instance's Embree
-  /// scene over its own buffers (shared, not copied: O(faces)); the first call also creates
-  /// an Embree device for this instance. Returns kOutOfMemory / kInternal if Embree fails.
+  /// cut with Embree. The first call after the cut changed updates the instance's Embree
+  /// scene in place over its own buffers (shared, not copied; dynamic scene, low-quality
+  /// rebuild: O(faces)); the first call also creates an Embree device and scene for this
+  /// instance. Returns kOutOfMemory / kInternal if Embree fails.
   Status pick(const float origin[3], const float direction[3], float t_max, PickHit* hit) noexcept;
+
+  /// pick() for `count` rays at once (Embree ray streams, rtcIntersect1M): ray i has
+  /// direction directions[3i..3i+2] and origin origins[3·origin_stride·i ..]: origin_stride
+  /// 1 for one origin per ray, 0 for one origin shared by all (e.g. the eye). hits[i]
+  /// receives ray i's result, as pick() would give it. Usually a little cheaper per ray.
+  Status pick_many(const float* origins, size_t origin_stride, const float* directions, size_t count,
+                   float t_max, PickHit* hits) noexcept;
 
   Counters counters() const noexcept;
 

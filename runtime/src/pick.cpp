@@ -142,40 +142,22 @@ void to_hit(const InstanceData& s, const RTCRayHit& rh, PickHit* hit) {
 
 }  // namespace
 
+// One ray is a stream of one: a single code path keeps the transform, the scene update
+// and the hit conversion in one place.
 Status Instance::pick(const float origin[3], const float direction[3], float t_max, PickHit* hit) noexcept {
   if (!origin || !direction || !hit) return Status(ErrorCode::kInvalidArgument, "pick: null argument");
-  *hit = PickHit{};
-  InstanceData& s = *d_;
-  double inv[12];
-  if (!invert_affine(s.model, inv)) return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
-  if (s.face_count == 0) return Status();
-  try {
-    Status st;
-    Picker* p = up_to_date(s, &st);
-    if (!p) return st;
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh;
-    to_model(inv, origin, direction, t_max, &rh);
-    rtcIntersect1(p->scene, &ctx, &rh);
-    to_hit(s, rh, hit);
-    return Status();
-  } catch (const std::bad_alloc&) {
-    return Status(ErrorCode::kOutOfMemory, "pick: out of memory");
-  } catch (...) {
-    return Status(ErrorCode::kInternal, "pick: unexpected exception");
-  }
+  return pick_many(origin, 0, direction, 1, t_max, hit);
 }
 
 Status Instance::pick_many(const float* origins, size_t origin_stride, const float* directions, size_t count,
                            float t_max, PickHit* hits) noexcept {
   if (count == 0) return Status();
-  if (!origins || !directions || !hits) return Status(ErrorCode::kInvalidArgument, "pick_many: null argument");
+  if (!origins || !directions || !hits) return Status(ErrorCode::kInvalidArgument, "pick: null argument");
   for (size_t i = 0; i < count; ++i) hits[i] = PickHit{};
   InstanceData& s = *d_;
   double inv[12];
   if (!invert_affine(s.model, inv))
-    return Status(ErrorCode::kInvalidArgument, "pick_many: the transform is singular");
+    return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
   if (s.face_count == 0) return Status();
   try {
     Status st;
@@ -194,9 +176,9 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
     }
     return Status();
   } catch (const std::bad_alloc&) {
-    return Status(ErrorCode::kOutOfMemory, "pick_many: out of memory");
+    return Status(ErrorCode::kOutOfMemory, "pick: out of memory");
   } catch (...) {
-    return Status(ErrorCode::kInternal, "pick_many: unexpected exception");
+    return Status(ErrorCode::kInternal, "pick: unexpected exception");
   }
 }
 

@@ -60,7 +60,7 @@ Input load_input(const Globals& g, const std::string& path) {
   in.path = path;
   if (is_lodh_path(path)) {
     Hierarchy h;
-    read_lodh(path, in.mesh, h);
+    read_lodh(path, in.mesh, h, &in.journal);
     in.hierarchy = std::move(h);
   } else {
     in.mesh = load_mesh(g, path);

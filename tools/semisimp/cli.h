@@ -31,6 +31,7 @@ void add_simplify_command(CLI::App& app, Globals& g, Action& action);
 void add_lods_command(CLI::App& app, Globals& g, Action& action);
 void add_build_command(CLI::App& app, Globals& g, Action& action);
 void add_render_command(CLI::App& app, Globals& g, Action& action);
+void add_edit_command(CLI::App& app, Globals& g, Action& action);
 
 /// A progress bar on stderr: drawn only when stderr is a terminal and not --quiet.
 /// Returns an empty ProgressFn when disabled, so libraries skip reporting entirely.
@@ -56,6 +57,7 @@ struct Input {
   std::string path;
   Mesh mesh;                           ///< the original mesh (a .lodh file's leaves)
   std::optional<Hierarchy> hierarchy;  ///< set for .lodh inputs, or once built
+  std::string journal;                 ///< a .lodh file's edit journal ("" for none)
 };
 /// Reads a mesh (any import format) or a .lodh file.
 Input load_input(const Globals& g, const std::string& path);

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   add_lods_command(app, g, action);
   add_build_command(app, g, action);
   add_render_command(app, g, action);
+  add_edit_command(app, g, action);
 
   try {
     app.parse(argc, argv);

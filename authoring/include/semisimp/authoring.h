@@ -24,8 +24,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace semisimp {
@@ -276,6 +278,10 @@ struct LodhWriteOptions {
   bool store_quadrics = false;
   std::string build_options_json;  ///< recorded in the file's metadata
   std::string journal_json;        ///< the edit journal, empty for none
+  /// Let the writer renumber vertices, nodes, wedges and faces in streaming order
+  /// (format::EncodeOptions::renumber): a much smaller, faster-loading packed file whose
+  /// mesh and hierarchy are the same up to that permutation of ids. Refused with a journal.
+  bool renumber = false;
 };
 
 /// Writes `mesh` (the hierarchy's source) and `hierarchy` to `path` as .lodh, atomically.
@@ -508,5 +514,146 @@ Mesh extract_cut(const Hierarchy& h, const Mesh& source, const AppliedSet& appli
 /// extract_cut at LOD position k of h.order (k clamped to the order's length).
 Mesh extract_cut_at_position(const Hierarchy& h, const Mesh& source, uint32_t k,
                              CutMapping* mapping = nullptr);
+
+
+// ---------------------------------------------------------------------------------------
+// Edit sessions: order manipulation (edit_*.cpp), Li & Watson §5.2
+// ---------------------------------------------------------------------------------------
+// An EditSession owns a mesh, its hierarchy (whose `order` is the session's current order
+// list), a LOD position, an undo/redo history and the journal. Every edit is a permutation
+// of one window of the order list that keeps the partial order (each node after both of
+// its children), so face counts change only inside the window; an edit costs O(window +
+// selection), never O(model). Positions follow the vocabulary: LOD position k applies the
+// first k collapses, order[k-1] is the last applied one. docs/edit-script.md describes the
+// script and journal format; the same JSON is what `semisimp edit --script` reads, what
+// journal_json() writes and what a .lodh file stores.
+
+/// A place on the LOD axis as a user or an edit script names it: a LOD position of the
+/// session's current order, or a face count.
+struct LodTarget {
+  enum Kind : uint32_t { kPosition, kFaces };
+  Kind kind = kPosition;
+  uint32_t value = 0;
+  static LodTarget position(uint32_t k) { return {kPosition, k}; }
+  static LodTarget faces(uint32_t n) { return {kFaces, n}; }
+};
+
+/// What a region (sphere, box, material) selects among the nodes of the current cut,
+/// matching the paper's "a single vertex, a series of edges, or a patch".
+enum class SelectMode : uint32_t {
+  kVertices,  ///< cut nodes whose position lies in the region
+  kEdges,     ///< both ends of every edge of the cut whose two end positions lie in the region
+  kPatches,   ///< cut nodes whose patch has an original vertex (leaf) in the region
+};
+
+/// An order-manipulating edit session. Not copyable; movable. Not thread-safe.
+class EditSession {
+ public:
+  /// Takes the mesh and its hierarchy (h.order is the starting order, which may already be
+  /// edited). `prior_journal_json` is the journal of the edits that produced h.order (as
+  /// stored in a .lodh), kept at the head of journal_json(); those edits cannot be undone.
+  /// The position starts at 0 (all leaves). Throws Error{kInvalidData} when the pair is
+  /// inconsistent or the prior journal is not an edit script.
+  EditSession(Mesh mesh, Hierarchy hierarchy, const std::string& prior_journal_json = "");
+  ~EditSession();
+  EditSession(EditSession&&) noexcept;
+  EditSession& operator=(EditSession&&) noexcept;
+
+  const Mesh& mesh() const;
+  /// The hierarchy; hierarchy().order is the current order list.
+  const Hierarchy& hierarchy() const;
+
+  // --- LOD positions -------------------------------------------------------------------
+  uint32_t position() const;
+  uint32_t max_position() const;                ///< = order size
+  void set_position(uint32_t k);                ///< clamped to [0, max_position()]; not an edit
+  uint32_t face_count() const;                  ///< faces of the cut at position()
+  uint32_t face_count_at(uint32_t k) const;     ///< O(1): kept up to date by every edit
+  /// The LOD position a target names: a position as is (clamped), a face count as the
+  /// smallest position whose cut has at most that many faces (max_position() if none).
+  uint32_t resolve(LodTarget target) const;
+  /// The index of interior node n in the order list (O(1)); ~0u for leaves.
+  uint32_t order_index(NodeId n) const;
+  bool is_applied(NodeId n) const;     ///< leaves always; interior: order_index < position()
+  bool is_cut_node(NodeId n) const;    ///< applied, and its parent (if any) is not
+  NodeId cut_node_of(VertexId leaf) const;  ///< the cut node whose patch holds the leaf
+  std::vector<NodeId> cut_nodes() const;    ///< ascending ids, O(nodes)
+  AppliedSet applied() const;               ///< for extract_cut, O(nodes)
+
+  // --- Selection (of cut nodes at position(); results ascending, without repeats) ------
+  /// Checks that every node is a cut node; throws Error{kInvalidArgument} naming the first
+  /// that is not.
+  std::vector<NodeId> select_nodes(const std::vector<NodeId>& nodes) const;
+  /// The cut nodes holding these original vertices.
+  std::vector<NodeId> select_vertices(const std::vector<VertexId>& leaves) const;
+  /// Both ends of each given edge, which must be edges of the current cut (a face of the
+  /// cut has both ends as corners); throws Error{kInvalidArgument} otherwise.
+  std::vector<NodeId> select_edges(const std::vector<std::pair<NodeId, NodeId>>& edges) const;
+  std::vector<NodeId> select_sphere(const float center[3], float radius, SelectMode mode) const;
+  std::vector<NodeId> select_box(const float lo[3], const float hi[3], SelectMode mode) const;
+  /// Cut nodes at corners of faces of material m: faces of the current cut for kVertices and
+  /// kEdges, original faces (patches) for kPatches.
+  std::vector<NodeId> select_material(MaterialId m, SelectMode mode) const;
+
+  // --- Edits (each undoable and journaled; each throws Error{kInvalidArgument} naming the
+  // --- offending node or target and leaves the session unchanged) -----------------------
+  /// Li & Watson §5.2 reordering of interior node n to order index `index`. Later (refining
+  /// reordering): n lands at `index` and its ancestors met on the way move right after it,
+  /// in their order. Earlier (simplifying reordering): n lands at `index` and its
+  /// descendants met on the way move right before it. Other entries keep their relative
+  /// order. Returns n's new index (clamped when the list ends first). The position stays.
+  uint32_t reorder(NodeId n, uint32_t index);
+  /// Local refinement at position(): each given cut node (interior) is replaced in the
+  /// cut by its children. Its collapse moves to the end of the applied prefix and the
+  /// position drops by one per node, so the rest of the cut stays as it is. Leaves (which
+  /// have no children) are skipped; with nothing left to refine nothing happens.
+  void refine_locally(const std::vector<NodeId>& cut_nodes);
+  /// Local simplification at position(): each given cut node is replaced by its parent.
+  /// The parents' collapses, and those of any of their descendants not yet applied (the
+  /// unselected siblings' subtrees), move to the start of the unapplied suffix, in their
+  /// order; the position grows by their number. Roots are skipped.
+  void simplify_locally(const std::vector<NodeId>& cut_nodes);
+  /// Feature preservation: `nodes`, cut nodes at position `at`, stay visible down to
+  /// `to` (coarser than `at`). From `at` on, collapses are applied in order except the
+  /// ancestors of `nodes`, which are deferred, until the cut has at most to's face count
+  /// (to's face count in the order before the edit when `to` is a position). The deferred
+  /// ancestors follow, then the rest. The position becomes the new cut's.
+  void preserve(const std::vector<NodeId>& nodes, uint32_t at, LodTarget to);
+  /// Feature elimination: `nodes`, cut nodes at position `at`, become visible up to `to`
+  /// (finer than `at`). Going back from `at`, collapses are un-applied in reverse order
+  /// except the descendants of `nodes`, which stay applied, until the cut has at least
+  /// to's face count. The position becomes the new cut's.
+  void eliminate(const std::vector<NodeId>& nodes, uint32_t at, LodTarget to);
+
+  // --- History -------------------------------------------------------------------------
+  bool undo();  ///< false when nothing to undo; restores order and position exactly
+  bool redo();  ///< false when nothing to redo
+  size_t undo_depth() const;
+  size_t redo_depth() const;
+
+  /// The journal: the prior journal's edits then this session's (undone ones excluded),
+  /// as an edit script (docs/edit-script.md) with every selection resolved to node ids and
+  /// every target to a face count or index, so that replaying it on the same hierarchy
+  /// with the order it started from gives the same order list bit for bit.
+  std::string journal_json() const;
+  /// Applies an edit script (docs/edit-script.md). Each edit is applied, journaled and
+  /// undoable on its own. Throws Error naming `what` and the edit ("EDITS.json: edits[3]:
+  /// node 17 is not in the cut at position 120"); edits before the bad one stay applied.
+  void apply_script(const std::string& json_text, const std::string& what = "edit script");
+
+  /// Verifies the session's invariants (the order list keeps the partial order, indices
+  /// and face counts agree with it). "" when they hold, else the first violation. Debug
+  /// builds run it after every edit and abort on a violation.
+  std::string check() const;
+
+  struct Impl;  ///< the session's state (internal; authoring/src/edit_internal.h)
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The automatic order list of a built hierarchy: its interior nodes in id order, which is
+/// the order the builder collapsed them. Replaying a journal starts from this order.
+std::vector<NodeId> automatic_order(const Hierarchy& h);
 
 }  // namespace semisimp

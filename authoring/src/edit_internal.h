@@ -1,0 +1,70 @@
+// Internal state of an EditSession, shared by edit_session.cpp (positions, history,
+// invariants), edit_order.cpp (the §5.2 reorderings), edit_select.cpp (selection) and
+// edit_script.cpp (edit scripts and the journal).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "semisimp/authoring.h"
+
+namespace semisimp {
+
+/// One edit as the history keeps it: the window of the order list it permuted, before and
+/// after, the positions around it, and its journal record (an edit-script entry with the
+/// selection resolved to nodes).
+struct EditChange {
+  uint32_t start = 0;
+  std::vector<NodeId> before, after;
+  uint32_t position_before = 0, position_after = 0;
+  nlohmann::json record;
+};
+
+struct EditSession::Impl {
+  Mesh mesh;
+  Hierarchy h;
+  std::vector<uint32_t> index;   // per node: its index in h.order; ~0u for leaves
+  std::vector<uint32_t> counts;  // face count at every LOD position (order size + 1)
+  uint32_t position = 0;
+  std::vector<EditChange> undo, redo;
+  nlohmann::json prior = nlohmann::json::array();  // edits of the prior journal
+
+  // Scratch marks, one per node, reset in O(1) by bumping the epoch.
+  mutable std::vector<uint32_t> stamp;
+  mutable uint32_t epoch = 0;
+  uint32_t new_epoch() const {
+    if (++epoch == 0) {
+      std::fill(stamp.begin(), stamp.end(), 0u);
+      epoch = 1;
+    }
+    return epoch;
+  }
+
+  uint32_t L() const { return h.leaf_count; }
+  uint32_t size() const { return uint32_t(h.order.size()); }
+  bool applied(uint32_t n, uint32_t k) const { return n < h.leaf_count || index[n] < k; }
+  bool cut_node(uint32_t n, uint32_t k) const {
+    if (!applied(n, k)) return false;
+    uint32_t p = h.parent[n].value;
+    return p == ~0u || !applied(p, k);
+  }
+  NodeId child(uint32_t n, int k) const { return h.children[2 * size_t(n) + k]; }
+
+  /// Per node: its cut node at position k (nodes above the cut map to themselves' ~0u).
+  std::vector<uint32_t> cut_map(uint32_t k) const;
+  /// Throws Error{kInvalidArgument} unless every node is a cut node at position k.
+  void require_cut_nodes(const std::vector<NodeId>& nodes, uint32_t k, const char* op) const;
+
+  /// Replaces h.order[start, start + after.size()) by `after` (a permutation of it that
+  /// keeps the partial order), sets the position, records the change for undo and the
+  /// journal, and clears the redo history.
+  void commit(uint32_t start, std::vector<NodeId> after, uint32_t new_position, nlohmann::json record);
+  /// Writes a window into the order list and updates indices and face counts there.
+  void write_window(uint32_t start, const std::vector<NodeId>& window);
+  void debug_check() const;
+};
+
+std::string check_session(const EditSession::Impl& s);
+
+}  // namespace semisimp

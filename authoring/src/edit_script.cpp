@@ -174,7 +174,9 @@ void EditSession::apply_script(const std::string& text, const std::string& what)
     } catch (const ScriptError& err) {
       throw Error(ErrorCode::kInvalidData, where + err.message);
     } catch (const Error& err) {
-      throw Error(err.code(), where + err.what());
+      // An argument the script gives is the script's (the input's) fault, not the caller's.
+      ErrorCode code = err.code() == ErrorCode::kInvalidArgument ? ErrorCode::kInvalidData : err.code();
+      throw Error(code, where + err.what());
     }
   }
 }

@@ -638,7 +638,9 @@ class EditSession {
   std::string journal_json() const;
   /// Applies an edit script (docs/edit-script.md). Each edit is applied, journaled and
   /// undoable on its own. Throws Error naming `what` and the edit ("EDITS.json: edits[3]:
-  /// node 17 is not in the cut at position 120"); edits before the bad one stay applied.
+  /// select: node 17 is not in the cut at position 120"): kMalformed for text that is not
+  /// JSON, kUnsupported for a newer script version, kInvalidData for anything else wrong in
+  /// the script. Edits before the bad one stay applied (undo them to roll back).
   void apply_script(const std::string& json_text, const std::string& what = "edit script");
 
   /// Verifies the session's invariants (the order list keeps the partial order, indices

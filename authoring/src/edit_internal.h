@@ -15,9 +15,15 @@ namespace semisimp {
 /// after, the positions around it, and its journal record (an edit-script entry with the
 /// selection resolved to nodes).
 struct EditChange {
+  // Order edits: the window [start, start + after.size()).
   uint32_t start = 0;
   std::vector<NodeId> before, after;
   uint32_t position_before = 0, position_after = 0;
+  // Geometric edits: the nodes whose position (3 floats each) or quadric (10 doubles each)
+  // changed, with the values before and after.
+  std::vector<uint32_t> pos_nodes, quadric_nodes;
+  std::vector<float> pos_before, pos_after;
+  std::vector<double> quadric_before, quadric_after;
   nlohmann::json record;
 };
 
@@ -29,6 +35,10 @@ struct EditSession::Impl {
   uint32_t position = 0;
   std::vector<EditChange> undo, redo;
   nlohmann::json prior = nlohmann::json::array();  // edits of the prior journal
+  bool bounds_dirty = false;     // positions moved since compute_bounds last ran
+  double grid = 0;               // placement rounding step of ancestor re-minimization
+  // Vertex -> original faces (CSR), built by the first geometric edit.
+  std::vector<uint32_t> vf_start, vf_faces;
 
   // Scratch marks, one per node, reset in O(1) by bumping the epoch.
   mutable std::vector<uint32_t> stamp;
@@ -63,6 +73,11 @@ struct EditSession::Impl {
   /// Writes a window into the order list and updates indices and face counts there.
   void write_window(uint32_t start, const std::vector<NodeId>& window);
   void debug_check() const;
+
+  /// Applies the position and quadric values of a geometric change (after or before).
+  void apply_geometry(const EditChange& c, bool after);
+  void ensure_adjacency();
+  void ensure_quadrics();
 };
 
 std::string check_session(const EditSession::Impl& s);

@@ -161,9 +161,37 @@ void EditSession::apply_script(const std::string& text, const std::string& what)
           preserve(sel, position(), to);
         else
           eliminate(sel, position(), to);
+      } else if (op == "move") {
+        NodeId node;
+        if (e.contains("node"))
+          node = NodeId(as_u32(e["node"], "node"));
+        else
+          node = select_vertices({VertexId(as_u32(member(e, "vertex"), "vertex"))})[0];
+        const json& d = member(e, "delta");
+        if (!d.is_array() || d.size() != 3) fail("delta must be [dx, dy, dz]");
+        float delta[3] = {as_float(d[0], "delta"), as_float(d[1], "delta"), as_float(d[2], "delta")};
+        MoveOptions mo;
+        if (e.contains("radius")) mo.radius = as_u32(e["radius"], "radius");
+        if (e.contains("falloff")) {
+          const json& f = e["falloff"];
+          if (!f.is_array() || f.size() != 2) fail("falloff must be [c1, c2]");
+          mo.falloff[0] = as_float(f[0], "falloff"), mo.falloff[1] = as_float(f[1], "falloff");
+        }
+        if (e.contains("ancestors")) {
+          if (!e["ancestors"].is_boolean()) fail("ancestors must be true or false");
+          mo.ancestors = e["ancestors"].get<bool>();
+        }
+        if (e.contains("descendants")) {
+          const json& dd = e["descendants"];
+          if (dd == "none") mo.descendants = MoveOptions::Descendants::kNone;
+          else if (dd == "direct") mo.descendants = MoveOptions::Descendants::kDirect;
+          else if (dd == "attenuated") mo.descendants = MoveOptions::Descendants::kAttenuated;
+          else fail("descendants must be \"none\", \"direct\" or \"attenuated\"");
+        }
+        move(node, delta, mo);
       } else {
         fail("unknown op \"" + op + "\" (this version knows position, reorder, refine, simplify, preserve, "
-             "eliminate)");
+             "eliminate, move)");
       }
       if (undo_depth() > depth) {  // keep the script's own description beside the resolved nodes
         json& rec = impl_->undo.back().record;

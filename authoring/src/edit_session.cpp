@@ -8,6 +8,7 @@
 // the window in O(window), restoring the order list, the indices and the face counts bit for
 // bit. The journal is the records of the undo history, behind those of the prior journal.
 #include <cassert>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -39,6 +40,8 @@ EditSession::EditSession(Mesh mesh, Hierarchy hierarchy, const std::string& prio
   for (uint32_t i = 0; i < s.size(); ++i) s.index[s.h.order[i].value] = i;
   s.counts = face_counts(s.h, s.h.order);
   s.stamp.assign(N, 0u);
+  MeshStats st = compute_stats(s.mesh);
+  s.grid = std::ldexp(1.0, std::ilogb(std::max(double(st.diagonal()), 1e-30)) - 40);
   if (!prior_journal_json.empty()) {
     nlohmann::json j = nlohmann::json::parse(prior_journal_json, nullptr, false);
     if (j.is_discarded() || !j.is_object() || !j.contains("edits") || !j["edits"].is_array())
@@ -52,7 +55,14 @@ EditSession::EditSession(EditSession&&) noexcept = default;
 EditSession& EditSession::operator=(EditSession&&) noexcept = default;
 
 const Mesh& EditSession::mesh() const { return impl_->mesh; }
-const Hierarchy& EditSession::hierarchy() const { return impl_->h; }
+const Hierarchy& EditSession::hierarchy() const {
+  Impl& s = *impl_;
+  if (s.bounds_dirty) {  // geometric edits moved nodes: bounds follow lazily
+    compute_bounds(s.h, s.mesh);
+    s.bounds_dirty = false;
+  }
+  return s.h;
+}
 uint32_t EditSession::position() const { return impl_->position; }
 uint32_t EditSession::max_position() const { return impl_->size(); }
 void EditSession::set_position(uint32_t k) { impl_->position = std::min(k, impl_->size()); }
@@ -164,6 +174,7 @@ bool EditSession::undo() {
   EditChange c = std::move(s.undo.back());
   s.undo.pop_back();
   s.write_window(c.start, c.before);
+  s.apply_geometry(c, false);
   s.position = c.position_before;
   s.redo.push_back(std::move(c));
   s.debug_check();
@@ -176,6 +187,7 @@ bool EditSession::redo() {
   EditChange c = std::move(s.redo.back());
   s.redo.pop_back();
   s.write_window(c.start, c.after);
+  s.apply_geometry(c, true);
   s.position = c.position_after;
   s.undo.push_back(std::move(c));
   s.debug_check();

@@ -546,7 +546,28 @@ enum class SelectMode : uint32_t {
   kPatches,   ///< cut nodes whose patch has an original vertex (leaf) in the region
 };
 
-/// An order-manipulating edit session. Not copyable; movable. Not thread-safe.
+/// How a vertex move spreads (Li & Watson §5.3).
+struct MoveOptions {
+  /// Neighbour propagation: cut nodes i edges away from the moved node in the current cut
+  /// (0 < i < radius) move by B(i/radius)·δ. 0 or 1 moves the node alone.
+  uint32_t radius = 0;
+  /// B is the cubic Bézier with control values 1, falloff[0], falloff[1], 0 over [0, 1]:
+  /// B(0) = 1, B(1) = 0. The default {1, 0} is a smooth ease-out; {2/3, 1/3} is linear.
+  float falloff[2] = {1.0f, 0.0f};
+  /// Ancestor propagation: each moved node's quadric is redefined from the planes of its
+  /// faces in the current cut, each ancestor's is summed again from its children and its
+  /// position re-minimized (the builder's placement), up to the root.
+  bool ancestors = true;
+  enum class Descendants : uint32_t {
+    kNone,        ///< descendants stay
+    kDirect,      ///< descendants follow the moved node's local frame rigidly (detail vectors)
+    kAttenuated,  ///< the direct motion scaled by t = sqrt(ε_c / ε_m); leaves stay
+  };
+  Descendants descendants = Descendants::kNone;
+};
+
+/// An edit session: order manipulation (§5.2) and geometric manipulation (§5.3) of one
+/// hierarchy, with undo/redo and the journal. Not copyable; movable. Not thread-safe.
 class EditSession {
  public:
   /// Takes the mesh and its hierarchy (h.order is the starting order, which may already be
@@ -624,6 +645,13 @@ class EditSession {
   /// except the descendants of `nodes`, which stay applied, until the cut has at least
   /// to's face count. The position becomes the new cut's.
   void eliminate(const std::vector<NodeId>& nodes, uint32_t at, LodTarget to);
+
+  /// Geometric manipulation (Li & Watson §5.3) at position(): cut node `node` moves by
+  /// `delta` (model units) and the change spreads as `options` say. Positions of the moved
+  /// nodes, of their descendants and ancestors and of the mesh's vertices (when leaves
+  /// move) change; the order list does not. Error bounds, spheres and cones are recomputed
+  /// the next time hierarchy() is read. Undoable and journaled (op "move").
+  void move(NodeId node, const float delta[3], const MoveOptions& options = {});
 
   // --- History -------------------------------------------------------------------------
   bool undo();  ///< false when nothing to undo; restores order and position exactly

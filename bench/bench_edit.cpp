@@ -1,4 +1,4 @@
-// Edit-session benchmark (issue 6 items 4 and 5): the cost of one order edit on a hierarchy
+// Edit-session benchmark (issue 6 items 4 and 5, issue 7 item 6): the cost of one order edit on a hierarchy
 // built once per model, and the paper's two order-manipulation cases, automatic against
 // edited, region by region.
 //
@@ -8,7 +8,10 @@
 //    simplifying one (a random node advanced by 10%), alternately;
 //  * refine / simplify: local refinement or simplification of the cut nodes in a sphere of
 //    5% of the diagonal around a random vertex, at the position of 10% of the faces;
-//  * preserve: the same selection kept visible from 10% of the faces down to 1%.
+//  * preserve: the same selection kept visible from 10% of the faces down to 1%;
+//  * move-direct / move-attenuated: one cut node of that selection moved with full
+//    propagation (neighbours within 3 edges, ancestors to the root, descendants direct or
+//    attenuated; issue 7 item 6). The session's one-off vertex-face lists are built before.
 // Meshes: the cow, the Stanford bunny and bunny-loop2 (the bunny Loop-subdivided twice,
 // 1.1M triangles; left out with --quick).
 //
@@ -94,13 +97,19 @@ std::vector<NodeId> some_selection(Model& m, std::mt19937& rng) {
   return s.select_sphere(&m.mesh.positions[3 * size_t(v)], 0.05f * m.diagonal, SelectMode::kPatches);
 }
 
-enum class Op { kRefine, kSimplify, kPreserve };
+enum class Op { kRefine, kSimplify, kPreserve, kMove, kMoveAttenuated };
 
 void BM_Edit(benchmark::State& state, std::string name, Op op) {
   Model& m = model(name);
   EditSession& s = *m.session;
   std::mt19937 rng(2);
   double selected = 0, iterations = 0;
+  if (op == Op::kMove || op == Op::kMoveAttenuated) {  // the session's one-off set-up (adjacency)
+    std::vector<NodeId> sel = some_selection(m, rng);
+    const float zero[3] = {0, 0, 0};
+    s.move(sel[0], zero);
+    s.undo();
+  }
   for (auto _ : state) {
     state.PauseTiming();
     std::vector<NodeId> sel = some_selection(m, rng);
@@ -112,6 +121,16 @@ void BM_Edit(benchmark::State& state, std::string name, Op op) {
       case Op::kRefine: s.refine_locally(sel); break;
       case Op::kSimplify: s.simplify_locally(sel); break;
       case Op::kPreserve: s.preserve(sel, s.position(), LodTarget::faces(m.mesh.face_count() / 100)); break;
+      case Op::kMove:
+      case Op::kMoveAttenuated: {
+        // Full propagation: 3 edges of neighbours, ancestors to the root, descendants.
+        MoveOptions o;
+        o.radius = 3;
+        o.descendants = op == Op::kMove ? MoveOptions::Descendants::kDirect : MoveOptions::Descendants::kAttenuated;
+        const float delta[3] = {0.01f * m.diagonal, 0.02f * m.diagonal, 0.0f};
+        s.move(sel[sel.size() / 2], delta, o);
+        break;
+      }
     }
     state.PauseTiming();
     if (s.undo_depth() > depth) s.undo();
@@ -215,6 +234,10 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark(("simplify/" + s).c_str(), BM_Edit, name, Op::kSimplify)
           ->Unit(benchmark::kMillisecond);
       benchmark::RegisterBenchmark(("preserve/" + s).c_str(), BM_Edit, name, Op::kPreserve)
+          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("move-direct/" + s).c_str(), BM_Edit, name, Op::kMove)
+          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("move-attenuated/" + s).c_str(), BM_Edit, name, Op::kMoveAttenuated)
           ->Unit(benchmark::kMillisecond);
     }
     benchmark::RunSpecifiedBenchmarks();

@@ -31,4 +31,13 @@ s render "$work/cow-simp.lodh" --faces "$pos" --wireframe --size 640x400 -o "$ou
 s edit "$work/bunny.lodh" --script "$here/bench/edits/bunny-head-for-leg.json" -o "$work/bunny-head.lodh"
 s render "$work/bunny.lodh" --faces 1500 --wireframe --size 560x480 -o "$out/edit_bunny1500_automatic.png"
 s render "$work/bunny-head.lodh" --faces 1500 --wireframe --size 560x480 -o "$out/edit_bunny1500_edited.png"
+# Figures 5 and 6: one move at 800 faces and its effect on coarser (300) and finer (2500)
+# levels of detail, with direct and with attenuated descendant propagation.
+s edit "$work/cow.lodh" --script "$here/bench/edits/cow-nose-move.json" -o "$work/cow-move.lodh"
+s edit "$work/cow.lodh" --script "$here/bench/edits/cow-nose-move-attenuated.json" -o "$work/cow-move-att.lodh"
+for f in 300 800 2500; do
+  s render "$work/cow.lodh" --faces $f --wireframe --size 480x320 -o "$out/edit_move_${f}_before.png"
+  s render "$work/cow-move.lodh" --faces $f --wireframe --size 480x320 -o "$out/edit_move_${f}_direct.png"
+  s render "$work/cow-move-att.lodh" --faces $f --wireframe --size 480x320 -o "$out/edit_move_${f}_attenuated.png"
+done
 ls -l "$out"/edit_*.png

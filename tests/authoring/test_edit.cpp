@@ -390,3 +390,64 @@ TEST(EditScript, BadScriptsNameTheEditAndTheProblem) {
 
 }  // namespace
 }  // namespace semisimp::test
+
+namespace semisimp::test {
+namespace {
+
+// Every op, at random positions and selections, on models with open boundaries and several
+// components: the invariants hold after each edit, and undoing everything restores the
+// automatic order and the original geometry exactly.
+TEST(EditSession, RandomEditsOnOpenMultiComponentModelsKeepInvariantsAndUndoFully) {
+  for (const char* name : {"teapot.obj", "suzanne.obj"}) {
+    Mesh mesh = import_mesh(data_path(name));
+    Hierarchy h = build_hierarchy(mesh);
+    EditSession s(mesh, h);
+    std::mt19937 rng(11);
+    const float diag = compute_stats(mesh).diagonal();
+    uint32_t applied = 0;
+    for (int t = 0; t < 120; ++t) {
+      s.set_position(rng() % (s.max_position() + 1));
+      float c[3];
+      uint32_t v = rng() % mesh.vertex_count();
+      for (int k = 0; k < 3; ++k) c[k] = mesh.positions[3 * v + k];
+      std::vector<NodeId> sel = s.select_sphere(c, 0.1f * diag, SelectMode(rng() % 3));
+      const size_t depth = s.undo_depth();
+      try {
+        switch (rng() % 6) {
+          case 0: s.reorder(s.hierarchy().order[rng() % s.max_position()], rng() % s.max_position()); break;
+          case 1: s.refine_locally(sel); break;
+          case 2: s.simplify_locally(sel); break;
+          case 3: s.preserve(sel, s.position(), LodTarget::position(rng() % (s.max_position() + 1))); break;
+          case 4: s.eliminate(sel, s.position(), LodTarget::position(rng() % (s.max_position() + 1))); break;
+          case 5: {
+            if (sel.empty()) break;
+            MoveOptions o;
+            o.radius = rng() % 4;
+            o.descendants = MoveOptions::Descendants(rng() % 3);
+            const float d[3] = {0.01f * diag, -0.02f * diag, 0.005f * diag};
+            s.move(sel[rng() % sel.size()], d, o);
+            break;
+          }
+        }
+      } catch (const Error& e) {
+        // Only a target on the wrong side of the position may be refused.
+        const std::string what = e.what();
+        EXPECT_TRUE(what.find("is not coarser") != std::string::npos || what.find("is not finer") != std::string::npos)
+            << what;
+        EXPECT_EQ(s.undo_depth(), depth) << "a refused edit changed nothing";
+      }
+      applied += s.undo_depth() > depth;
+      ASSERT_EQ(s.check(), "") << name << " after edit " << t;
+      ASSERT_EQ(check_hierarchy(s.hierarchy()), "") << name << " after edit " << t;
+    }
+    EXPECT_GT(applied, 60u) << name;
+    while (s.undo()) {
+    }
+    EXPECT_EQ(s.hierarchy().order, h.order) << name;
+    EXPECT_EQ(s.hierarchy().position, h.position) << name;
+    EXPECT_EQ(s.mesh().positions, mesh.positions) << name;
+  }
+}
+
+}  // namespace
+}  // namespace semisimp::test

@@ -15,6 +15,10 @@ TEST(CliEdit, ScriptEditsTheOrderAndTheJournalReplays) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("verified"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("journal of 1 edits"), std::string::npos) << r.out;
+  EXPECT_EQ(info(lodh)["hierarchy"]["order"], "automatic");
+  EXPECT_EQ(info(lodh)["hierarchy"]["journal_edits"], 0);
+  EXPECT_EQ(info(edited)["hierarchy"]["order"], "edited");
+  EXPECT_EQ(info(edited)["hierarchy"]["journal_edits"], 1);
 
   // Same face count at 588, different cut.
   ASSERT_EQ(run(cli() + " simplify " + q(lodh) + " -o " + q(dir + "/a.obj") + " --faces 588").exit_code, 0);

@@ -49,7 +49,14 @@ void add_info_command(CLI::App& app, Globals& g, Action& action) {
         for (NodeId p : h.parent) roots += p.valid() ? 0 : 1;
         std::vector<uint8_t> bytes = read_file(args->file);
         auto fi = format::read_info(bytes.data(), bytes.size());
+        size_t journal_edits = 0;
+        if (!input.journal.empty()) {
+          nlohmann::json jj = nlohmann::json::parse(input.journal, nullptr, false);
+          if (jj.is_object() && jj.contains("edits") && jj["edits"].is_array()) journal_edits = jj["edits"].size();
+        }
         hier = {{"nodes", h.node_count()},
+                {"order", h.order == automatic_order(h) ? "automatic" : "edited"},
+                {"journal_edits", journal_edits},
                 {"leaves", h.leaf_count},
                 {"collapses", h.interior_count()},
                 {"roots", roots},
@@ -104,6 +111,8 @@ void add_info_command(CLI::App& app, Globals& g, Action& action) {
           std::printf("hierarchy          %u nodes (%u leaves, %u collapses), %u roots\n",
                       hier["nodes"].get<uint32_t>(), hier["leaves"].get<uint32_t>(),
                       hier["collapses"].get<uint32_t>(), hier["roots"].get<uint32_t>());
+          std::printf("order list         %s, journal of %zu edits\n", hier["order"].get<std::string>().c_str(),
+                      hier["journal_edits"].get<size_t>());
           std::printf("file               .lodh %s, %s, %zu bytes (%.1f bits per vertex)\n",
                       hier["format_version"].get<std::string>().c_str(), hier["layout"].get<std::string>().c_str(),
                       hier["file_bytes"].get<size_t>(), hier["bits_per_vertex"].get<double>());

@@ -517,6 +517,22 @@ Mesh extract_cut_at_position(const Hierarchy& h, const Mesh& source, uint32_t k,
 
 
 // ---------------------------------------------------------------------------------------
+// Hierarchy manipulation (hierarchy_graft.cpp), Li & Watson §5.4 — in progress
+// ---------------------------------------------------------------------------------------
+
+/// The hierarchy above a cut built again: the cut at LOD position `position` of h.order is
+/// extracted, simplified to completion by build_hierarchy(options), and the result grafted
+/// onto the applied part of h. The nodes at or below the cut keep their values (ids
+/// renumbered: leaves keep theirs, applied interior nodes are compacted in id order), the
+/// nodes above the cut are replaced, and the order list is h.order's first `position`
+/// entries followed by the new collapses; positions up to `position` give the same cuts.
+/// `node_map` (when not null) receives, per node of h, its id in the result, or invalid
+/// for a replaced node. The new nodes' placement uses quadrics of the cut's faces, not
+/// the cut nodes' own (segmentation with partitions, issue 8, builds on this). O(model).
+Hierarchy rebuild_above_cut(const Hierarchy& h, const Mesh& mesh, uint32_t position, const BuildOptions& options = {},
+                            std::vector<NodeId>* node_map = nullptr);
+
+// ---------------------------------------------------------------------------------------
 // Edit sessions: order manipulation (edit_*.cpp), Li & Watson §5.2
 // ---------------------------------------------------------------------------------------
 // An EditSession owns a mesh, its hierarchy (whose `order` is the session's current order

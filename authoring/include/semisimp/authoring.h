@@ -369,6 +369,20 @@ struct BuildOptions {
   ProgressFn progress;
 };
 
+/// What partition_vertices groups by.
+enum class PartitionBy : uint32_t {
+  kMaterial,  ///< the material of the vertex's faces
+  kUVChart,   ///< the UV chart: faces joined across edges whose two sides share wedges
+  kSkin,      ///< the dominant joint: largest total skinning weight over the vertex's wedges
+};
+
+/// One partition label per mesh vertex, for segmented simplification (issue 8: the builder's
+/// partition constraint that consumes these labels is the next step). A vertex on a border between partitions (faces of
+/// two materials or charts around it) takes the lowest of their labels, so borders belong
+/// to one side and no collapse crosses them. Vertices of no face get label 0. kSkin needs
+/// kAttrJoints and kAttrWeights (Error{kInvalidArgument} otherwise).
+std::vector<uint32_t> partition_vertices(const Mesh& mesh, PartitionBy by);
+
 /// The simplification hierarchy and its automatic order list, as flat arrays.
 ///
 /// Nodes: ids [0, leaf_count) are the leaves, one per Mesh vertex (NodeId(v) is

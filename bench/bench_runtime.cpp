@@ -4,7 +4,9 @@
 //
 //  (a) slider: set_lod_position sweeps from all leaves (position 0) to the roots and back,
 //      with one refresh() per half sweep; counter Mops/s = million splits + collapses per
-//      second.
+//      second. The hierarchy is mapped with LoadOptions::lod_position_tables (the slider
+//      fast path); the report also prints the sweep dragged 64 positions per call with a
+//      refresh() each, and one sweep of the general operations (mapped without tables).
 //  (b) fly-through: a scripted camera (1920×1080, 60° vertical field of view) approaches the
 //      model from 4 to 1.2 bounding radii, then orbits it once at 1.2–3.2 radii; per frame
 //      select(camera, τ = 1 px) + refresh(). "incremental" keeps the cut from frame to frame;
@@ -16,6 +18,7 @@
 //  (d) memory: bytes per node of the shared hierarchy (mapped arrays + derived arrays) and of
 //      one Instance (allocation counter around Instance::create) per node, per active face
 //      and per active vertex, against Hoppe 1998 (48 B per vertex + 60 B per active vertex).
+//      Measured on the hierarchy mapped without tables; the tables are printed apart.
 //
 // All times are the calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID): the runtime is
 // single-threaded per instance and the machine is shared, so wall time includes waiting for
@@ -73,7 +76,9 @@ struct Model {
   uint32_t mesh_faces = 0, mesh_vertices = 0;
   double build_seconds = 0;
   uint64_t file_bytes = 0;
-  std::shared_ptr<const rt::Hierarchy> h;
+  std::shared_ptr<const rt::Hierarchy> h;         // mapped, with the LOD-position tables
+  std::shared_ptr<const rt::Hierarchy> h_plain;   // mapped, default LoadOptions (memory figures)
+  double tables_seconds = 0;                      // load with tables minus load without
   float center[3] = {0, 0, 0};
   float radius = 1;
 };
@@ -98,7 +103,13 @@ const Model& model(const std::string& name) {
   wo.flat = true;
   write_lodh(path, m.mesh, built, wo);
   md->file_bytes = std::filesystem::file_size(path);
-  rt::Status st = rt::map_file(path, &md->h);
+  rt::LoadOptions with_tables;
+  with_tables.lod_position_tables = true;
+  const double l0 = thread_cpu();
+  rt::Status st = rt::map_file(path, &md->h_plain);
+  const double l1 = thread_cpu();
+  if (st.ok()) st = rt::map_file(path, &md->h, with_tables);
+  md->tables_seconds = (thread_cpu() - l1) - (l1 - l0);
   // The mapping keeps the file's pages; the name can go at once.
   std::filesystem::remove(path);
   if (!st.ok()) throw std::runtime_error(st.message());
@@ -116,9 +127,9 @@ const Model& model(const std::string& name) {
   return *cache.emplace(name, std::move(md)).first->second;
 }
 
-std::unique_ptr<rt::Instance> new_instance(const Model& m) {
+std::unique_ptr<rt::Instance> new_instance(const Model& m, bool tables = true) {
   std::unique_ptr<rt::Instance> inst;
-  rt::Status st = rt::Instance::create(m.h, &inst);
+  rt::Status st = rt::Instance::create(tables ? m.h : m.h_plain, &inst);
   if (!st.ok()) throw std::runtime_error(st.message());
   return inst;
 }
@@ -352,6 +363,7 @@ void bm_pick(benchmark::State& state, const std::string& mesh) {
 
 struct MemoryResult {
   uint64_t mapped_arrays = 0, derived = 0, instance = 0;
+  uint64_t tables = 0;  // LoadOptions::lod_position_tables, not in `derived`
 };
 
 /// The arrays a flat file holds and the runtime reads in place (docs/format.md), computed
@@ -370,11 +382,12 @@ uint64_t mapped_array_bytes(const rt::Hierarchy& h) {
 
 MemoryResult memory_of(const Model& m) {
   MemoryResult r;
-  r.mapped_arrays = mapped_array_bytes(*m.h);
-  r.derived = m.h->memory_bytes();  // mapped: derived arrays only
+  r.mapped_arrays = mapped_array_bytes(*m.h_plain);
+  r.derived = m.h_plain->memory_bytes();  // mapped: derived arrays only
+  r.tables = m.h->memory_bytes() - r.derived;
   const int64_t before = allocated_bytes();
   {
-    auto inst = new_instance(m);
+    auto inst = new_instance(m, false);
     r.instance = uint64_t(allocated_bytes() - before);
   }
   return r;
@@ -445,6 +458,28 @@ void run_report() {
                 "(best of 3; target 10: %.3fx %s)\n",
                 (unsigned long long)best.ops, 1e3 * best.cpu, 1e3 * best.wall, 1e3 * best.refresh_cpu, mops,
                 mops / 10.0, mops >= 10 ? "met" : "NOT met");
+    {
+      // The same sweep as an editor drags it: 64 positions per call, refresh() after each.
+      const uint32_t I = h.interior_count();
+      inst->set_lod_position(I);
+      (void)inst->refresh();
+      uint64_t ops = 0;
+      const double c0 = thread_cpu();
+      for (int dir = 0; dir < 2; ++dir)
+        for (uint32_t k = 0; k < I;) {
+          k = std::min(I, k + 64);
+          const rt::SelectStats st = inst->set_lod_position(dir == 0 ? I - k : k);
+          ops += uint64_t(st.splits) + st.collapses;
+          (void)inst->refresh();
+        }
+      const double cpu = thread_cpu() - c0;
+      // And the general operations (a hierarchy loaded without the tables), one sweep.
+      auto plain = new_instance(m, false);
+      const SliderResult g = slider_sweep(*plain);
+      std::printf("(a) slider drag ops %9llu  cpu %8.2f ms  %6.3f Mops/s (64 positions + refresh per call);  "
+                  "without tables %6.3f Mops/s (one sweep)\n",
+                  (unsigned long long)ops, 1e3 * cpu, double(ops) / cpu / 1e6, double(g.ops) / g.cpu / 1e6);
+    }
 
     for (bool scratch : {false, true}) {
       FlyResult r = fly(m, *inst, scratch, g_frames);
@@ -478,6 +513,10 @@ void run_report() {
                 (unsigned long long)mem.instance, double(mem.instance) / h.node_count(),
                 double(mem.instance) / h.face_count(), r.faces, r.vertices, double(mem.instance) / r.faces,
                 double(mem.instance) / r.vertices);
+    std::printf("(d) slider tables %llu B = %.1f B/node, %.1f B/interior node, built in %.3f s at load "
+                "(LoadOptions::lod_position_tables; not in the figures above)\n",
+                (unsigned long long)mem.tables, double(mem.tables) / h.node_count(),
+                double(mem.tables) / h.interior_count(), m.tables_seconds);
     std::fflush(stdout);
   }
 }

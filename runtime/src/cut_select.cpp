@@ -21,7 +21,11 @@
 // a node whose parent has error < τ(1 − h), or is culled with its sphere grown by h, and
 // whose sibling is in the front, is collapsed into the parent. The split and collapse
 // tests of one node exclude each other, so no node is both split and made in one pass and
-// the pass ends after at most one operation per node: O(front + changes).
+// the pass ends after at most one operation per node: O(front + changes). The pass reads
+// a per-front-slot copy of the node's and its parent's spheres, errors and cones
+// (InstanceData::finfo) in sequence, and a refused split is re-checked only once an
+// operation has changed a face around the node (InstanceData::nbr_stamp): the check would
+// read the same faces at the same positions, so the refusal still holds.
 //
 // Budget (select_budget). Greedy best-first with two lazy heaps (splittable front nodes by
 // largest error, collapsible parents by smallest): split the largest while its faces fit,
@@ -89,21 +93,23 @@ struct Eval {
   struct Sphere {
     float c[3], r;
   };
-  Sphere sphere(uint32_t n) const {
+  Sphere sphere(uint32_t n) const { return sphere_of(&h->spheres[4 * size_t(n)]); }
+  Sphere sphere_of(const float* sp) const {
     Sphere q;
-    const float* sp = &h->spheres[4 * size_t(n)];
     for (int r = 0; r < 3; ++r) q.c[r] = mv[r] * sp[0] + mv[4 + r] * sp[1] + mv[8 + r] * sp[2] + mv[12 + r];
     q.r = sp[3] * scale;
     return q;
   }
-  float error(uint32_t n, const Sphere& q) const {
+  float error(uint32_t n, const Sphere& q) const { return error_of(h->error_bound[n], q); }
+  float error_of(float bound, const Sphere& q) const {
     const float z = -q.c[2];
     const float zmin = z - q.r;
-    const float e = h->error_bound[n] * scale;
+    const float e = bound * scale;
     if (zmin <= 0) return e > 0 ? kInf : 0;
-    const float tx = std::min(tan_x, (std::fabs(q.c[0]) + q.r) / zmin);
-    const float ty = std::min(tan_y, (std::fabs(q.c[1]) + q.r) / zmin);
-    return e * K / zmin * std::sqrt(1 + tx * tx + ty * ty);
+    const float inv = 1 / zmin;  // one division: select() evaluates this twice per front node
+    const float tx = std::min(tan_x, (std::fabs(q.c[0]) + q.r) * inv);
+    const float ty = std::min(tan_y, (std::fabs(q.c[1]) + q.r) * inv);
+    return e * K * inv * std::sqrt(1 + tx * tx + ty * ty);
   }
   // grow: relative growth of the sphere for the culling tests (hysteresis).
   bool outside(const Sphere& q, float grow) const {
@@ -123,15 +129,17 @@ struct Eval {
     // Hysteresis in angle too: for coarsening, the cone is widened by h · 0.5 rad, so
     // a patch near its silhouette does not flicker as the view direction wobbles.
     if (grow > 0 && cs > 0) cs = std::cos(std::min(1.5707964f, h->cone_angle[n] + 0.5f * grow));
+    return cone_away(cone, cs, std::sqrt(std::max(0.0f, 1 - cs * cs)), c, rg);
+  }
+  // The cone test with its (widened) cosine and sine given: the same arithmetic.
+  bool cone_away(const float* axis, float cs, float sn, const float* c, float rg) const {
     if (cs > 1e-6f) {
       float a[3];
-      for (int i = 0; i < 3; ++i) a[i] = mv[i] * cone[0] + mv[4 + i] * cone[1] + mv[8 + i] * cone[2];
+      for (int i = 0; i < 3; ++i) a[i] = mv[i] * axis[0] + mv[4 + i] * axis[1] + mv[8 + i] * axis[2];
       const float al = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-      if (al > 0) {
-        const float sn = std::sqrt(std::max(0.0f, 1 - cs * cs));
+      if (al > 0) {  // (a·c)/|a| ≥ sn·|c| + rg(1 + sn), without the division
         const float dist = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-        const float d = (a[0] * c[0] + a[1] * c[1] + a[2] * c[2]) / al;
-        if (d >= sn * dist + rg * (1 + sn)) return true;
+        if (a[0] * c[0] + a[1] * c[1] + a[2] * c[2] >= al * (sn * dist + rg * (1 + sn))) return true;
       }
     }
     return false;
@@ -164,45 +172,49 @@ NodeView Instance::view_of(const Camera& camera, NodeId n, const SelectOptions& 
 
 SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexcept {
   InstanceData& s = *d_;
+  ensure_general(s);
   const HierarchyData& h = *s.h;
   const Eval ev(s, camera, o);
   const float tau = o.tau_pixels, low = o.tau_pixels * (1 - o.hysteresis), grow = o.hysteresis;
   SelectStats st;
   const uint64_t refused = s.counters.refused_foldovers;
   uint64_t budget = 4 * uint64_t(h.N) + 16;  // safety: one pass makes at most ~N operations
-  if (++s.pass == 0) {  // wrapped: forget every stamp
-    std::fill(s.kept_pass.begin(), s.kept_pass.end(), 0u);
-    s.pass = 1;
+  if (s.finfo_grow != grow) {  // the cached widened cones are for another hysteresis
+    s.finfo_grow = grow;
+    for (uint32_t i = 0; i < s.front.size(); ++i) fill_front_info(s, i);
   }
-  const uint32_t pass = s.pass;
+  const bool backface = o.backface_cull;
   size_t i = 0;
   while (i < s.front.size() && budget > 0) {
+    // Everything but the operations reads s.finfo[i] (the node's and its parent's sphere,
+    // error and cone) in sequence; the hierarchy is read only to operate.
     const uint32_t n = s.front[i];
+    const InstanceData::FrontInfo& f = s.finfo[i];
     if (n >= h.L) {
-      const Eval::Sphere q = ev.sphere(n);
-      if (ev.error(n, q) > tau && !ev.outside(q, 0) && !ev.back_facing(n, q, 0) &&
-          op_split(s, n, o.prevent_foldovers)) {
-        st.splits++;
-        --budget;
-        continue;
-      }
-    }
-    const uint32_t p = h.parent[n];
-    if (p != kNone) {
-      const uint32_t a = h.children[2 * size_t(p)], b = h.children[2 * size_t(p) + 1];
-      // The camera's verdict on p is the same at the sibling's visit: evaluate it once.
-      // A fold-over refusal depends on the cut, which may change, so it is not remembered.
-      if (in_front(s, a == n ? b : a) && s.kept_pass[p] != pass) {
-        const Eval::Sphere q = ev.sphere(p);
-        if (ev.error(p, q) < low || ev.outside(q, grow) || ev.back_facing(p, q, grow)) {
-          if (op_collapse(s, p, o.prevent_foldovers)) {
-            st.collapses++;
+      const Eval::Sphere q = ev.sphere_of(f.sphere);
+      if (ev.error_of(f.error, q) > tau && !ev.outside(q, 0) &&
+          !(backface && ev.cone_away(f.axis, f.cos, f.sin, q.c, q.r))) {
+        if (o.prevent_foldovers && s.refused_key[n] == s.nbr_stamp[n]) {
+          s.counters.refused_foldovers++;  // refused before, and nothing around it changed since
+        } else {
+          const uint64_t refused_before = s.counters.refused_foldovers;
+          if (op_split(s, n, o.prevent_foldovers)) {
+            st.splits++;
             --budget;
             continue;
           }
-        } else {
-          s.kept_pass[p] = pass;
+          if (s.counters.refused_foldovers != refused_before) s.refused_key[n] = s.nbr_stamp[n];
         }
+      }
+    }
+    if (f.parent != kNone) {
+      const Eval::Sphere q = ev.sphere_of(f.psphere);
+      const bool coarsen = ev.error_of(f.perror, q) < low || ev.outside(q, grow) ||
+                           (backface && ev.cone_away(f.paxis, f.pcos, f.psin, q.c, q.r * (1 + grow)));
+      if (coarsen && in_front(s, f.sibling) && op_collapse(s, f.parent, o.prevent_foldovers)) {
+        st.collapses++;
+        --budget;
+        continue;
       }
     }
     ++i;
@@ -213,6 +225,7 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
 
 SelectStats Instance::select_budget(const Camera& camera, uint32_t max_faces, const SelectOptions& o) noexcept {
   InstanceData& s = *d_;
+  ensure_general(s);
   const HierarchyData& h = *s.h;
   const Eval ev(s, camera, o);
   SelectStats st;
@@ -342,6 +355,11 @@ SelectStats Instance::set_lod_position(uint32_t k) noexcept {
   k = std::min(k, I);
   SelectStats st;
   const uint64_t refused = s.counters.refused_foldovers;
+  if (h.pt.built()) {
+    slider_set_position(s, k, st);
+    finish_stats(s, st, refused);
+    return st;
+  }
   const uint64_t splits0 = s.counters.splits, collapses0 = s.counters.collapses;
   if (!s.is_position) {
     // Back to a position cut: undo applied nodes late in the order (latest first, so each

@@ -23,7 +23,11 @@
 // Fold-overs. Without Hoppe's vsplit neighbourhood records, legality is checked directly
 // (an "equal check"): with check_foldover, an operation is refused when a face that
 // survives it would have its normal reversed or flattened (dot(before, after) <= 0).
+// Every operation first stamps (nbr_stamp) the cut nodes of each face with a corner at the
+// changed node(s), and of the faces it adds: a node whose stamp has not moved has the same
+// faces around it at the same positions, so select() can trust a remembered refusal.
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <new>
 
@@ -47,11 +51,19 @@ inline void mark_face(InstanceData& s, uint32_t slot) {
   }
 }
 
-void write_vertex(InstanceData& s, uint32_t slot) {
+}  // namespace
+
+void write_vertex(InstanceData& s, uint32_t slot) noexcept {
   const HierarchyData& h = *s.h;
-  const uint32_t w = s.slot_wedge[slot], n = s.slot_node[slot];
+  std::memcpy(&s.vertices[size_t(slot) * h.stride], node_pos(h, s.slot_node[slot]), 3 * sizeof(float));
+  if (h.attributes) write_vertex_attributes(s, slot);
+  mark_vertex(s, slot);
+}
+
+void write_vertex_attributes(InstanceData& s, uint32_t slot) noexcept {
+  const HierarchyData& h = *s.h;
+  const uint32_t w = s.slot_wedge[slot];
   float* v = &s.vertices[size_t(slot) * h.stride];
-  std::memcpy(v, node_pos(h, n), 3 * sizeof(float));
   if (h.attr_offset[0] != kNone) std::memcpy(v + h.attr_offset[0], &h.normals[3 * size_t(w)], 3 * sizeof(float));
   if (h.attr_offset[1] != kNone) std::memcpy(v + h.attr_offset[1], &h.uv0[2 * size_t(w)], 2 * sizeof(float));
   if (h.attr_offset[2] != kNone) std::memcpy(v + h.attr_offset[2], &h.uv1[2 * size_t(w)], 2 * sizeof(float));
@@ -59,8 +71,9 @@ void write_vertex(InstanceData& s, uint32_t slot) {
   if (h.attr_offset[4] != kNone)
     for (int i = 0; i < 4; ++i) v[h.attr_offset[4] + i] = float(h.joints[4 * size_t(w) + i]);
   if (h.attr_offset[5] != kNone) std::memcpy(v + h.attr_offset[5], &h.weights[4 * size_t(w)], 4 * sizeof(float));
-  mark_vertex(s, slot);
 }
+
+namespace {
 
 // Wedges in use, listed at their cut node.
 void link_wedge(InstanceData& s, uint32_t w, uint32_t node) {
@@ -184,12 +197,16 @@ void remove_face(InstanceData& s, uint32_t f) {
 void front_add(InstanceData& s, uint32_t n) {
   s.front_pos[n] = uint32_t(s.front.size());
   s.front.push_back(n);
+  s.finfo.emplace_back();
+  fill_front_info(s, s.front_pos[n]);
 }
 void front_remove(InstanceData& s, uint32_t n) {
   const uint32_t i = s.front_pos[n], last = s.front.back();
   s.front[i] = last;
+  s.finfo[i] = s.finfo.back();
   s.front_pos[last] = i;
   s.front.pop_back();
+  s.finfo.pop_back();
   s.front_pos[n] = kNone;
 }
 
@@ -249,9 +266,55 @@ bool split_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
   return false;
 }
 
+// A new operation serial (see InstanceData::nbr_stamp).
+void next_serial(InstanceData& s) {
+  if (++s.op_serial == 0) forget_refusals(s);
+}
+// Stamps the cut nodes of every corner of the face in slot `slot`.
+inline void stamp_face(InstanceData& s, uint32_t slot) {
+  for (uint32_t k = 0; k < 3; ++k) s.nbr_stamp[s.slot_node[s.indices[3 * size_t(slot) + k]]] = s.op_serial;
+}
+// Stamps the cut nodes of every face with a corner drawn at `node`.
+void stamp_faces_at(InstanceData& s, uint32_t node) {
+  for (uint32_t w = s.node_whead[node]; w != kNone; w = s.wedge_wnext[w])
+    for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner_next[c]) stamp_face(s, s.face_slot[c / 3]);
+}
+
 }  // namespace
 
-bool in_front(const InstanceData& s, uint32_t n) noexcept { return s.front_pos[n] != kNone; }
+void forget_refusals(InstanceData& s) noexcept {
+  std::fill(s.nbr_stamp.begin(), s.nbr_stamp.end(), 1u);
+  std::fill(s.refused_key.begin(), s.refused_key.end(), 0u);
+  s.op_serial = 2;
+}
+
+void fill_front_info(InstanceData& s, uint32_t i) noexcept {
+  const HierarchyData& h = *s.h;
+  const uint32_t n = s.front[i], p = h.parent[n];
+  InstanceData::FrontInfo& f = s.finfo[i];
+  std::memcpy(f.sphere, &h.spheres[4 * size_t(n)], sizeof f.sphere);
+  f.error = h.error_bound[n];
+  const float* own = &h.cones[4 * size_t(n)];
+  std::memcpy(f.axis, own, sizeof f.axis);
+  f.cos = own[3];
+  f.sin = std::sqrt(std::max(0.0f, 1 - f.cos * f.cos));
+  f.parent = p;
+  if (p == kNone) {
+    f.sibling = kNone;
+    return;
+  }
+  const uint32_t a = h.children[2 * size_t(p)];
+  f.sibling = a == n ? h.children[2 * size_t(p) + 1] : a;
+  std::memcpy(f.psphere, &h.spheres[4 * size_t(p)], sizeof f.psphere);
+  f.perror = h.error_bound[p];
+  const float* cone = &h.cones[4 * size_t(p)];
+  std::memcpy(f.paxis, cone, sizeof f.paxis);
+  // As Eval::back_facing with grow = finfo_grow: the cone widened by grow · 0.5 rad.
+  float cs = cone[3];
+  if (s.finfo_grow > 0 && cs > 0) cs = std::cos(std::min(1.5707964f, h.cone_angle[p] + 0.5f * s.finfo_grow));
+  f.pcos = cs;
+  f.psin = std::sqrt(std::max(0.0f, 1 - cs * cs));
+}
 
 bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
   const HierarchyData& h = *s.h;
@@ -261,6 +324,8 @@ bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
     s.counters.refused_foldovers++;
     return false;
   }
+  next_serial(s);
+  stamp_faces_at(s, n);
   s.applied[n] = 0;
   front_remove(s, n);
   front_add(s, a);
@@ -291,7 +356,10 @@ bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
       write_vertex(s, s.wedge_slot[w]);
     }
   }
-  for (uint32_t i = h.added_offset[n]; i < h.added_offset[n + 1]; ++i) add_face(s, h.added_faces[i]);
+  for (uint32_t i = h.added_offset[n]; i < h.added_offset[n + 1]; ++i) {
+    add_face(s, h.added_faces[i]);
+    stamp_face(s, s.face_slot[h.added_faces[i]]);
+  }
   if (s.is_position && s.position > 0 && h.order[s.position - 1] == n) s.position--;
   else s.is_position = false;
   s.counters.splits++;
@@ -307,6 +375,9 @@ bool op_collapse(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
     s.counters.refused_foldovers++;
     return false;
   }
+  next_serial(s);
+  stamp_faces_at(s, a);
+  stamp_faces_at(s, b);
   for (uint32_t i = h.added_offset[n]; i < h.added_offset[n + 1]; ++i) remove_face(s, h.added_faces[i]);
   s.applied[n] = 1;
   front_remove(s, a);
@@ -340,6 +411,7 @@ void init_roots(InstanceData& s) {
   const HierarchyData& h = *s.h;
   std::fill(s.applied.begin(), s.applied.end(), uint8_t(1));
   s.front.clear();
+  s.finfo.clear();
   for (uint32_t n = 0; n < h.N; ++n)
     if (h.parent[n] == kNone) front_add(s, n);
   for (uint32_t f = 0; f < h.F; ++f)
@@ -368,6 +440,9 @@ Status Instance::create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_
     const size_t LW = size_t(h.LW) + 1;
     d->applied.assign(N, 1);
     d->front.reserve(std::max<size_t>(h.L, 1));
+    d->finfo.reserve(std::max<size_t>(h.L, 1));
+    d->nbr_stamp.assign(N, 1);
+    d->refused_key.assign(N, 0);
     d->front_pos.assign(N, kNone);
     d->corner_wedge.assign(3 * F, kNone);
     d->corner_next.assign(3 * F, kNone);
@@ -394,7 +469,6 @@ Status Instance::create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_
     d->heap_a.reserve(2 * N + 16);
     d->heap_b.reserve(2 * N + 16);
     d->morph.assign(4 * LW, 0.0f);
-    d->kept_pass.assign(N, 0);
     init_roots(*d);
     *out = std::make_unique<Instance>(std::move(d));
     return Status();
@@ -412,8 +486,14 @@ void Instance::set_transform(const float m[16]) noexcept {
   if (m) std::memcpy(d_->model, m, sizeof d_->model);
 }
 uint32_t Instance::lod_position() const noexcept { return d_->is_position ? d_->position : kNone; }
-bool Instance::split(NodeId n, bool check) noexcept { return op_split(*d_, n.value, check); }
-bool Instance::collapse(NodeId n, bool check) noexcept { return op_collapse(*d_, n.value, check); }
+bool Instance::split(NodeId n, bool check) noexcept {
+  ensure_general(*d_);
+  return op_split(*d_, n.value, check);
+}
+bool Instance::collapse(NodeId n, bool check) noexcept {
+  ensure_general(*d_);
+  return op_collapse(*d_, n.value, check);
+}
 std::span<const uint8_t> Instance::applied() const noexcept { return d_->applied; }
 std::span<const uint32_t> Instance::front() const noexcept { return d_->front; }
 uint32_t Instance::face_count() const noexcept { return d_->face_count; }
@@ -444,18 +524,37 @@ void append_range(std::vector<Range>& out, uint32_t slot, uint32_t scale) {
   else
     out.push_back(Range{slot * scale, scale});
 }
-void to_ranges(std::vector<uint32_t>& list, std::vector<uint8_t>& marks, uint32_t limit, uint32_t scale,
+void to_ranges(std::vector<uint32_t>& list, std::vector<uint8_t>& marks, bool& scan, uint32_t limit, uint32_t scale,
                std::vector<Range>& out) {
   out.clear();
-  if (list.size() >= marks.size() / 32) {
+  if (scan || list.size() >= marks.size() / 32) {
+    scan = false;
     // Many dirty slots (a slider sweep dirties most of the buffer): one pass over the
     // marks, in slot order, is linear and sequential where sorting the list is not.
-    const size_t end = marks.size();
-    for (size_t slot = 0; slot < end; ++slot) {
+    // Eight marks at a time: clean words are skipped, fully dirty ones extend a range.
+    const size_t end = marks.size(), words = std::min<size_t>(end, limit) / 8;
+    uint8_t* m = marks.data();
+    for (size_t i = 0; i < words; ++i) {
+      uint64_t word;
+      std::memcpy(&word, m + 8 * i, 8);
+      if (word == 0) continue;
+      std::memset(m + 8 * i, 0, 8);
+      const uint32_t slot = uint32_t(8 * i);
+      if (word == 0x0101010101010101ull) {
+        append_range(out, slot, scale);
+        out.back().count = (slot + 8) * scale - out.back().first;
+      } else {
+        for (uint32_t j = 0; j < 8; ++j)
+          if ((word >> (8 * j)) & 0xff) append_range(out, slot + j, scale);
+      }
+    }
+    const size_t tail = std::min<size_t>(end, limit);
+    for (size_t slot = 8 * words; slot < tail; ++slot) {
       if (!marks[slot]) continue;
       marks[slot] = 0;
-      if (slot < limit) append_range(out, uint32_t(slot), scale);
+      append_range(out, uint32_t(slot), scale);
     }
+    if (tail < end) std::memset(m + tail, 0, end - tail);  // beyond the count: dropped
   } else {
     std::sort(list.begin(), list.end());
     for (uint32_t slot : list) {
@@ -469,8 +568,18 @@ void to_ranges(std::vector<uint32_t>& list, std::vector<uint8_t>& marks, uint32_
 
 BufferUpdate Instance::refresh() noexcept {
   InstanceData& s = *d_;
-  to_ranges(s.vdirty_list, s.vdirty, s.vertex_count, 1, s.vranges);
-  to_ranges(s.fdirty_list, s.fdirty, s.face_count, 3, s.iranges);
+  to_ranges(s.vdirty_list, s.vdirty, s.vscan, s.vertex_count, 1, s.vranges);
+  // Re-added face suffix (slider): one range from fgrow_from, marks below it.
+  const uint32_t grown = std::min(s.fgrow_from, s.face_count);
+  to_ranges(s.fdirty_list, s.fdirty, s.fscan, grown, 3, s.iranges);
+  if (grown < s.face_count) {
+    const Range r{3 * grown, 3 * (s.face_count - grown)};
+    if (!s.iranges.empty() && r.first <= s.iranges.back().first + s.iranges.back().count + 12)
+      s.iranges.back().count = r.first + r.count - s.iranges.back().first;
+    else
+      s.iranges.push_back(r);
+  }
+  s.fgrow_from = kNone;
   BufferUpdate u;
   u.vertex_ranges = s.vranges;
   u.index_ranges = s.iranges;

@@ -126,15 +126,18 @@ format::DecodeOptions decode_options(const LoadOptions& o) {
   return d;
 }
 
-Status finish(std::unique_ptr<HierarchyData> d, const std::string& what, std::shared_ptr<const Hierarchy>* out) {
+Status finish(std::unique_ptr<HierarchyData> d, const std::string& what, const LoadOptions& options,
+              std::shared_ptr<const Hierarchy>* out) {
   set_layout(*d);
   std::string e = derive(*d);
   if (!e.empty()) return Status(ErrorCode::kInvalidFile, what + ": " + e);
+  if (options.lod_position_tables) build_position_tables(*d);
   *out = std::make_shared<const Hierarchy>(std::move(d));
   return Status();
 }
 
-Status from_asset(format::Asset asset, const std::string& what, std::shared_ptr<const Hierarchy>* out) {
+Status from_asset(format::Asset asset, const std::string& what, const LoadOptions& options,
+                  std::shared_ptr<const Hierarchy>* out) {
   auto d = std::make_unique<HierarchyData>();
   d->asset = std::move(asset);
   const format::Mesh& m = d->asset.mesh;
@@ -174,7 +177,7 @@ Status from_asset(format::Asset asset, const std::string& what, std::shared_ptr<
   d->colors = d->attr_store[3];
   d->weights = d->attr_store[4];
   d->joints = d->joint_store;
-  return finish(std::move(d), what, out);
+  return finish(std::move(d), what, options, out);
 }
 
 Status decode_bytes(const uint8_t* data, size_t size, const std::string& what, const LoadOptions& options,
@@ -186,7 +189,7 @@ Status decode_bytes(const uint8_t* data, size_t size, const std::string& what, c
       return Status(ErrorCode::kOutOfMemory, what + ": " + s.to_string());
     return Status(ErrorCode::kInvalidFile, what + ": " + s.to_string());
   }
-  return from_asset(std::move(asset).value(), what, out);
+  return from_asset(std::move(asset).value(), what, options, out);
 }
 
 template <class F>
@@ -288,7 +291,7 @@ Status map_file(const std::string& path, std::shared_ptr<const Hierarchy>* out, 
     d->colors = v.colors();
     d->weights = v.weights();
     d->joints = v.joints();
-    return finish(std::move(d), what, out);
+    return finish(std::move(d), what, options, out);
   });
 }
 
@@ -346,6 +349,7 @@ size_t Hierarchy::memory_bytes() const {
   add(d.node_lo);
   add(d.node_span);
   add(d.cone_angle);
+  b += position_tables_bytes(d);
   return b;
 }
 

@@ -40,6 +40,24 @@ struct HierarchyData {
   uint32_t root_faces = 0;  // faces alive at the roots (death kNone)
   uint32_t leaf_dead_faces = 0;  // faces never alive (death is a leaf)
 
+  // LOD-position tables (LoadOptions::lod_position_tables; lod_tables.cpp). A fixed
+  // "slider layout" of the buffers in which the faces, vertices and front nodes alive at
+  // position k are the prefixes [0, count(k)) of fixed slot orders, plus per position step
+  // the few slot writes it makes; empty when not built.
+  struct PositionTables {
+    std::vector<uint32_t> face_order;        // face slot → face (faces ever alive, by death position, latest first)
+    std::vector<uint32_t> face_count_at;     // per position k: faces alive
+    std::vector<uint32_t> vertex_count_at;   // per position k: vertex slots in use
+    std::vector<uint32_t> death_indices;     // per face slot, 3: its indices at the last position it is alive
+    std::vector<uint32_t> end_wedge, end_node;  // per vertex slot: its wedge and cut node at its last position
+    std::vector<float> end_position;         // per vertex slot, 3: that cut node's position
+    std::vector<uint32_t> wedge_slot;        // per wedge: its vertex slot (kNone if never in use)
+    std::vector<uint32_t> node_front_slot;   // per node: its slot in front()
+    std::vector<uint32_t> step_offset, steps;  // per step k → k + 1 (collapse of order[k]): a record
+    bool built() const { return !face_count_at.empty(); }
+  };
+  PositionTables pt;
+
   ~HierarchyData();
 
   uint32_t added_count(uint32_t n) const { return added_offset[n + 1] - added_offset[n]; }
@@ -53,6 +71,10 @@ struct HierarchyData {
 
 /// Fills the derived arrays; returns "" or a message (out of memory is thrown).
 std::string derive(HierarchyData& d);
+/// Fills d.pt (after derive); leaves it empty when the hierarchy does not fit the slider
+/// layout's assumptions (then set_lod_position uses the general operations).
+void build_position_tables(HierarchyData& d);
+size_t position_tables_bytes(const HierarchyData& d);
 
 struct InstanceData {
   std::shared_ptr<const Hierarchy> owner;
@@ -62,8 +84,24 @@ struct InstanceData {
   std::vector<uint8_t> applied;      // per node
   std::vector<uint32_t> front;       // cut nodes
   std::vector<uint32_t> front_pos;   // per node: index in front or kNone
+  // Per front slot (parallel to `front`), what select() reads of the node and its parent,
+  // copied from the hierarchy when the node joins the front, so that the per-frame pass
+  // over the front reads one sequential array instead of a few random lines per node.
+  struct FrontInfo {
+    uint32_t parent, sibling;  // kNone for a root
+    float sphere[4], error;    // the node's
+    float axis[3], cos, sin;   // the node's cone (not widened: the split test)
+    float psphere[4], perror;  // the parent's
+    float paxis[3], pcos, psin;  // the parent's cone, widened by `finfo_grow` · 0.5 rad
+  };
+  std::vector<FrontInfo> finfo;
+  float finfo_grow = 0.25f;  // hysteresis the cached widened cones were computed for
   uint32_t position = 0;             // LOD position when `is_position`
   bool is_position = true;
+  // The buffers, applied and front are in the slider layout of HierarchyData::pt at
+  // `position`; the general arrays (corner and wedge lists, face_slot, wedge_slot, front_pos,
+  // leaf_hint) are stale until ensure_general().
+  bool slider = false;
 
   // Corners (3 per original face): the cut wedge of every corner of an alive face, and an
   // intrusive doubly-linked list of the corners using each wedge.
@@ -82,15 +120,23 @@ struct InstanceData {
   // Dirty tracking.
   std::vector<uint8_t> vdirty, fdirty;
   std::vector<uint32_t> vdirty_list, fdirty_list;
+  // Face slots [fgrow_from, face_count) all changed (the slider re-adds suffixes of the
+  // index buffer without marking them one by one); kNone if none.
+  uint32_t fgrow_from = kNone;
+  // Marks set without a list entry (the slider): refresh() scans all marks.
+  bool vscan = false, fscan = false;
   std::vector<Range> vranges, iranges;
 
   // Scratch for selection (reserved at create).
   std::vector<std::pair<float, uint32_t>> heap_a, heap_b;
   std::vector<float> morph;       // geomorph: 4 floats per vertex slot
-  // select(): per node, the pass in which its collapse test failed on the camera alone
-  // (error, frustum, cone), so its other child's visit need not evaluate it again.
-  std::vector<uint32_t> kept_pass;
-  uint32_t pass = 0;
+
+  // Fold-over refusals remembered (select): per node the serial of the last operation that
+  // changed a face around it (its vertices or the faces themselves), and the value it had
+  // when the node's split was refused. While they are equal the refusal still holds: the
+  // fold-over check reads nothing else that can change.
+  std::vector<uint32_t> nbr_stamp, refused_key;
+  uint32_t op_serial = 1;
 
   Counters counters;
 
@@ -102,7 +148,16 @@ struct InstanceData {
 /// Operations of cut_update.cpp used by selection (cut_select.cpp).
 bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept;
 bool op_collapse(InstanceData& s, uint32_t n, bool check_foldover) noexcept;
-bool in_front(const InstanceData& s, uint32_t n) noexcept;
+inline bool in_front(const InstanceData& s, uint32_t n) noexcept { return s.front_pos[n] != kNone; }
+/// Forgets every remembered refusal (after the arrays were changed without stamping).
+void forget_refusals(InstanceData& s) noexcept;
+/// Fills s.finfo[i] for the node front[i] (hysteresis s.finfo_grow).
+void fill_front_info(InstanceData& s, uint32_t i) noexcept;
 void init_roots(InstanceData& s);
+void write_vertex(InstanceData& s, uint32_t slot) noexcept;             // and marks it
+void write_vertex_attributes(InstanceData& s, uint32_t slot) noexcept;  // all but the position
+/// Slider mode (lod_tables.cpp): move to position k; rebuild the general arrays.
+void slider_set_position(InstanceData& s, uint32_t k, SelectStats& st) noexcept;
+void ensure_general(InstanceData& s) noexcept;
 
 }  // namespace semisimp::runtime

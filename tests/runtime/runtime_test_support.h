@@ -32,20 +32,23 @@ struct Built {
   float radius = 1;
 };
 
-inline const Built& built(const std::string& model, bool flat = false) {
+/// `tables`: load with LoadOptions::lod_position_tables (the slider fast path).
+inline const Built& built(const std::string& model, bool flat = false, bool tables = false) {
   static std::map<std::string, std::unique_ptr<Built>> cache;
-  const std::string key = model + (flat ? "/flat" : "/packed");
+  const std::string key = model + (flat ? "/flat" : "/packed") + (tables ? "/tables" : "");
   auto it = cache.find(key);
   if (it != cache.end()) return *it->second;
   auto b = std::make_unique<Built>();
   Mesh m = model == "grid" ? make_grid(10) : model == "cube" ? make_cube(true) : import_mesh(data_path(model));
   Hierarchy h = build_hierarchy(m);
-  b->path = temp_dir() + "/" + "model.lodh";
+  b->path = temp_dir() + "/" + "model" + (tables ? "_tables" : "") + ".lodh";
   LodhWriteOptions wo;
   wo.flat = flat;
   write_lodh(b->path, m, h, wo);
   read_lodh(b->path, b->mesh, b->h);
-  rt::Status s = flat ? rt::map_file(b->path, &b->rh) : rt::load_file(b->path, &b->rh);
+  rt::LoadOptions load;
+  load.lod_position_tables = tables;
+  rt::Status s = flat ? rt::map_file(b->path, &b->rh, load) : rt::load_file(b->path, &b->rh, load);
   EXPECT_TRUE(s.ok()) << s.message();
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
   for (size_t i = 0; i < b->mesh.positions.size(); ++i) {

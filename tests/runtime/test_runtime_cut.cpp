@@ -111,10 +111,16 @@ TEST(RuntimeLod, EveryPositionEqualsExtractionGrid) { expect_positions_match(bui
 TEST(RuntimeLod, EveryPositionEqualsExtractionSeamedCube) { expect_positions_match(built("cube"), 1); }
 TEST(RuntimeLod, EveryPositionEqualsExtractionSuzanne) { expect_positions_match(built("suzanne.obj"), 1); }
 TEST(RuntimeLod, PositionsEqualExtractionSpot) { expect_positions_match(built("spot.obj"), 37); }
+// The same with the LOD-position tables (the slider layout and its per-step records).
+TEST(RuntimeLod, SliderTablesEveryPositionGrid) { expect_positions_match(built("grid", false, true), 1); }
+TEST(RuntimeLod, SliderTablesEveryPositionSeamedCube) { expect_positions_match(built("cube", false, true), 1); }
+TEST(RuntimeLod, SliderTablesEveryPositionSuzanne) { expect_positions_match(built("suzanne.obj", false, true), 1); }
+TEST(RuntimeLod, SliderTablesPositionsCowMapped) { expect_positions_match(built("cow.obj", true, true), 7); }
+TEST(RuntimeLod, SliderTablesPositionsSpot) { expect_positions_match(built("spot.obj", false, true), 37); }
 
 // Random legal splits and collapses (and jumps to positions) keep the cut valid and the
 // incremental buffers equal to a from-scratch extraction.
-void random_walk(const Built& b, uint32_t steps, uint32_t seed, bool check_foldover) {
+void random_walk(const Built& b, uint32_t steps, uint32_t seed, bool check_foldover, uint32_t jump_percent = 1) {
   std::unique_ptr<rt::Instance> inst;
   ASSERT_TRUE(rt::Instance::create(b.rh, &inst).ok());
   std::mt19937 rng(seed);
@@ -124,8 +130,21 @@ void random_walk(const Built& b, uint32_t steps, uint32_t seed, bool check_foldo
   const auto children = b.rh->children();
   for (uint32_t step = 0; step < steps; ++step) {
     uint32_t r = rng() % 100;
-    if (r == 0) {
-      inst->set_lod_position(rng() % (b.rh->interior_count() + 1));
+    if (r < jump_percent) {
+      const uint32_t I = b.rh->interior_count();
+      // Jumps, and slider drags of a few positions from the current one.
+      const uint32_t here = inst->lod_position();
+      const uint32_t k = here != rt::kNone && rng() % 2 ? std::min(I, uint32_t(std::max<int>(0, int(here) + int(rng() % 41) - 20)))
+                                                     : uint32_t(rng() % (I + 1));
+      inst->set_lod_position(k);
+      if (rng() % 2) {
+        inst->set_lod_position(std::min(I, k + uint32_t(rng() % 30)));
+      }
+      EXPECT_NE(inst->lod_position(), rt::kNone);
+      if (step % 7 != 0) {
+        ASSERT_EQ(check_instance(b, *inst), 0) << "step " << step;
+        ASSERT_TRUE(shadow.update(*inst)) << "step " << step;
+      }
     } else {
       auto front = inst->front();
       uint32_t n = front[rng() % front.size()];
@@ -159,6 +178,12 @@ TEST(RuntimeCut, RandomOpsMatchScratchSpot) { random_walk(built("spot.obj"), 600
 TEST(RuntimeCut, RandomOpsMatchScratchCow) { random_walk(built("cow.obj"), 600, 2, false); }
 TEST(RuntimeCut, RandomOpsMatchScratchCubeWithSeams) { random_walk(built("cube"), 300, 3, false); }
 TEST(RuntimeCut, RandomOpsWithFoldoverChecksMatchScratch) { random_walk(built("spot.obj"), 400, 4, true); }
+// Slider layout and general layout alternate (every jump to a position enters the slider
+// layout, the next operation leaves it).
+TEST(RuntimeCut, RandomOpsAndSliderJumpsMatchScratch) {
+  random_walk(built("cow.obj", false, true), 600, 5, false, 8);
+  random_walk(built("cube", false, true), 300, 6, false, 8);
+}
 
 // One operation rewrites only the slots around its node: the ranges refresh() reports stay
 // small however large the model (the cost of a change follows the change).

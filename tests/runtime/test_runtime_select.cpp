@@ -74,6 +74,43 @@ TEST(RuntimeSelect, HysteresisMakesRepeatedSelectionIdle) {
   EXPECT_EQ(ops, 0u);
 }
 
+// select() remembers fold-over refusals until a face around the node changes. Once a
+// selection makes no operation, every refusal it reports must still hold: a split the cut
+// keeps refused (visible, error > τ) fails the fold-over check when tried directly.
+TEST(RuntimeSelect, RememberedRefusalsStillHold) {
+  for (const char* model : {"spot.obj", "cow.obj"}) {
+    const Built& b = built(model);
+    auto inst = make(b);
+    rt::SelectOptions o;
+    const float dir[3] = {0.8f, 0.3f, 0.5f};
+    uint32_t refused = 0;
+    // A moving camera first, so that refusals are remembered across frames.
+    for (int frame = 0; frame < 12; ++frame) {
+      const float t = float(frame) / 11;
+      const float d[3] = {dir[0] + t, dir[1] - 0.5f * t, dir[2]};
+      refused += inst->select(camera_at(b, 2.5f - 1.2f * t, d), o).refused_foldovers;
+    }
+    const float last[3] = {dir[0] + 1, dir[1] - 0.5f, dir[2]};
+    const rt::Camera c = camera_at(b, 1.3f, last);
+    uint32_t ops = 1;
+    for (int frame = 0; frame < 20 && ops > 0; ++frame) {
+      const rt::SelectStats st = inst->select(c, o);
+      ops = st.splits + st.collapses;
+      refused += st.refused_foldovers;
+    }
+    ASSERT_EQ(ops, 0u) << model;
+    EXPECT_GT(refused, 0u) << model;  // the test exercises refusals
+    EXPECT_EQ(check_instance(b, *inst), 0);
+    const std::vector<uint32_t> front(inst->front().begin(), inst->front().end());
+    for (uint32_t n : front) {
+      if (n < b.rh->leaf_count()) continue;
+      const rt::NodeView v = inst->view_of(c, rt::NodeId(n), o);
+      if (v.outside_frustum || v.back_facing || v.error_pixels <= o.tau_pixels) continue;
+      ASSERT_FALSE(inst->split(rt::NodeId(n), true)) << model << ": node " << n << " was refused but splits";
+    }
+  }
+}
+
 TEST(RuntimeSelect, CullingKeepsHiddenPartsCoarse) {
   const Built& b = built("spot.obj");
   auto culled = make(b), full = make(b);

@@ -149,6 +149,13 @@ struct LoadOptions {
   bool verify_checksums = true;
   /// Refuse a file whose decoded arrays would take more bytes than this.
   uint64_t max_decoded_bytes = uint64_t(4) << 30;
+  /// Also build the LOD-position tables that make Instance::set_lod_position (the editor's
+  /// slider) a few sequential reads and scattered writes per position step instead of a
+  /// general split or collapse (about 25× faster on a 1M-face model). They cost
+  /// O(nodes + wedges + faces) time at load (about 1 s for 1.1 M nodes) and about 82 bytes
+  /// per node (memory_bytes() counts them); off by default, since view-dependent selection
+  /// does not use them.
+  bool lod_position_tables = false;
 };
 
 /// Reads and decodes a .lodh file (packed or flat). On error *out is left null.
@@ -248,8 +255,9 @@ struct InstanceData;  // internal
 /// (freed slots are filled by moving the last one). refresh() lists the changed ranges.
 class Instance {
  public:
-  /// Creates an instance; allocates every buffer it will ever need (about 49 bytes per
-  /// node, 57 per face, 20 per wedge and 37 + 4 × stride per leaf wedge).
+  /// Creates an instance; allocates every buffer it will ever need (about 53 bytes per
+  /// node, 57 per face, 20 per wedge, 37 + 4 × stride per leaf wedge and 92 per leaf for
+  /// the front and its selection cache).
   static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<Instance>* out);
   ~Instance();
   Instance(const Instance&) = delete;
@@ -264,8 +272,11 @@ class Instance {
   /// View-dependent selection: starting from the current cut, splits every front node
   /// whose projected error exceeds τ and that is visible (in the frustum, not back-facing,
   /// when culling is on), and collapses every pair whose parent's projected error is below
-  /// τ·(1 − h) or whose parent is culled. Cost: O(front + changes). Afterwards every
-  /// visible front node has error ≤ τ unless a fold-over refusal kept it.
+  /// τ·(1 − h) or whose parent is culled. Cost: O(front + changes): one sequential pass
+  /// over a per-front-slot copy of the spheres, errors and cones it tests, plus the
+  /// operations. Afterwards every visible front node has error ≤ τ unless a fold-over
+  /// refusal kept it. A refused split is checked again only after an operation changed a
+  /// face around the node (before that the check cannot give another answer).
   SelectStats select(const Camera& camera, const SelectOptions& options = {}) noexcept;
 
   /// Triangle-budget selection: the cut with at most `max_faces` faces that minimises the
@@ -278,6 +289,11 @@ class Instance {
   /// the order list (k clamped to interior_count()). Cost O(|k − current position|) from
   /// a position cut, O(interior_count) once after view-dependent selection. Never refuses
   /// (fold-over prevention does not apply: the order list is the author's).
+  /// With LoadOptions::lod_position_tables, a step is a precomputed record of a few writes
+  /// (no slot ever moves: the buffers use a fixed "slider layout" whose slots alive at k are
+  /// prefixes); switching to that layout, and back at the next select / select_budget /
+  /// split / collapse, costs O(nodes + wedges + faces) once each. Same cut and buffer
+  /// contents either way (only the slot order differs).
   SelectStats set_lod_position(uint32_t k) noexcept;
 
   /// The LOD position of the current cut, or kNone when the cut is not a position cut.

@@ -78,6 +78,12 @@ Cone merge(const Cone& a, const Cone& b) {
   return c;
 }
 
+struct NodeBounds {
+  Sphere sph;
+  Cone cone;
+  double R, E;  // R(p) and error_bound(p) of the header comment, unrounded
+};
+
 float up(double x) {
   float f = float(x);
   return double(f) < x ? std::nextafter(f, INFINITY) : f;
@@ -90,13 +96,10 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
   if (mesh.vertex_count() != L || mesh.face_count() != h.face_count)
     throw Error(ErrorCode::kInvalidArgument, "compute_bounds: the mesh is not the one the hierarchy was built from");
   // Children are read at random: huge pages spare the TLB on big hierarchies.
-  std::vector<Sphere> sph;
-  std::vector<Cone> cone;
-  std::vector<double> R, E;
-  detail::assign_huge(sph, N, Sphere{});
-  detail::assign_huge(cone, N, Cone{});
-  detail::assign_huge(R, N, 0.0);
-  detail::assign_huge(E, N, 0.0);
+  // A node's sphere, cone, R and bound side by side: a parent reads all four of each child,
+  // so one record costs two cache misses where four arrays cost four or more.
+  std::vector<NodeBounds> nb;
+  detail::assign_huge(nb, N, NodeBounds{});
   auto P = [&](uint32_t n, double out[3]) {
     for (int k = 0; k < 3; ++k) out[k] = h.position[3 * size_t(n) + k];
   };
@@ -124,7 +127,7 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
     }
   }
   for (uint32_t v = 0; v < L; ++v) {
-    Cone& c = cone[v];
+    Cone& c = nb[v].cone;
     double l = std::sqrt(sum[3 * v] * sum[3 * v] + sum[3 * v + 1] * sum[3 * v + 1] + sum[3 * v + 2] * sum[3 * v + 2]);
     c.axis[0] = 0, c.axis[1] = 0, c.axis[2] = 1;
     c.angle = has[v] ? 0.0 : -1.0;
@@ -140,32 +143,44 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
     if (n[0] == 0 && n[1] == 0 && n[2] == 0) continue;
     for (int j = 0; j < 3; ++j) {
       uint32_t v = mesh.corner_vertex(FaceId(f), j).value;
-      const Cone& c = cone[v];
+      const Cone& c = nb[v].cone;
       min_dot[v] = std::min(min_dot[v], c.axis[0] * n[0] + c.axis[1] * n[1] + c.axis[2] * n[2]);
     }
   }
-  for (uint32_t v = 0; v < L; ++v)
-    if (cone[v].angle >= 0 && cone[v].angle < kPi) cone[v].angle = std::acos(std::clamp(min_dot[v], -1.0, 1.0)) + 1e-6;
+  for (uint32_t v = 0; v < L; ++v) {
+    Cone& c = nb[v].cone;
+    if (c.angle >= 0 && c.angle < kPi) c.angle = std::acos(std::clamp(min_dot[v], -1.0, 1.0)) + 1e-6;
+  }
 
   for (uint32_t n = 0; n < N; ++n) {
     double p[3];
     P(n, p);
     if (n < L) {
-      sph[n] = Sphere{{p[0], p[1], p[2]}, 0.0};
+      nb[n].sph = Sphere{{p[0], p[1], p[2]}, 0.0};
       continue;
     }
+    // The children lie anywhere below: request those of a node a few ahead.
+    constexpr uint32_t kAhead = 8;
+    if (n + kAhead < N)
+      for (int k = 0; k < 2; ++k) {
+        uint32_t c = h.children[2 * size_t(n + kAhead) + k].value;
+        if (c >= N) continue;  // not built (an edit in progress): nothing to fetch
+        __builtin_prefetch(&nb[c]);
+        __builtin_prefetch(reinterpret_cast<const char*>(&nb[c]) + 72);
+        __builtin_prefetch(&h.position[3 * size_t(c)]);
+      }
     uint32_t a = h.children[2 * size_t(n)].value, b = h.children[2 * size_t(n) + 1].value;
-    Sphere s = merge(merge(sph[a], sph[b]), Sphere{{p[0], p[1], p[2]}, 0.0});
-    sph[n] = s;
+    Sphere s = merge(merge(nb[a].sph, nb[b].sph), Sphere{{p[0], p[1], p[2]}, 0.0});
+    nb[n].sph = s;
     double r = 0;
     for (uint32_t c : {a, b}) {
       double pc[3];
       P(c, pc);
-      r = std::max(r, std::min(R[c] + dist(p, pc), dist(p, sph[c].c) + sph[c].r));
+      r = std::max(r, std::min(nb[c].R + dist(p, pc), dist(p, nb[c].sph.c) + nb[c].sph.r));
     }
-    R[n] = r;
-    E[n] = std::max({r, E[a], E[b]});
-    cone[n] = merge(cone[a], cone[b]);
+    nb[n].R = r;
+    nb[n].E = std::max({r, nb[a].E, nb[b].E});
+    nb[n].cone = merge(nb[a].cone, nb[b].cone);
   }
 
   h.error_bound.resize(N);
@@ -174,12 +189,12 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
   for (uint32_t n = 0; n < N; ++n) {
     // Leaves have bound 0 exactly; interior bounds get a relative margin for the float
     // rounding of the positions they were computed from.
-    h.error_bound[n] = n < L ? 0.0f : up(E[n] * (1 + 1e-6) + 1e-30);
+    h.error_bound[n] = n < L ? 0.0f : up(nb[n].E * (1 + 1e-6) + 1e-30);
     // The stored centre is rounded to float: grow the radius by the rounding's length.
     double cf[3];
-    for (int k = 0; k < 3; ++k) cf[k] = h.sphere[4 * size_t(n) + k] = float(sph[n].c[k]);
-    h.sphere[4 * size_t(n) + 3] = n < L ? 0.0f : up((sph[n].r + dist(cf, sph[n].c)) * (1 + 1e-6) + 1e-30);
-    const Cone& c = cone[n];
+    for (int k = 0; k < 3; ++k) cf[k] = h.sphere[4 * size_t(n) + k] = float(nb[n].sph.c[k]);
+    h.sphere[4 * size_t(n) + 3] = n < L ? 0.0f : up((nb[n].sph.r + dist(cf, nb[n].sph.c)) * (1 + 1e-6) + 1e-30);
+    const Cone& c = nb[n].cone;
     for (int k = 0; k < 3; ++k) h.cone[4 * size_t(n) + k] = float(c.axis[k]);
     h.cone[4 * size_t(n) + 3] = c.angle < 0 ? 1.0f : c.angle >= kPi ? -1.0f : float(std::cos(std::min(c.angle, kPi)));
   }

@@ -38,9 +38,16 @@
 //    compacted in place; the queue is sized once (edges only merge).
 //
 // Speed. The loop is bound by memory latency, not arithmetic: each collapse touches a few
-// dozen nodes scattered over arrays of hundreds of megabytes. Hence the indexed heap (no
-// stale entries to sift through), prefetches issued as soon as the addresses are known so
-// the misses overlap, and huge pages for the big arrays (simplify_memory.h).
+// dozen nodes scattered over arrays of hundreds of megabytes, and the prefetches that
+// overlap those misses are limited by how many lines the core can have in flight. So the
+// loop is laid out to touch as few lines as possible: a node's hot fields (position, list
+// spans, wedge span, marks) share one line (NodeHot), a face's corner nodes and wedges
+// share half a line (FaceHot), a neighbour entry keeps its edge id beside it (Nbr), and
+// dead faces are told apart by their corners, not by a flag array. Besides: the indexed
+// heap (no stale entries to sift through) with its grandchildren prefetched, prefetches
+// issued as soon as the addresses are known, and huge pages for the big arrays
+// (simplify_memory.h). The working arrays are freed before the output's quadrics and
+// bounds are made, which lowers the peak.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -79,6 +86,7 @@ enum Level : int {
 class CandidateHeap {
  public:
   void reserve(size_t n) { e_.reserve(n); }
+  void release() { std::vector<Entry>().swap(e_); }
   bool empty() const { return e_.empty(); }
   size_t size() const { return e_.size(); }
 
@@ -132,49 +140,62 @@ class CandidateHeap {
   std::vector<Entry> e_;
 };
 
-// The main candidate queue: a 4-ary min-heap holding each live, not rejected edge exactly
+// The main candidate queue: an 8-ary min-heap holding each live, not rejected edge exactly
 // once, indexed by edge id so a collapse updates the entries of the edges it changes in
 // place (decrease/increase key) and removes those it kills. The lazy heap above would
 // instead leave ~deg(u) + deg(v) stale entries per collapse to be popped later, each pop a
-// full-depth sift through a heap far larger than cache. Keys order as in CandidateHeap, and
-// (u, v) is unique among live edges, so the pop order is the same total order.
+// full-depth sift through a heap far larger than cache.
+//
+// Entries are 8 bytes, cost bits << 32 | edge id, so the eight children of a node fill one
+// cache line and the heap is half as deep as a 4-ary heap of 16-byte entries: a sift from
+// the root, which misses the cache on every level below the top few, misses half as often.
+// The order is the same total order as CandidateHeap's, (cost, u, v) with u < v the
+// endpoints: equal costs (rare, but every edge of a flat region costs 0) are broken by the
+// endpoints kept per edge id beside the edge's heap slot, and (u, v) is unique among live
+// edges.
 class EdgeHeap {
  public:
   // The heap never holds more than the initial edge count: edges only merge.
   void init(size_t edges) {
-    assign_huge(slot_, edges, kNone);
-    // The four children of entry i are e_[4i+1..4i+4]: offsetting the array by 3 entries
+    assign_huge(rec_, edges, Rec{kNone, 0, 0});
+    // The eight children of entry i are e_[8i+1..8i+8]: offsetting the array by 7 entries
     // from a 64-byte boundary puts them in one cache line, so each level of a sift costs
     // one miss instead of two.
-    assign_huge(buf_, edges + 8, Entry{});
+    assign_huge(buf_, edges + 16, 0);
     uintptr_t line = (reinterpret_cast<uintptr_t>(buf_.data()) + 63) & ~uintptr_t(63);
-    e_ = reinterpret_cast<Entry*>(line) + 3;
+    e_ = reinterpret_cast<uint64_t*>(line) + 7;
     n_ = 0;
   }
   bool empty() const { return n_ == 0; }
-  bool contains(uint32_t id) const { return slot_[id] != kNone; }
+  void release() {
+    std::vector<uint64_t>().swap(buf_);
+    std::vector<Rec>().swap(rec_);
+    e_ = nullptr, n_ = 0;
+  }
   // Cache hints for an update of `id` soon: its slot, then (once that has arrived) its entry.
-  void prefetch_slot(uint32_t id) const { __builtin_prefetch(&slot_[id]); }
+  void prefetch_slot(uint32_t id) const { __builtin_prefetch(&rec_[id]); }
   void prefetch_entry(uint32_t id) const {
-    uint32_t i = slot_[id];
+    uint32_t i = rec_[id].slot;
     if (i != kNone) __builtin_prefetch(&e_[i]);
   }
 
   // Initial filling: append() every edge, then heapify() once (Floyd: linear time, and
   // sequential memory access instead of a random sift-up per edge).
   void append(uint32_t id, double cost, uint32_t u, uint32_t v) {
-    slot_[id] = n_;
-    e_[n_++] = entry(id, cost, u, v);
+    rec_[id] = Rec{n_, u, v};
+    e_[n_++] = entry(id, cost);
   }
   void heapify() {
-    for (uint32_t i = n_ / 4 + 1; i-- > 0;)
+    for (uint32_t i = n_ / 8 + 1; i-- > 0;)
       if (i < n_) sift_down(i, e_[i]);
   }
 
   // Inserts edge `id` with key (cost, u < v), or re-keys it if present.
   void set(uint32_t id, double cost, uint32_t u, uint32_t v) {
-    Entry x = entry(id, cost, u, v);
-    uint32_t i = slot_[id];
+    uint64_t x = entry(id, cost);
+    Rec& r = rec_[id];
+    r.u = u, r.v = v;
+    uint32_t i = r.slot;
     if (i == kNone) {
       i = n_++;
       sift_up(i, x);
@@ -186,118 +207,155 @@ class EdgeHeap {
   }
 
   void remove(uint32_t id) {
-    uint32_t i = slot_[id];
+    uint32_t i = rec_[id].slot;
     if (i == kNone) return;
-    slot_[id] = kNone;
-    Entry last = e_[--n_];
+    rec_[id].slot = kNone;
+    uint64_t last = e_[--n_];
     if (i == n_) return;
-    if (i > 0 && less(last, e_[(i - 1) / 4]))
+    if (i > 0 && less(last, e_[(i - 1) / 8]))
       sift_up(i, last);
     else
       sift_down(i, last);
   }
 
   // The endpoints of the minimum, without removing it.
-  void peek(uint32_t* u, uint32_t* v) const { *u = uint32_t(e_[0].key), *v = uint32_t(e_[0].v >> 32); }
+  void peek(uint32_t* u, uint32_t* v) const {
+    const Rec& r = rec_[uint32_t(e_[0])];
+    *u = r.u, *v = r.v;
+  }
 
   // Removes the minimum; returns its edge id and endpoints.
   uint32_t pop(uint32_t* u, uint32_t* v) {
-    Entry top = e_[0];
-    *u = uint32_t(top.key), *v = uint32_t(top.v >> 32);
-    uint32_t id = uint32_t(top.v);
+    uint32_t id = uint32_t(e_[0]);
+    *u = rec_[id].u, *v = rec_[id].v;
     remove(id);
     return id;
   }
 
  private:
-  struct Entry {
-    uint64_t key;  // cost bits << 32 | u
-    uint64_t v;    // v << 32 | edge id
+  struct Rec {
+    uint32_t slot;  // index in e_, kNone when not queued
+    uint32_t u, v;  // endpoints, u < v: the tie-break
   };
-  static bool less(const Entry& a, const Entry& b) { return a.key != b.key ? a.key < b.key : a.v < b.v; }
-  static Entry entry(uint32_t id, double cost, uint32_t u, uint32_t v) {
+  bool less(uint64_t a, uint64_t b) const {
+    if ((a >> 32) != (b >> 32)) return a < b;
+    const Rec& x = rec_[uint32_t(a)];
+    const Rec& y = rec_[uint32_t(b)];
+    return x.u != y.u ? x.u < y.u : x.v < y.v;
+  }
+  static uint64_t entry(uint32_t id, double cost) {
     float c = float(cost);
     uint32_t bits;
     std::memcpy(&bits, &c, 4);
     if (!(c >= 0)) bits = 0x7f800000u;  // NaN sorts last, as +inf
-    return Entry{uint64_t(bits) << 32 | u, uint64_t(v) << 32 | id};
+    return uint64_t(bits) << 32 | id;
   }
 
-  void sift_up(uint32_t i, Entry x) {
+  void sift_up(uint32_t i, uint64_t x) {
     while (i > 0) {
-      uint32_t parent = (i - 1) / 4;
+      uint32_t parent = (i - 1) / 8;
       if (!less(x, e_[parent])) break;
       e_[i] = e_[parent];
-      slot_[uint32_t(e_[i].v)] = i;
+      rec_[uint32_t(e_[i])].slot = i;
       i = parent;
     }
     e_[i] = x;
-    slot_[uint32_t(x.v)] = i;
+    rec_[uint32_t(x)].slot = i;
   }
 
-  void sift_down(uint32_t i, Entry x) {
+  void sift_down(uint32_t i, uint64_t x) {
     const size_t n = n_;
     for (;;) {
-      size_t c = 4 * size_t(i) + 1;
+      size_t c = 8 * size_t(i) + 1;
       if (c >= n) break;
       size_t best = c;
-      size_t end = std::min(c + 4, n);
+      size_t end = std::min(c + 8, n);
       for (size_t j = c + 1; j < end; ++j)
         if (less(e_[j], e_[best])) best = j;
       if (!less(e_[best], x)) break;
       e_[i] = e_[best];
-      slot_[uint32_t(e_[i].v)] = i;
+      rec_[uint32_t(e_[i])].slot = i;
       i = uint32_t(best);
     }
     e_[i] = x;
-    slot_[uint32_t(x.v)] = i;
+    rec_[uint32_t(x)].slot = i;
   }
 
-  std::vector<Entry> buf_;  // storage of e_
-  Entry* e_ = nullptr;
+  std::vector<uint64_t> buf_;  // storage of e_
+  uint64_t* e_ = nullptr;
   uint32_t n_ = 0;
-  std::vector<uint32_t> slot_;  // per edge id: its index in e_, kNone when not queued
+  std::vector<Rec> rec_;  // per edge id
 };
+
+// Where a node's variable-length list lies in its ListPool.
+struct Span {
+  uint32_t off = 0, cnt = 0;
+};
+
+// The fields of a live node that every evaluation and collapse reads for the node and for
+// each of its neighbours, in one cache line: position, the spans of its face and neighbour
+// lists, its wedge span, the scratch marks and the deferred flag. Kept apart, as parallel
+// arrays, they cost a miss each per node touched, and a collapse touches a few dozen nodes
+// (the loop is bound by exactly these misses).
+struct alignas(64) NodeHot {
+  double pos[3] = {0, 0, 0};     // centred coordinates
+  Span list[2];                  // face list (faces_.which = 0), neighbour list (nbrs_.which = 1)
+  uint32_t woff = 0, wcnt = 0;   // its wedges: wlist_[woff..+wcnt]
+  uint32_t mark = 0, count = 0;  // scratch: stamp and counter (next_stamp)
+  uint8_t deferred = 0;          // some neighbour entry carries kDeferred
+};
+static_assert(sizeof(NodeHot) == 64);
 
 // Variable-length per-node lists in one array. A node's list is written once, when the
 // node is created, and afterwards only shrinks, so lists lie in the array in node-id order
-// and compaction is a single in-place forward sweep over the live nodes.
-// `aux`, when not empty, is a second array laid out like `data` (the neighbour lists keep
-// each entry's edge id there) and moves with it.
+// and compaction is a single in-place forward sweep over the live nodes. Offsets and counts
+// live in the nodes' NodeHot (list[which]).
+template <class T>
 struct ListPool {
-  std::vector<uint32_t> data, aux;
-  std::vector<uint32_t> off, cnt;
+  std::vector<T> data;
+  NodeHot* nodes = nullptr;
+  uint32_t which = 0;
   size_t used = 0;
 
-  uint32_t* at(uint32_t n) { return data.data() + off[n]; }
-  const uint32_t* at(uint32_t n) const { return data.data() + off[n]; }
-  uint32_t* aux_at(uint32_t n) { return aux.data() + off[n]; }
+  uint32_t& off(uint32_t n) { return nodes[n].list[which].off; }
+  uint32_t& cnt(uint32_t n) { return nodes[n].list[which].cnt; }
+  uint32_t cnt(uint32_t n) const { return nodes[n].list[which].cnt; }
+  T* at(uint32_t n) { return data.data() + nodes[n].list[which].off; }
+  const T* at(uint32_t n) const { return data.data() + nodes[n].list[which].off; }
 
   // Space for `size` entries of the new node `node`; nodes with parent set are dead.
-  uint32_t* allocate(uint32_t node, uint32_t size, const std::vector<NodeId>& parent) {
+  T* allocate(uint32_t node, uint32_t size, const std::vector<NodeId>& parent) {
     if (used + size > data.size()) {
       size_t w = 0;
       for (uint32_t n = 0; n < node; ++n) {
         if (parent[n].valid()) continue;
-        if (cnt[n]) {
-          std::memmove(data.data() + w, data.data() + off[n], cnt[n] * sizeof(uint32_t));
-          if (!aux.empty()) std::memmove(aux.data() + w, aux.data() + off[n], cnt[n] * sizeof(uint32_t));
-        }
-        off[n] = uint32_t(w);
-        w += cnt[n];
+        Span& sp = nodes[n].list[which];
+        if (sp.cnt) std::memmove(data.data() + w, data.data() + sp.off, sp.cnt * sizeof(T));
+        sp.off = uint32_t(w);
+        w += sp.cnt;
       }
       used = w;
-      if (used + size > data.size() / 2) {
-        size_t n = std::max(data.size() * 2, used + size + 1024);
-        detail::grow_huge(data, used, n);
-        if (!aux.empty()) detail::grow_huge(aux, used, n);
-      }
+      if (used + size > data.size() / 2) detail::grow_huge(data, used, std::max(data.size() * 2, used + size + 1024));
     }
-    off[node] = uint32_t(used);
-    cnt[node] = size;
+    off(node) = uint32_t(used);
+    cnt(node) = size;
     used += size;
-    return data.data() + off[node];
+    return data.data() + off(node);
   }
+};
+
+// A neighbour-list entry: the neighbour (| kDeferred when the edge was rejected) and the
+// edge's id, side by side so that walking a list reads one cache line, not two.
+struct Nbr {
+  uint32_t node;
+  uint32_t edge;
+};
+
+// A face's current corners: node and wedge of each, in one aligned half cache line (an
+// evaluation reads both for every face around the edge).
+struct alignas(32) FaceHot {
+  uint32_t node[3] = {0, 0, 0};
+  uint32_t wedge[3] = {0, 0, 0};
 };
 
 struct EdgeFace {
@@ -343,6 +401,7 @@ class Builder {
   void clear_mark(uint32_t n, uint32_t m);
   void retry_deferred(uint32_t n);
   uint32_t next_stamp();
+  double* pos(uint32_t n) { return node_[n].pos; }
   Quadric fit_part(const double* block) const;
   Quadric reduce(const double* block) const;
   void finish();
@@ -356,15 +415,14 @@ class Builder {
   double diag_ = 1;
   double grid_ = 0;  // placement rounding step (see detail::place)
 
-  std::vector<double> pos_;                    // 3 per node, centred coordinates
+  std::vector<NodeHot> node_;                  // per node: its hot fields (position, list spans, marks)
   std::vector<Quadric> qg_, qc_;               // per node: geometric; geometric + wedge attribute terms
   Quadric* qcost_ = nullptr;                   // qc_, or qg_ itself when there are no attribute terms
-  std::vector<uint32_t> fnode_;                // 3 per face: current node of each corner
-  std::vector<uint32_t> fwedge_;               // 3 per face: current wedge of each corner
-  std::vector<uint8_t> falive_;                // per face
-  ListPool faces_, nbrs_;                      // per node: live faces; neighbours (| kDeferred)
-  std::vector<uint32_t> woff_, wcnt_, wlist_;  // per node: its wedges, wlist_[woff..+wcnt]
-  std::vector<uint8_t> deferred_;              // per node: some neighbour entry carries kDeferred
+  std::vector<FaceHot> face_;                  // per face: current corners
+  std::vector<uint8_t> falive_;                // per face: has three distinct corners (set-up only)
+  ListPool<uint32_t> faces_;                   // per node: live faces
+  ListPool<Nbr> nbrs_;                         // per node: neighbours and edge ids
+  std::vector<uint32_t> wlist_;                // per node: its wedges, wlist_[woff..+wcnt]
 
   // Attribute quadrics (Hoppe 1999), one block of K doubles per wedge: area(1), then
   // G_j (3 per component) and D_j (1 per component), unweighted so the values can be
@@ -382,15 +440,14 @@ class Builder {
 
   // Scratch, reused by every evaluation and collapse.
   std::vector<EdgeFace> ef_;
-  std::vector<uint32_t> uf_, cu_, cv_, live_, newid_, tmp_faces_, tmp_nbrs_, tmp_ids_;
+  std::vector<uint32_t> uf_, cu_, cv_, live_, newid_, tmp_faces_, tmp_corner_, tmp_nbrs_, tmp_ids_;
   std::vector<double> block_;
-  std::vector<uint32_t> mark_, count_;
   uint32_t stamp_ = 0;
 };
 
 uint32_t Builder::next_stamp() {
   if (++stamp_ == 0) {
-    std::fill(mark_.begin(), mark_.end(), 0u);
+    for (NodeHot& n : node_) n.mark = 0;
     stamp_ = 1;
   }
   return stamp_;
@@ -477,13 +534,12 @@ void Builder::setup() {
   grid_ = std::ldexp(1.0, std::ilogb(diag_) - 36);
 
   const uint32_t max_nodes = V_ ? 2 * V_ - 1 : 0;
-  assign_huge(pos_, 3 * size_t(max_nodes), 0.0);
+  assign_huge(node_, max_nodes, NodeHot{});
+  faces_.nodes = nbrs_.nodes = node_.data();
+  faces_.which = 0, nbrs_.which = 1;
   for (uint32_t v = 0; v < V_; ++v)
-    for (int k = 0; k < 3; ++k) pos_[3 * v + k] = double(m_.positions[3 * v + k]) - center_[k];
+    for (int k = 0; k < 3; ++k) pos(v)[k] = double(m_.positions[3 * v + k]) - center_[k];
   assign_huge(qg_, max_nodes, Quadric{});
-  assign_huge(deferred_, max_nodes, 0);
-  assign_huge(mark_, max_nodes, 0);
-  assign_huge(count_, max_nodes, 0);
 
   h_.leaf_count = V_;
   h_.leaf_wedge_count = W;
@@ -496,15 +552,14 @@ void Builder::setup() {
   assign_huge(h_.face_death, F_, NodeId());
 
   // Faces: current corners, and which are live (three distinct vertices).
-  assign_huge(fnode_, 3 * size_t(F_), 0u);
-  assign_huge(fwedge_, 3 * size_t(F_), 0u);
+  assign_huge(face_, F_, FaceHot{});
   assign_huge(falive_, F_, 0);
   for (uint32_t f = 0; f < F_; ++f) {
     for (int k = 0; k < 3; ++k) {
-      fwedge_[3 * f + k] = m_.corners[3 * f + k].value;
-      fnode_[3 * f + k] = m_.wedge_vertex[fwedge_[3 * f + k]].value;
+      face_[f].wedge[k] = m_.corners[3 * f + k].value;
+      face_[f].node[k] = m_.wedge_vertex[face_[f].wedge[k]].value;
     }
-    uint32_t a = fnode_[3 * f], b = fnode_[3 * f + 1], c = fnode_[3 * f + 2];
+    uint32_t a = face_[f].node[0], b = face_[f].node[1], c = face_[f].node[2];
     if (a != b && b != c && a != c) {
       falive_[f] = 1;
     } else {
@@ -514,35 +569,31 @@ void Builder::setup() {
   }
 
   // Vertex -> faces (the leaves' face lists), in the pool.
-  assign_huge(faces_.off, max_nodes, 0);
-  assign_huge(faces_.cnt, max_nodes, 0);
   for (uint32_t f = 0; f < F_; ++f)
     if (falive_[f])
-      for (int k = 0; k < 3; ++k) faces_.cnt[fnode_[3 * f + k]]++;
+      for (int k = 0; k < 3; ++k) faces_.cnt(face_[f].node[k])++;
   size_t total = 0;
-  for (uint32_t v = 0; v < V_; ++v) faces_.off[v] = uint32_t(total), total += faces_.cnt[v];
+  for (uint32_t v = 0; v < V_; ++v) faces_.off(v) = uint32_t(total), total += faces_.cnt(v);
   assign_huge(faces_.data, 2 * total + 1024, 0);
   faces_.used = total;
   std::vector<uint32_t> fill(V_, 0);
   for (uint32_t f = 0; f < F_; ++f)
     if (falive_[f])
       for (int k = 0; k < 3; ++k) {
-        uint32_t v = fnode_[3 * f + k];
-        faces_.data[faces_.off[v] + fill[v]++] = f;
+        uint32_t v = face_[f].node[k];
+        faces_.data[faces_.off(v) + fill[v]++] = f;
       }
 
   // Vertex -> wedges.
-  assign_huge(woff_, max_nodes, 0);
-  assign_huge(wcnt_, max_nodes, 0);
-  for (uint32_t w = 0; w < W; ++w) wcnt_[m_.wedge_vertex[w].value]++;
+  for (uint32_t w = 0; w < W; ++w) node_[m_.wedge_vertex[w].value].wcnt++;
   total = 0;
-  for (uint32_t v = 0; v < V_; ++v) woff_[v] = uint32_t(total), total += wcnt_[v];
+  for (uint32_t v = 0; v < V_; ++v) node_[v].woff = uint32_t(total), total += node_[v].wcnt;
   reserve_huge(wlist_, 3 * size_t(W) + 64);
   wlist_.assign(total, 0);
   std::fill(fill.begin(), fill.end(), 0u);
   for (uint32_t w = 0; w < W; ++w) {
     uint32_t v = m_.wedge_vertex[w].value;
-    wlist_[woff_[v] + fill[v]++] = w;
+    wlist_[node_[v].woff + fill[v]++] = w;
   }
 
   // Leaf wedges: copies of the Mesh's.
@@ -577,7 +628,7 @@ void Builder::setup() {
     assign_huge(qc_, max_nodes, Quadric{});
     for (uint32_t v = 0; v < V_; ++v) {
       qc_[v] = qg_[v];
-      for (uint32_t i = 0; i < wcnt_[v]; ++i) qc_[v] += reduce(&wq_[size_t(K_) * wlist_[woff_[v] + i]]);
+      for (uint32_t i = 0; i < node_[v].wcnt; ++i) qc_[v] += reduce(&wq_[size_t(K_) * wlist_[node_[v].woff + i]]);
     }
     qcost_ = qc_.data();
   } else {
@@ -592,10 +643,10 @@ void Builder::add_face_quadrics() {
   std::vector<double> fb(K_);
   for (uint32_t f = 0; f < F_; ++f) {
     if (!falive_[f]) continue;
-    const uint32_t* c = &fnode_[3 * f];
-    const double* p0 = &pos_[3 * c[0]];
-    const double* p1 = &pos_[3 * c[1]];
-    const double* p2 = &pos_[3 * c[2]];
+    const uint32_t* c = face_[f].node;
+    const double* p0 = pos(c[0]);
+    const double* p1 = pos(c[1]);
+    const double* p2 = pos(c[2]);
     double e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
     double e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
     double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
@@ -609,7 +660,7 @@ void Builder::add_face_quadrics() {
 
     if (!blocks_) continue;
     if (comps_ == 0) {
-      for (int k = 0; k < 3; ++k) wq_[size_t(K_) * fwedge_[3 * f + k]] += area;  // for skinning
+      for (int k = 0; k < 3; ++k) wq_[size_t(K_) * face_[f].wedge[k]] += area;  // for skinning
       continue;
     }
     // s(x) = g·x + d interpolating the corner values, constant along n: g = a e1 + b e2.
@@ -623,7 +674,7 @@ void Builder::add_face_quadrics() {
     double* D = fb.data() + 1 + 3 * comps_;
     double* A = fb.data() + fit_;
     fb[0] = area;
-    const uint32_t* w = &fwedge_[3 * f];
+    const uint32_t* w = face_[f].wedge;
     for (const Channel& ch : channels_) {
       for (uint32_t j = 0; j < ch.width; ++j) {
         uint32_t comp = ch.first + j;
@@ -670,40 +721,17 @@ void Builder::add_edge_constraints_and_neighbours() {
     uint32_t lo, hi, face;
     uint8_t klo, khi;
   };
-  // Counting sort by the lower endpoint, then by (hi, face) within each (short) bucket.
-  std::vector<uint32_t> start(V_ + 1, 0);
-  for (uint32_t f = 0; f < F_; ++f)
-    if (falive_[f])
-      for (int k = 0; k < 3; ++k) start[std::min(fnode_[3 * f + k], fnode_[3 * f + (k + 1) % 3]) + 1]++;
-  for (uint32_t v = 0; v < V_; ++v) start[v + 1] += start[v];
-  std::vector<E> edges;
-  assign_huge(edges, start[V_], E{});
-  {
-    std::vector<uint32_t> at(start.begin(), start.end() - 1);
-    for (uint32_t f = 0; f < F_; ++f) {
-      if (!falive_[f]) continue;
-      for (uint8_t k = 0; k < 3; ++k) {
-        uint8_t k2 = uint8_t((k + 1) % 3);
-        uint32_t a = fnode_[3 * f + k], b = fnode_[3 * f + k2];
-        edges[at[std::min(a, b)]++] = a < b ? E{a, b, f, k, k2} : E{b, a, f, k2, k};
-      }
-    }
-  }
-  for (uint32_t v = 0; v < V_; ++v)
-    std::sort(edges.begin() + start[v], edges.begin() + start[v + 1],
-              [](const E& x, const E& y) { return x.hi != y.hi ? x.hi < y.hi : x.face < y.face; });
-
   auto constraint = [&](const E& e, double weight) {
     if (!(weight > 0)) return;
-    const uint32_t* c = &fnode_[3 * e.face];
-    const double* p0 = &pos_[3 * c[0]];
-    const double* p1 = &pos_[3 * c[1]];
-    const double* p2 = &pos_[3 * c[2]];
+    const uint32_t* c = face_[e.face].node;
+    const double* p0 = pos(c[0]);
+    const double* p1 = pos(c[1]);
+    const double* p2 = pos(c[2]);
     double e1[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]};
     double e2[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]};
     double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    const double* a = &pos_[3 * e.lo];
-    const double* b = &pos_[3 * e.hi];
+    const double* a = pos(e.lo);
+    const double* b = pos(e.hi);
     double t[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     double m[3] = {t[1] * n[2] - t[2] * n[1], t[2] * n[0] - t[0] * n[2], t[0] * n[1] - t[1] * n[0]};
     double ml = std::sqrt(m[0] * m[0] + m[1] * m[1] + m[2] * m[2]);
@@ -716,67 +744,89 @@ void Builder::add_edge_constraints_and_neighbours() {
     qg_[e.hi] += q;
   };
 
-  assign_huge(nbrs_.off, qg_.size(), 0);
-  assign_huge(nbrs_.cnt, qg_.size(), 0);
+  // The half-edges in order of (lo, hi, face), the order the planes are summed in: those
+  // with lower endpoint lo come from lo's face list (built in face order by setup), sorted
+  // in a small buffer. This reads each vertex's faces where they already lie instead of
+  // scattering every half-edge into one large array and sorting that.
   std::vector<uint32_t> pairs;  // unique (lo, hi), flattened
-  reserve_huge(pairs, edges.size());
-  for (size_t i = 0; i < edges.size();) {
-    size_t j = i;
-    while (j < edges.size() && edges[j].lo == edges[i].lo && edges[j].hi == edges[i].hi) ++j;
-    size_t n = j - i;
-    double weight = 0;
-    if (n != 2) {
-      weight = opt_.boundary_weight;  // boundary or non-manifold
-    } else {
-      const E& x = edges[i];
-      const E& y = edges[i + 1];
-      // Manifold edges are traversed in opposite directions by their two faces.
-      bool x_fwd = (x.klo + 1) % 3 == x.khi, y_fwd = (y.klo + 1) % 3 == y.khi;
-      if (x_fwd == y_fwd) {
-        weight = opt_.boundary_weight;  // inconsistent orientation: a fold, held like a border
-      } else if (m_.face_material[x.face] != m_.face_material[y.face] ||
-                 texture_seam(fwedge_[3 * x.face + x.klo], fwedge_[3 * y.face + y.klo]) ||
-                 texture_seam(fwedge_[3 * x.face + x.khi], fwedge_[3 * y.face + y.khi])) {
-        // Only discontinuities of what is mapped across the surface (UVs, colours,
-        // materials) get planes: a crease that differs only in normals is held by the face
-        // planes on both sides already, and planes there would stiffen every edge of a
-        // flat-shaded mesh.
-        weight = opt_.seam_weight;
+  reserve_huge(pairs, 3 * size_t(F_) + 16);
+  std::vector<E> edges;
+  edges.reserve(64);
+  for (uint32_t lo = 0; lo < V_; ++lo) {
+    edges.clear();
+    const uint32_t* fl = faces_.at(lo);
+    for (uint32_t i = 0, nf = faces_.cnt(lo); i < nf; ++i) {
+      uint32_t f = fl[i];
+      const uint32_t* c = face_[f].node;
+      uint8_t k = c[0] == lo ? 0 : c[1] == lo ? 1 : 2;
+      for (int step = 1; step <= 2; ++step) {
+        uint8_t k2 = uint8_t((k + step) % 3);
+        if (c[k2] > lo) edges.push_back(E{lo, c[k2], f, k, k2});
       }
     }
-    if (weight > 0)
-      for (size_t k = i; k < j; ++k) constraint(edges[k], weight);
-    pairs.push_back(edges[i].lo);
-    pairs.push_back(edges[i].hi);
-    nbrs_.cnt[edges[i].lo]++;
-    nbrs_.cnt[edges[i].hi]++;
-    i = j;
+    // Insertion sort: the buffer holds a vertex's edges, about twice its valence.
+    for (size_t i = 1; i < edges.size(); ++i) {
+      E x = edges[i];
+      size_t j = i;
+      for (; j > 0 && (edges[j - 1].hi != x.hi ? edges[j - 1].hi > x.hi : edges[j - 1].face > x.face); --j)
+        edges[j] = edges[j - 1];
+      edges[j] = x;
+    }
+    for (size_t i = 0; i < edges.size();) {
+      size_t j = i;
+      while (j < edges.size() && edges[j].hi == edges[i].hi) ++j;
+      size_t n = j - i;
+      double weight = 0;
+      if (n != 2) {
+        weight = opt_.boundary_weight;  // boundary or non-manifold
+      } else {
+        const E& x = edges[i];
+        const E& y = edges[i + 1];
+        // Manifold edges are traversed in opposite directions by their two faces.
+        bool x_fwd = (x.klo + 1) % 3 == x.khi, y_fwd = (y.klo + 1) % 3 == y.khi;
+        if (x_fwd == y_fwd) {
+          weight = opt_.boundary_weight;  // inconsistent orientation: a fold, held like a border
+        } else if (m_.face_material[x.face] != m_.face_material[y.face] ||
+                   texture_seam(face_[x.face].wedge[x.klo], face_[y.face].wedge[y.klo]) ||
+                   texture_seam(face_[x.face].wedge[x.khi], face_[y.face].wedge[y.khi])) {
+          // Only discontinuities of what is mapped across the surface (UVs, colours,
+          // materials) get planes: a crease that differs only in normals is held by the face
+          // planes on both sides already, and planes there would stiffen every edge of a
+          // flat-shaded mesh.
+          weight = opt_.seam_weight;
+        }
+      }
+      if (weight > 0)
+        for (size_t k = i; k < j; ++k) constraint(edges[k], weight);
+      pairs.push_back(edges[i].lo);
+      pairs.push_back(edges[i].hi);
+      nbrs_.cnt(edges[i].lo)++;
+      nbrs_.cnt(edges[i].hi)++;
+      i = j;
+    }
   }
   live_edges_ = pairs.size() / 2;
   size_t total = 0;
-  for (uint32_t v = 0; v < V_; ++v) nbrs_.off[v] = uint32_t(total), total += nbrs_.cnt[v];
-  assign_huge(nbrs_.data, 2 * total + 1024, 0);
-  assign_huge(nbrs_.aux, nbrs_.data.size(), 0);
+  for (uint32_t v = 0; v < V_; ++v) nbrs_.off(v) = uint32_t(total), total += nbrs_.cnt(v);
+  assign_huge(nbrs_.data, 2 * total + 1024, Nbr{0, 0});
   nbrs_.used = total;
   std::vector<uint32_t> fill(V_, 0);
   for (size_t i = 0; i < pairs.size(); i += 2) {
     uint32_t a = pairs[i], b = pairs[i + 1], id = uint32_t(i / 2);
-    nbrs_.aux[nbrs_.off[a] + fill[a]] = id;
-    nbrs_.data[nbrs_.off[a] + fill[a]++] = b;
-    nbrs_.aux[nbrs_.off[b] + fill[b]] = id;
-    nbrs_.data[nbrs_.off[b] + fill[b]++] = a;
+    nbrs_.data[nbrs_.off(a) + fill[a]++] = Nbr{b, id};
+    nbrs_.data[nbrs_.off(b) + fill[b]++] = Nbr{a, id};
   }
 }
 
 // The faces containing both u and v (scan the shorter face list).
 void Builder::gather_edge_faces(uint32_t u, uint32_t v) {
   ef_.clear();
-  bool swap = faces_.cnt[v] < faces_.cnt[u];
+  bool swap = faces_.cnt(v) < faces_.cnt(u);
   uint32_t a = swap ? v : u, b = swap ? u : v;
   const uint32_t* fl = faces_.at(a);
-  for (uint32_t i = 0, n = faces_.cnt[a]; i < n; ++i) {
+  for (uint32_t i = 0, n = faces_.cnt(a); i < n; ++i) {
     uint32_t f = fl[i];
-    const uint32_t* c = &fnode_[3 * f];
+    const uint32_t* c = face_[f].node;
     int ka = c[0] == a ? 0 : c[1] == a ? 1 : 2;
     int kb = c[0] == b ? 0 : c[1] == b ? 1 : c[2] == b ? 2 : -1;
     if (kb < 0) continue;
@@ -786,9 +836,9 @@ void Builder::gather_edge_faces(uint32_t u, uint32_t v) {
 }
 
 uint32_t Builder::local_wedge(uint32_t node, uint32_t wedge) const {
-  if (wcnt_[node] == 1) return 0;  // the common case, without touching wlist_
-  const uint32_t* wl = &wlist_[woff_[node]];
-  for (uint32_t i = 0, n = wcnt_[node]; i < n; ++i)
+  if (node_[node].wcnt == 1) return 0;  // the common case, without touching wlist_
+  const uint32_t* wl = &wlist_[node_[node].woff];
+  for (uint32_t i = 0, n = node_[node].wcnt; i < n; ++i)
     if (wl[i] == wedge) return i;
   return 0;  // unreachable: a face's corner wedge is always one of its node's wedges
 }
@@ -801,12 +851,12 @@ uint32_t Builder::find(uint32_t i) {
 // Union-find over the wedges of u (local 0..nu) and v (nu..nu+nv): wedges meeting in a
 // face of the edge join. Fills uf_, cu_/cv_ (per root: members from u / from v).
 void Builder::group_wedges(uint32_t u, uint32_t v) {
-  uint32_t nu = wcnt_[u], n = nu + wcnt_[v];
+  uint32_t nu = node_[u].wcnt, n = nu + node_[v].wcnt;
   uf_.resize(n);
   std::iota(uf_.begin(), uf_.end(), 0u);
   for (const EdgeFace& e : ef_) {
-    uint32_t a = find(local_wedge(u, fwedge_[3 * e.face + e.ku]));
-    uint32_t b = find(nu + local_wedge(v, fwedge_[3 * e.face + e.kv]));
+    uint32_t a = find(local_wedge(u, face_[e.face].wedge[e.ku]));
+    uint32_t b = find(nu + local_wedge(v, face_[e.face].wedge[e.kv]));
     if (a != b) uf_[std::max(a, b)] = std::min(a, b);  // root = lowest member: deterministic
   }
   cu_.assign(n, 0);
@@ -818,7 +868,7 @@ void Builder::group_wedges(uint32_t u, uint32_t v) {
 double Builder::evaluate(uint32_t u, uint32_t v, double p[3], bool* seam_veto) {
   gather_edge_faces(u, v);
   group_wedges(u, v);
-  uint32_t n = wcnt_[u] + wcnt_[v];
+  uint32_t n = node_[u].wcnt + node_[v].wcnt;
   bool veto = false;
   Quadric q = qcost_[u] + qcost_[v];
   for (uint32_t r = 0; r < n; ++r) {
@@ -832,7 +882,7 @@ double Builder::evaluate(uint32_t u, uint32_t v, double p[3], bool* seam_veto) {
     std::fill(block_.begin(), block_.begin() + fit_, 0.0);
     for (uint32_t i = r; i < n; ++i) {
       if (find(i) != r) continue;
-      uint32_t w = i < wcnt_[u] ? wlist_[woff_[u] + i] : wlist_[woff_[v] + i - wcnt_[u]];
+      uint32_t w = i < node_[u].wcnt ? wlist_[node_[u].woff + i] : wlist_[node_[v].woff + i - node_[u].wcnt];
       const double* b = &wq_[size_t(K_) * w];
       for (uint32_t k = 0; k < fit_; ++k) block_[k] += b[k];
       q += fit_part(b);
@@ -840,7 +890,7 @@ double Builder::evaluate(uint32_t u, uint32_t v, double p[3], bool* seam_veto) {
     q -= fit_part(block_.data());
   }
   *seam_veto = veto;
-  return detail::place(q, &pos_[3 * u], &pos_[3 * v], p, grid_);
+  return detail::place(q, pos(u), pos(v), p, grid_);
 }
 
 // The cost alone, for queueing. Most nodes have one wedge: then no group can hold two
@@ -848,20 +898,20 @@ double Builder::evaluate(uint32_t u, uint32_t v, double p[3], bool* seam_veto) {
 // faces need not even be looked at. Otherwise the full evaluation.
 double Builder::estimate(uint32_t u, uint32_t v) {
   double p[3];
-  if (wcnt_[u] == 1 && wcnt_[v] == 1) {
+  if (node_[u].wcnt == 1 && node_[v].wcnt == 1) {
     Quadric q = qcost_[u] + qcost_[v];
     if (comps_ > 0) {
       gather_edge_faces(u, v);
       if (!ef_.empty()) {  // the two wedges join
-        const double* a = &wq_[size_t(K_) * wlist_[woff_[u]]];
-        const double* b = &wq_[size_t(K_) * wlist_[woff_[v]]];
+        const double* a = &wq_[size_t(K_) * wlist_[node_[u].woff]];
+        const double* b = &wq_[size_t(K_) * wlist_[node_[v].woff]];
         for (uint32_t k = 0; k < fit_; ++k) block_[k] = a[k] + b[k];
         q += fit_part(a);
         q += fit_part(b);
         q -= fit_part(block_.data());
       }
     }
-    return detail::place(q, &pos_[3 * u], &pos_[3 * v], p, grid_);
+    return detail::place(q, pos(u), pos(v), p, grid_);
   }
   bool veto;
   return evaluate(u, v, p, &veto);
@@ -871,18 +921,18 @@ double Builder::estimate(uint32_t u, uint32_t v) {
 bool Builder::on_boundary(uint32_t n) {
   uint32_t s = next_stamp();
   const uint32_t* fl = faces_.at(n);
-  uint32_t nf = faces_.cnt[n];
+  uint32_t nf = faces_.cnt(n);
   for (uint32_t i = 0; i < nf; ++i)
     for (int k = 0; k < 3; ++k) {
-      uint32_t x = fnode_[3 * fl[i] + k];
+      uint32_t x = face_[fl[i]].node[k];
       if (x == n) continue;
-      if (mark_[x] != s) mark_[x] = s, count_[x] = 0;
-      count_[x]++;
+      if (node_[x].mark != s) node_[x].mark = s, node_[x].count = 0;
+      node_[x].count++;
     }
   for (uint32_t i = 0; i < nf; ++i)
     for (int k = 0; k < 3; ++k) {
-      uint32_t x = fnode_[3 * fl[i] + k];
-      if (x != n && count_[x] != 2) return true;
+      uint32_t x = face_[fl[i]].node[k];
+      if (x != n && node_[x].count != 2) return true;
     }
   return false;
 }
@@ -891,13 +941,13 @@ bool Builder::on_boundary(uint32_t n) {
 bool Builder::flips(uint32_t n, uint32_t other, const double p[3]) {
   const uint32_t* fl = faces_.at(n);
   double min_dot = opt_.flip_min_dot;
-  for (uint32_t i = 0, nf = faces_.cnt[n]; i < nf; ++i) {
-    const uint32_t* c = &fnode_[3 * fl[i]];
+  for (uint32_t i = 0, nf = faces_.cnt(n); i < nf; ++i) {
+    const uint32_t* c = face_[fl[i]].node;
     if (c[0] == other || c[1] == other || c[2] == other) continue;  // dies
     int k = c[0] == n ? 0 : c[1] == n ? 1 : 2;
-    const double* a = &pos_[3 * c[(k + 1) % 3]];
-    const double* b = &pos_[3 * c[(k + 2) % 3]];
-    const double* o = &pos_[3 * n];
+    const double* a = pos(c[(k + 1) % 3]);
+    const double* b = pos(c[(k + 2) % 3]);
+    const double* o = pos(n);
     double ea[3] = {a[0] - o[0], a[1] - o[1], a[2] - o[2]};
     double eb[3] = {b[0] - o[0], b[1] - o[1], b[2] - o[2]};
     double n0[3] = {ea[1] * eb[2] - ea[2] * eb[1], ea[2] * eb[0] - ea[0] * eb[2], ea[0] * eb[1] - ea[1] * eb[0]};
@@ -932,20 +982,20 @@ bool Builder::legal(uint32_t u, uint32_t v, const double p[3], bool seam_veto, i
   if (level >= kNoLink) return true;
   // ef_ holds the edge's faces (from evaluate).
   uint32_t s = next_stamp();
-  const uint32_t* nu = nbrs_.at(u);
-  const uint32_t* nv = nbrs_.at(v);
-  for (uint32_t i = 0; i < nbrs_.cnt[u]; ++i) mark_[nu[i] & kIdMask] = s;
+  const Nbr* nu = nbrs_.at(u);
+  const Nbr* nv = nbrs_.at(v);
+  for (uint32_t i = 0; i < nbrs_.cnt(u); ++i) node_[nu[i].node & kIdMask].mark = s;
   uint32_t common = 0;
-  for (uint32_t i = 0; i < nbrs_.cnt[v]; ++i) common += mark_[nv[i] & kIdMask] == s;
+  for (uint32_t i = 0; i < nbrs_.cnt(v); ++i) common += node_[nv[i].node & kIdMask].mark == s;
   uint32_t s2 = next_stamp(), opposite = 0;
   for (const EdgeFace& e : ef_) {
-    uint32_t x = fnode_[3 * e.face + 3 - e.ku - e.kv];
-    if (mark_[x] != s2) mark_[x] = s2, ++opposite;
+    uint32_t x = face_[e.face].node[3 - e.ku - e.kv];
+    if (node_[x].mark != s2) node_[x].mark = s2, ++opposite;
   }
   if (common != opposite) return false;
   if (ef_.size() != 1 && ef_.size() < 3 && on_boundary(u) && on_boundary(v)) return false;
   if (level >= kNoFlip) return true;
-  if (opt_.max_valence && nbrs_.cnt[u] + nbrs_.cnt[v] - 2 - common > opt_.max_valence) return false;
+  if (opt_.max_valence && nbrs_.cnt(u) + nbrs_.cnt(v) - 2 - common > opt_.max_valence) return false;
   if (opt_.prevent_flips && (flips(u, v, p) || flips(v, u, p))) return false;
   return true;
 }
@@ -961,30 +1011,29 @@ void Builder::queue(uint32_t id, uint32_t u, uint32_t v) {
 void Builder::defer(uint32_t u, uint32_t v) {
   for (int side = 0; side < 2; ++side) {
     uint32_t n = side ? v : u, m = side ? u : v;
-    uint32_t* l = nbrs_.at(n);
-    for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i)
-      if ((l[i] & kIdMask) == m) l[i] |= kDeferred;
-    deferred_[n] = 1;
+    Nbr* l = nbrs_.at(n);
+    for (uint32_t i = 0; i < nbrs_.cnt(n); ++i)
+      if ((l[i].node & kIdMask) == m) l[i].node |= kDeferred;
+    node_[n].deferred = 1;
   }
 }
 
 void Builder::clear_mark(uint32_t n, uint32_t m) {
-  uint32_t* l = nbrs_.at(n);
-  for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i)
-    if ((l[i] & kIdMask) == m) l[i] = m;
+  Nbr* l = nbrs_.at(n);
+  for (uint32_t i = 0; i < nbrs_.cnt(n); ++i)
+    if ((l[i].node & kIdMask) == m) l[i].node = m;
 }
 
 // n's neighbourhood changed: its rejected edges may be legal now.
 void Builder::retry_deferred(uint32_t n) {
-  deferred_[n] = 0;
-  uint32_t* l = nbrs_.at(n);
-  const uint32_t* ids = nbrs_.aux_at(n);
-  for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
-    if (!(l[i] & kDeferred)) continue;
-    uint32_t m = l[i] & kIdMask;
-    l[i] = m;
+  node_[n].deferred = 0;
+  Nbr* l = nbrs_.at(n);
+  for (uint32_t i = 0; i < nbrs_.cnt(n); ++i) {
+    if (!(l[i].node & kDeferred)) continue;
+    uint32_t m = l[i].node & kIdMask;
+    l[i].node = m;
     clear_mark(m, n);
-    queue(ids[i], n, m);
+    queue(l[i].edge, n, m);
   }
 }
 
@@ -997,46 +1046,41 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   h_.children[2 * p] = NodeId(u);
   h_.children[2 * p + 1] = NodeId(v);
   h_.qslim_error[p] = float(cost);
-  pos_[3 * p] = pp[0], pos_[3 * p + 1] = pp[1], pos_[3 * p + 2] = pp[2];
+  pos(p)[0] = pp[0], pos(p)[1] = pp[1], pos(p)[2] = pp[2];
   qg_[p] = qg_[u] + qg_[v];
 
   // ef_, uf_ still hold the edge's faces and wedge groups from the evaluation that chose
   // this collapse (legal() leaves them alone).
-  const uint32_t nu = wcnt_[u], nw = nu + wcnt_[v];
-  auto wedge_at = [&](uint32_t i) { return i < nu ? wlist_[woff_[u] + i] : wlist_[woff_[v] + i - nu]; };
+  const uint32_t nu = node_[u].wcnt, nw = nu + node_[v].wcnt;
+  auto wedge_at = [&](uint32_t i) { return i < nu ? wlist_[node_[u].woff + i] : wlist_[node_[v].woff + i - nu]; };
 
   // Neighbours: N(u) ∪ N(v) minus u, v; each of them now sees p instead of u and v.
   uint32_t s = next_stamp();
-  mark_[u] = mark_[v] = s;
+  node_[u].mark = node_[v].mark = s;
   tmp_nbrs_.clear();
   for (int side = 0; side < 2; ++side) {
     uint32_t n = side ? v : u;
-    const uint32_t* l = nbrs_.at(n);
-    for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
-      uint32_t x = l[i] & kIdMask;
-      if (mark_[x] != s) mark_[x] = s, tmp_nbrs_.push_back(x);
+    const Nbr* l = nbrs_.at(n);
+    for (uint32_t i = 0; i < nbrs_.cnt(n); ++i) {
+      uint32_t x = l[i].node & kIdMask;
+      if (node_[x].mark != s) node_[x].mark = s, tmp_nbrs_.push_back(x);
     }
   }
-  live_edges_ -= nbrs_.cnt[u] + nbrs_.cnt[v] - 1;
+  live_edges_ -= nbrs_.cnt(u) + nbrs_.cnt(v) - 1;
   live_edges_ += tmp_nbrs_.size();
   // The rest of the collapse touches, per neighbour, its lists, position, quadric and flags
   // and, per edge of u and v, its heap entry: all at addresses far apart, mostly known now.
   // Requesting them here, and the lists once their offsets have arrived, overlaps the cache
   // misses with the work on faces and wedges instead of taking them one after another.
   for (uint32_t x : tmp_nbrs_) {
-    __builtin_prefetch(&faces_.off[x]);
-    __builtin_prefetch(&faces_.cnt[x]);
-    __builtin_prefetch(&nbrs_.off[x]);
-    __builtin_prefetch(&nbrs_.cnt[x]);
-    __builtin_prefetch(&deferred_[x]);
-    __builtin_prefetch(&pos_[3 * size_t(x)]);
+    __builtin_prefetch(&node_[x]);
     __builtin_prefetch(&qcost_[x]);
     __builtin_prefetch(reinterpret_cast<const char*>(&qcost_[x]) + 72);
   }
   for (int side = 0; side < 2; ++side) {
     uint32_t n = side ? v : u;
-    const uint32_t* ids = nbrs_.aux_at(n);
-    for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) heap_.prefetch_slot(ids[i]);
+    const Nbr* l = nbrs_.at(n);
+    for (uint32_t i = 0; i < nbrs_.cnt(n); ++i) heap_.prefetch_slot(l[i].edge);
   }
   // Likewise for the edge most likely to be popped next, whose evaluation starts with
   // these same arrays.
@@ -1044,51 +1088,48 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   if (!heap_.empty()) {
     heap_.peek(&next_u, &next_v);
     for (uint32_t x : {next_u, next_v}) {
-      __builtin_prefetch(&faces_.off[x]);
-      __builtin_prefetch(&faces_.cnt[x]);
-      __builtin_prefetch(&nbrs_.off[x]);
-      __builtin_prefetch(&nbrs_.cnt[x]);
-      __builtin_prefetch(&wcnt_[x]);
-      __builtin_prefetch(&pos_[3 * size_t(x)]);
+      __builtin_prefetch(&node_[x]);
       __builtin_prefetch(&qcost_[x]);
       __builtin_prefetch(reinterpret_cast<const char*>(&qcost_[x]) + 72);
     }
   }
   // The edge's faces die here; their third corners lose them.
   for (const EdgeFace& e : ef_) {
-    falive_[e.face] = 0;
     h_.face_death[e.face] = P;
     h_.faces_removed[p]++;
-    uint32_t x = fnode_[3 * e.face + 3 - e.ku - e.kv];
+    uint32_t x = face_[e.face].node[3 - e.ku - e.kv];
     uint32_t* l = faces_.at(x);
-    for (uint32_t i = 0; i < faces_.cnt[x]; ++i)
+    for (uint32_t i = 0; i < faces_.cnt(x); ++i)
       if (l[i] == e.face) {
-        l[i] = l[--faces_.cnt[x]];
+        l[i] = l[--faces_.cnt(x)];
         break;
       }
   }
 
-  // Survivors, and which wedge groups they keep alive.
+  // Survivors (the faces of u or v without the other), and which wedge groups they keep
+  // alive. The dead faces are told apart by their corners rather than by a per-face flag:
+  // the corners are in cache already, a flag array would cost a miss per face.
   live_.assign(nw, 0);
   tmp_faces_.clear();
+  tmp_corner_.clear();
   for (int side = 0; side < 2; ++side) {
-    uint32_t n = side ? v : u;
+    uint32_t n = side ? v : u, other = side ? u : v;
     const uint32_t* fl = faces_.at(n);
-    for (uint32_t i = 0; i < faces_.cnt[n]; ++i) {
+    for (uint32_t i = 0; i < faces_.cnt(n); ++i) {
       uint32_t f = fl[i];
-      if (!falive_[f]) continue;
+      const uint32_t* c = face_[f].node;
+      if (c[0] == other || c[1] == other || c[2] == other) continue;
       tmp_faces_.push_back(f);
-      const uint32_t* c = &fnode_[3 * f];
-      int k = c[0] == n ? 0 : c[1] == n ? 1 : 2;
-      uint32_t li = local_wedge(n, fwedge_[3 * f + k]) + (side ? nu : 0);
+      uint32_t k = c[0] == n ? 0 : c[1] == n ? 1 : 2;
+      uint32_t li = local_wedge(n, face_[f].wedge[k]) + (side ? nu : 0);
       live_[find(li)] = 1;
+      tmp_corner_.push_back(k | li << 2);  // corner at n and its local wedge, for the rewrite below
     }
   }
 
   // Stage two of the prefetch: the lists, whose offsets have arrived by now.
   for (uint32_t x : tmp_nbrs_) {
     __builtin_prefetch(nbrs_.at(x));
-    __builtin_prefetch(nbrs_.aux_at(x));
   }
   if (next_u != kNone)
     for (uint32_t x : {next_u, next_v}) {
@@ -1098,8 +1139,8 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
 
   // p's wedges: one per live group, in order of the group's lowest member.
   newid_.assign(nw, kNone);
-  woff_[p] = uint32_t(wlist_.size());
-  wcnt_[p] = 0;
+  node_[p].woff = uint32_t(wlist_.size());
+  node_[p].wcnt = 0;
   Quadric qc = qg_[p];
   for (uint32_t r = 0; r < nw; ++r) {
     if (uf_[r] != r || !live_[r]) continue;
@@ -1108,7 +1149,7 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
     h_.wedge_node.push_back(P);
     h_.wedge_parent.push_back(WedgeId());
     wlist_.push_back(w);
-    wcnt_[p]++;
+    node_[p].wcnt++;
     if (!blocks_) continue;
     std::fill(block_.begin(), block_.end(), 0.0);
     uint32_t heaviest = kNone;
@@ -1164,46 +1205,41 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
     h_.wedge_parent[wedge_at(i)] = id == kNone ? WedgeId() : WedgeId(id);
   }
 
-  // Survivors now have a corner at p.
-  for (uint32_t f : tmp_faces_)
-    for (int k = 0; k < 3; ++k) {
-      uint32_t c = fnode_[3 * f + k];
-      if (c == u || c == v) {
-        fnode_[3 * f + k] = p;
-        fwedge_[3 * f + k] = h_.wedge_parent[fwedge_[3 * f + k]].value;
-      }
-    }
+  // Survivors now have a corner at p, with the wedge its group became (a survivor keeps
+  // its group alive, so newid_ is set).
+  for (size_t i = 0; i < tmp_faces_.size(); ++i) {
+    uint32_t f = tmp_faces_[i], k = tmp_corner_[i] & 3;
+    face_[f].node[k] = p;
+    face_[f].wedge[k] = newid_[find(tmp_corner_[i] >> 2)];
+  }
 
   for (int side = 0; side < 2; ++side) {
     uint32_t n = side ? v : u;
-    const uint32_t* ids = nbrs_.aux_at(n);
-    for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) heap_.prefetch_entry(ids[i]);
+    const Nbr* l = nbrs_.at(n);
+    for (uint32_t i = 0; i < nbrs_.cnt(n); ++i) heap_.prefetch_entry(l[i].edge);
   }
   {
     // The edge (u, v) itself goes; its id is found on u's side.
-    const uint32_t* l = nbrs_.at(u);
-    const uint32_t* ids = nbrs_.aux_at(u);
-    for (uint32_t i = 0; i < nbrs_.cnt[u]; ++i)
-      if ((l[i] & kIdMask) == v) heap_.remove(ids[i]);
+    const Nbr* l = nbrs_.at(u);
+    for (uint32_t i = 0; i < nbrs_.cnt(u); ++i)
+      if ((l[i].node & kIdMask) == v) heap_.remove(l[i].edge);
   }
   // (x, u) and (x, v) become the one edge (x, p), which keeps the first one's id.
   tmp_ids_.clear();
   for (uint32_t x : tmp_nbrs_) {
-    uint32_t* l = nbrs_.at(x);
-    uint32_t* ids = nbrs_.aux_at(x);
+    Nbr* l = nbrs_.at(x);
     uint32_t kept = kNone;
-    for (uint32_t i = 0; i < nbrs_.cnt[x];) {
-      uint32_t y = l[i] & kIdMask;
+    for (uint32_t i = 0; i < nbrs_.cnt(x);) {
+      uint32_t y = l[i].node & kIdMask;
       if (y == u || y == v) {
         if (kept != kNone) {
-          heap_.remove(ids[i]);
-          --nbrs_.cnt[x];
-          l[i] = l[nbrs_.cnt[x]];
-          ids[i] = ids[nbrs_.cnt[x]];
+          heap_.remove(l[i].edge);
+          --nbrs_.cnt(x);
+          l[i] = l[nbrs_.cnt(x)];
           continue;
         }
-        l[i] = p;
-        kept = ids[i];
+        l[i].node = p;
+        kept = l[i].edge;
       }
       ++i;
     }
@@ -1212,12 +1248,11 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
 
   uint32_t* fl = faces_.allocate(p, uint32_t(tmp_faces_.size()), h_.parent);
   std::copy(tmp_faces_.begin(), tmp_faces_.end(), fl);
-  uint32_t* nl = nbrs_.allocate(p, uint32_t(tmp_nbrs_.size()), h_.parent);
-  std::copy(tmp_nbrs_.begin(), tmp_nbrs_.end(), nl);
-  std::copy(tmp_ids_.begin(), tmp_ids_.end(), nbrs_.aux_at(p));
+  Nbr* nl = nbrs_.allocate(p, uint32_t(tmp_nbrs_.size()), h_.parent);
+  for (size_t i = 0; i < tmp_nbrs_.size(); ++i) nl[i] = Nbr{tmp_nbrs_[i], tmp_ids_[i]};
 
   for (uint32_t x : tmp_nbrs_)
-    if (deferred_[x]) retry_deferred(x);
+    if (node_[x].deferred) retry_deferred(x);
   for (size_t i = 0; i < tmp_nbrs_.size(); ++i) queue(tmp_ids_[i], p, tmp_nbrs_[i]);
 }
 
@@ -1242,7 +1277,7 @@ Hierarchy Builder::run() {
     for (uint32_t f = 0; f < F_; ++f)
       if (falive_[f])
         for (int k = 1; k < 3; ++k) {
-          uint32_t a = root(fnode_[3 * f]), b = root(fnode_[3 * f + k]);
+          uint32_t a = root(face_[f].node[0]), b = root(face_[f].node[k]);
           if (a != b) dsu[std::max(a, b)] = std::min(a, b), ++expected;
         }
   }
@@ -1251,14 +1286,27 @@ Hierarchy Builder::run() {
   heap_.init(live_edges_);
   forced_.reserve(live_edges_ + 1024);
   tmp_faces_.reserve(64);
+  tmp_corner_.reserve(64);
   tmp_nbrs_.reserve(64);
   tmp_ids_.reserve(64);
   ef_.reserve(8);
+  // Initial costs, vertex by vertex. Each reads the far endpoint's quadric and hot fields,
+  // scattered over the mesh: request those of a vertex a few ahead while costing this one.
+  constexpr uint32_t kAhead = 4;
   for (uint32_t v = 0; v < V_; ++v) {
-    const uint32_t* l = nbrs_.at(v);
-    const uint32_t* ids = nbrs_.aux_at(v);
-    for (uint32_t i = 0; i < nbrs_.cnt[v]; ++i)
-      if (l[i] > v) heap_.append(ids[i], estimate(v, l[i]), v, l[i]);
+    if (v + kAhead < V_) {
+      const Nbr* ahead = nbrs_.at(v + kAhead);
+      for (uint32_t i = 0, n = nbrs_.cnt(v + kAhead); i < n; ++i) {
+        uint32_t x = ahead[i].node;
+        if (x <= v + kAhead) continue;
+        __builtin_prefetch(&node_[x]);
+        __builtin_prefetch(&qcost_[x]);
+        __builtin_prefetch(reinterpret_cast<const char*>(&qcost_[x]) + 72);
+      }
+    }
+    const Nbr* l = nbrs_.at(v);
+    for (uint32_t i = 0; i < nbrs_.cnt(v); ++i)
+      if (l[i].node > v) heap_.append(l[i].edge, estimate(v, l[i].node), v, l[i].node);
   }
   heap_.heapify();
 
@@ -1284,9 +1332,9 @@ Hierarchy Builder::run() {
       forced_progress = false;
       for (uint32_t n = 0; n < nodes_; ++n) {
         if (h_.parent[n].valid()) continue;
-        const uint32_t* l = nbrs_.at(n);
-        for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
-          uint32_t m = l[i] & kIdMask;
+        const Nbr* l = nbrs_.at(n);
+        for (uint32_t i = 0; i < nbrs_.cnt(n); ++i) {
+          uint32_t m = l[i].node & kIdMask;
           if (m > n) push(forced_, n, m);
         }
       }
@@ -1296,21 +1344,18 @@ Hierarchy Builder::run() {
     // Evaluation, legality and collapse read the faces' corners and the neighbours' marks
     // and positions, far apart in memory: request them all before the first is needed.
     for (uint32_t n : {u, v}) {
-      __builtin_prefetch(&wcnt_[n]);
-      __builtin_prefetch(&woff_[n]);
+      __builtin_prefetch(&node_[n]);
       const uint32_t* fl = faces_.at(n);
-      for (uint32_t i = 0; i < faces_.cnt[n]; ++i) {
-        __builtin_prefetch(&fnode_[3 * size_t(fl[i])]);
-        __builtin_prefetch(&fwedge_[3 * size_t(fl[i])]);
+      for (uint32_t i = 0; i < faces_.cnt(n); ++i) {
+        __builtin_prefetch(&face_[fl[i]]);
       }
-      const uint32_t* nl = nbrs_.at(n);
-      for (uint32_t i = 0; i < nbrs_.cnt[n]; ++i) {
-        uint32_t x = nl[i] & kIdMask;
-        __builtin_prefetch(&mark_[x]);
-        __builtin_prefetch(&pos_[3 * size_t(x)]);
+      const Nbr* nl = nbrs_.at(n);
+      for (uint32_t i = 0; i < nbrs_.cnt(n); ++i) {
+        uint32_t x = nl[i].node & kIdMask;
+        __builtin_prefetch(&node_[x]);
       }
     }
-    for (uint32_t n : {u, v}) __builtin_prefetch(&wlist_[woff_[n]]);
+    for (uint32_t n : {u, v}) __builtin_prefetch(&wlist_[node_[n].woff]);
     double p[3];
     bool veto;
     double cost = evaluate(u, v, p, &veto);
@@ -1340,7 +1385,16 @@ void Builder::finish() {
   for (uint32_t v = 0; v < V_; ++v)
     for (int k = 0; k < 3; ++k) h_.position[3 * v + k] = m_.positions[3 * v + k];
   for (uint32_t n = V_; n < N; ++n)
-    for (int k = 0; k < 3; ++k) h_.position[3 * n + k] = float(pos_[3 * n + k] + center_[k]);
+    for (int k = 0; k < 3; ++k) h_.position[3 * n + k] = float(pos(n)[k] + center_[k]);
+  // The working state is done with: free it before the output's largest arrays (quadrics,
+  // bounds) are made, so the peak is the larger of the loop's and the output's, not both.
+  auto release = [](auto& v) { std::remove_reference_t<decltype(v)>().swap(v); };
+  heap_.release();
+  forced_.release();
+  release(node_), release(face_), release(falive_), release(faces_.data), release(nbrs_.data);
+  release(wlist_), release(wq_), release(qc_);
+  faces_.nodes = nbrs_.nodes = nullptr;
+  qcost_ = nullptr;
   reserve_huge(h_.quadric, 10 * size_t(N));
   h_.quadric.resize(10 * size_t(N));
   for (uint32_t n = 0; n < N; ++n) {
@@ -1349,6 +1403,7 @@ void Builder::finish() {
     d[0] = q.a00, d[1] = q.a01, d[2] = q.a02, d[3] = q.a11, d[4] = q.a12, d[5] = q.a22;
     d[6] = q.b0, d[7] = q.b1, d[8] = q.b2, d[9] = q.c;
   }
+  release(qg_);
   h_.order.resize(N - V_);
   for (uint32_t i = 0; i < N - V_; ++i) h_.order[i] = NodeId(V_ + i);
   for (auto* a : {&h_.normals, &h_.uv0, &h_.uv1, &h_.colors, &h_.weights}) a->shrink_to_fit();

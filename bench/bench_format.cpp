@@ -88,6 +88,11 @@ format::EncodeOptions packed_exact() {
   o.quantize = false;
   return o;
 }
+/// EncodeOptions::renumber: ids in streaming order (the 2.0 "streaming ids" coding).
+format::EncodeOptions renumbered(format::EncodeOptions o) {
+  o.renumber = true;
+  return o;
+}
 format::EncodeOptions flat() {
   format::EncodeOptions o;
   o.layout = format::Layout::kFlat;
@@ -100,6 +105,7 @@ struct FormatCase {
   const BenchMesh* input = nullptr;
   format::Asset full, core;
   std::vector<uint8_t> packed16, exact, flat;
+  std::vector<uint8_t> packed16r, exactr;  // the same with EncodeOptions::renumber
   uint64_t decoded = 0;  // bytes of the decoded Asset (the same for the three layouts)
   uint32_t vertices() const { return input->mesh.vertex_count(); }
   double bpv(uint64_t bytes) const { return 8.0 * double(bytes) / double(vertices()); }
@@ -118,6 +124,8 @@ const FormatCase& format_case(const std::string& mesh) {
   c->packed16 = encode_or_die(c->full, packed());
   c->exact = encode_or_die(c->full, packed_exact());
   c->flat = encode_or_die(c->full, flat());
+  c->packed16r = encode_or_die(c->full, renumbered(packed()));
+  c->exactr = encode_or_die(c->full, renumbered(packed_exact()));
   c->decoded = decoded_bytes(c->full);
   return *cache.emplace(mesh, std::move(c)).first->second;
 }
@@ -164,7 +172,7 @@ std::string flat_path(const FormatCase& c) {
 
 void bm_decode(benchmark::State& state, const std::string& mesh, int layout) {
   const FormatCase& c = format_case(mesh);
-  const std::vector<uint8_t>& file = layout == 0 ? c.packed16 : layout == 1 ? c.exact : c.flat;
+  const std::vector<uint8_t>& file = layout == 0 ? c.packed16 : layout == 1 ? c.exact : layout == 2 ? c.flat : c.packed16r;
   for (auto _ : state) {
     auto decoded = format::decode(file.data(), file.size());
     if (!decoded.ok()) {
@@ -194,10 +202,10 @@ void bm_view_open(benchmark::State& state, const std::string& mesh, bool checksu
 }
 
 void register_benchmarks() {
-  static const char* const kLayouts[] = {"packed16", "exact", "flat"};
+  static const char* const kLayouts[] = {"packed16", "exact", "flat", "packed16_renumbered"};
   for (const std::string& mesh : meshes()) {
     const std::string name = short_name(mesh);
-    for (int layout = 0; layout < 3; ++layout)
+    for (int layout = 0; layout < 4; ++layout)
       benchmark::RegisterBenchmark(("decode/" + name + "/" + kLayouts[layout]).c_str(),
                                    [mesh, layout](benchmark::State& s) { bm_decode(s, mesh, layout); })
           ->Unit(benchmark::kMillisecond);
@@ -261,9 +269,9 @@ void run_report() {
   std::printf("\n== .lodh size and speed report (bits/V = 8 * bytes / input vertices) ==\n");
   struct Summary {
     std::string mesh;
-    double core_bpv = 0, packed_decode = 0, flat_decode = 0;
+    double core_bpv = 0, core_r_bpv = 0, packed_decode = 0, packed_r_decode = 0, flat_decode = 0;
     PeerSizes peers;
-    uint64_t core_bytes = 0;
+    uint64_t core_bytes = 0, core_r_bytes = 0;
   };
   std::vector<Summary> summaries;
   for (const std::string& mesh : meshes()) {
@@ -282,6 +290,8 @@ void run_report() {
     line("full, packed quantized 16-bit", c.packed16.size());
     line("full, packed exact", c.exact.size());
     line("full, flat", c.flat.size());
+    line("full, packed q16, renumbered (2.0)", c.packed16r.size());
+    line("full, packed exact, renumbered (2.0)", c.exactr.size());
 
     // The metric and its parts.
     const std::vector<uint8_t> core16 = encode_or_die(c.core, packed());
@@ -292,6 +302,14 @@ void run_report() {
     line("core (pos+conn+hier+errors), packed q16", core16.size());
     line("core, packed q14", core14.size());
     line("core, packed exact", core_exact.size());
+    // The same with the writer allowed to renumber (EncodeOptions::renumber, as Draco and
+    // gltfpack reorder): the decoded mesh is the same up to a permutation of ids.
+    const std::vector<uint8_t> core16r = encode_or_die(c.core, renumbered(packed()));
+    const std::vector<uint8_t> core14r = encode_or_die(c.core, renumbered(packed(14)));
+    sum.core_r_bytes = core16r.size();
+    sum.core_r_bpv = c.bpv(core16r.size());
+    line("core, packed q16, renumbered (2.0)", core16r.size());
+    line("core, packed q14, renumbered (2.0)", core14r.size());
 
     std::printf("%-44s %12s %10s\n", "core q16 ablation: part removed", "saves bytes", "bits/V");
     auto diff = [&](const char* what, const format::Asset& variant) {
@@ -303,6 +321,16 @@ void run_report() {
     diff("  faces (F = 0)", without_faces(c.core));
     diff("  per-node error bounds (all zero)", without_errors(c.core));
     diff("  hierarchy (N = L: the mesh alone)", without_hierarchy(c.core));
+    std::printf("%-44s %12s %10s\n", "core q16 renumbered ablation: part removed", "saves bytes", "bits/V");
+    auto diff_r = [&](const char* what, const format::Asset& variant) {
+      const std::vector<uint8_t> v = encode_or_die(variant, renumbered(packed()));
+      const long long d = (long long)core16r.size() - (long long)v.size();
+      std::printf("%-44s %12lld %10.2f\n", what, d, 8.0 * double(d) / double(c.vertices()));
+    };
+    diff_r("  positions (all zero)", without_positions(c.core));
+    diff_r("  faces (F = 0)", without_faces(c.core));
+    diff_r("  per-node error bounds (all zero)", without_errors(c.core));
+    diff_r("  hierarchy (N = L: the mesh alone)", without_hierarchy(c.core));
     std::printf("%-44s %12s %10s\n", "core q16 plus one part of the full file", "adds bytes", "bits/V");
     auto add = [&](const char* what, const format::Asset& variant) {
       const std::vector<uint8_t> v = encode_or_die(variant, packed());
@@ -321,7 +349,9 @@ void run_report() {
       std::printf("\n");
     };
     sections("core q16", core16);
+    sections("core q16 renumbered", core16r);
     sections("full q16", c.packed16);
+    sections("full q16 renumbered", c.packed16r);
     auto streams = [&](const char* what, const std::vector<uint8_t>& file) {
       const StreamSizes s = stream_sizes(file, format::EncodeOptions{}.zstd_level);
       std::printf("%s STRM: %u chunks, table %llu bytes, frames %llu bytes; per stream raw -> zstd alone (bits/V):\n",
@@ -333,7 +363,9 @@ void run_report() {
       }
     };
     streams("core q16", core16);
+    streams("core q16 renumbered", core16r);
     streams("full q16", c.packed16);
+    streams("full q16 renumbered", c.packed16r);
 
     // Speed.
     const int runs = in.mesh.face_count() > 500000 ? 7 : 21;
@@ -352,6 +384,8 @@ void run_report() {
     };
     sum.packed_decode = decode_line("  decode packed quantized 16-bit", c.packed16);
     sum.packed_decode = std::min(sum.packed_decode, decode_line("  decode packed exact", c.exact));
+    sum.packed_r_decode = decode_line("  decode packed q16, renumbered (2.0)", c.packed16r);
+    sum.packed_r_decode = std::min(sum.packed_r_decode, decode_line("  decode packed exact, renumbered (2.0)", c.exactr));
     sum.flat_decode = decode_line("  decode flat", c.flat);
     // Where decode time goes: checksums off, and validate() alone (decode runs it too).
     {
@@ -406,18 +440,23 @@ void run_report() {
   }
 
   std::printf("\n== summary: core q16 (positions + connectivity + hierarchy + per-node errors) ==\n");
-  std::printf("%-15s %7s %8s %8s %8s %8s %7s %8s %7s %8s %7s %8s\n", "mesh", "bits/V", "/draco14", "/draco16",
-              "/mopt14", "/mopt16", "/hoppe", "32 b/V", "packed", "500MB/s", "flat", "500MB/s");
-  for (const Summary& s : summaries) {
-    auto ratio = [&](uint64_t peer) { return peer ? double(s.core_bytes) / double(peer) : 0.0; };
-    std::printf("%-15s %7.2f %8.2f %8.2f %8.2f %8.2f %7.2f %8s %7.0f %8s %7.0f %8s\n", s.mesh.c_str(), s.core_bpv,
-                ratio(s.peers.draco14), ratio(s.peers.draco16), ratio(s.peers.meshopt14), ratio(s.peers.meshopt16),
-                s.core_bpv / kHoppeBitsPerVertex, met(s.core_bpv <= kTargetBitsPerVertex).c_str(), s.packed_decode,
-                met(s.packed_decode >= kTargetDecodeMBps).c_str(), s.flat_decode,
-                met(s.flat_decode >= kTargetDecodeMBps).c_str());
-  }
-  std::printf("(ratios: our core q16 bytes / the peer's file bytes; packed: MB/s of decoded output of the slower of\n"
-              " packed q16 and packed exact; flat: decode() of the flat file, copying; View::open is faster still)\n");
+  std::printf("%-15s %-10s %7s %8s %8s %8s %8s %7s %8s %7s %8s %7s %8s\n", "mesh", "ids", "bits/V", "/draco14",
+              "/draco16", "/mopt14", "/mopt16", "/hoppe", "32 b/V", "packed", "500MB/s", "flat", "500MB/s");
+  for (const Summary& s : summaries)
+    for (bool r : {false, true}) {
+      const uint64_t bytes = r ? s.core_r_bytes : s.core_bytes;
+      const double bpv = r ? s.core_r_bpv : s.core_bpv, speed = r ? s.packed_r_decode : s.packed_decode;
+      auto ratio = [&](uint64_t peer) { return peer ? double(bytes) / double(peer) : 0.0; };
+      std::printf("%-15s %-10s %7.2f %8.2f %8.2f %8.2f %8.2f %7.2f %8s %7.0f %8s %7.0f %8s\n", s.mesh.c_str(),
+                  r ? "renumbered" : "kept", bpv, ratio(s.peers.draco14), ratio(s.peers.draco16),
+                  ratio(s.peers.meshopt14), ratio(s.peers.meshopt16), bpv / kHoppeBitsPerVertex,
+                  met(bpv <= kTargetBitsPerVertex).c_str(), speed, met(speed >= kTargetDecodeMBps).c_str(),
+                  s.flat_decode, met(s.flat_decode >= kTargetDecodeMBps).c_str());
+    }
+  std::printf("(ids kept: the default file; renumbered: EncodeOptions::renumber, the 2.0 streaming-ids coding, same\n"
+              " mesh up to a permutation of ids. Ratios: our core q16 bytes / the peer's file bytes; packed: MB/s of\n"
+              " decoded output of the slower of packed q16 and packed exact; flat: decode() of the flat file, copying;\n"
+              " View::open is faster still)\n");
 }
 
 }  // namespace

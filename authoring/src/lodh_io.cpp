@@ -144,10 +144,12 @@ void write_lodh(const std::string& path, const Mesh& mesh, const Hierarchy& hier
   eo.layout = options.flat ? format::Layout::kFlat : format::Layout::kPacked;
   eo.quantize = !options.flat && !options.exact;
   eo.position_bits = options.position_bits;
+  eo.renumber = options.renumber;
   std::vector<uint8_t> bytes;
   format::Status st = format::encode(asset, eo, &bytes);
   if (!st.ok()) {
-    ErrorCode code = st.code() == format::StatusCode::kInvalidArgument && st.message().find("bits") != std::string::npos
+    ErrorCode code = st.code() == format::StatusCode::kInvalidArgument &&
+                             (st.message().find("bits") != std::string::npos || st.message().find("journal") != std::string::npos)
                          ? ErrorCode::kInvalidArgument
                          : ErrorCode::kInvalidData;
     throw Error(code, path + ": cannot encode: " + st.message());

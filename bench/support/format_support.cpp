@@ -185,7 +185,8 @@ const char* StreamSizes::name(int stream) {
   static const char* const kNames[kCount] = {
       "positions",  "error bounds", "qslim errors", "spheres",     "cones",        "normals",
       "uv0",        "uv1",          "colors",       "joints",      "weights",      "face groups",
-      "face ids",   "face symbols", "face corners", "face materials"};
+      "face ids",   "face symbols", "face corners", "face materials", "position high", "interior errors",
+      "corner ranks", "corner deltas"};
   return stream >= 0 && stream < kCount ? kNames[stream] : "?";
 }
 
@@ -202,6 +203,7 @@ StreamSizes stream_sizes(const std::vector<uint8_t>& file, int zstd_level) {
     }
   }
   if (size == 0 || at + size > file.size()) return out;
+  const int streams = (read_le<uint32_t>(file, 16) & 4u) ? 20 : 16;  // file flag bit 2: streaming ids
   out.chunks = read_le<uint32_t>(file, at);
   out.chunk_table = 4 + 20 * uint64_t(out.chunks) + 4;
   uint64_t frame = at + out.chunk_table;
@@ -215,9 +217,9 @@ StreamSizes stream_sizes(const std::vector<uint8_t>& file, int zstd_level) {
     const size_t got = ZSTD_decompress(raw.data(), raw.size(), file.data() + frame, stored);
     frame += stored;
     out.frames += stored;
-    if (ZSTD_isError(got) || got != raw_size || raw_size < 4 * StreamSizes::kCount) continue;
-    uint64_t offset = 4 * StreamSizes::kCount;
-    for (int s = 0; s < StreamSizes::kCount; ++s) {
+    if (ZSTD_isError(got) || got != raw_size || raw_size < 4 * uint64_t(streams)) continue;
+    uint64_t offset = 4 * uint64_t(streams);
+    for (int s = 0; s < streams; ++s) {
       uint32_t n = 0;
       std::memcpy(&n, raw.data() + 4 * s, 4);
       if (offset + n > raw.size()) break;

@@ -54,9 +54,10 @@ struct SectionSize {
 /// The section table of a .lodh file (already known to decode), in file order.
 std::vector<SectionSize> section_sizes(const std::vector<uint8_t>& file);
 
-/// The 16 chunk streams of a packed file's STRM section, summed over its chunks.
+/// The chunk streams of a packed file's STRM section, summed over its chunks: 16 in 1.0
+/// files, 20 in 2.0 streaming-ids files (the last 4 are fields split out of the others).
 struct StreamSizes {
-  static constexpr int kCount = 16;
+  static constexpr int kCount = 20;
   static const char* name(int stream);  ///< "positions", "error bounds", ...
   uint64_t raw[kCount] = {};   ///< bytes before zstd
   /// Bytes of each stream compressed alone, chunk by chunk, at `zstd_level`: an estimate

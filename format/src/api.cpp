@@ -41,6 +41,14 @@ Status encode(const Asset& asset, const EncodeOptions& options, std::vector<uint
     Status valid = validate(asset);
     if (!valid.ok()) return Status(StatusCode::kInvalidArgument, "encode: invalid asset: " + valid.message());
     out->clear();
+    if (options.renumber) {
+      // The packed writer then relies on the ids being in streaming order (it stores none).
+      Asset renumbered;
+      Status r = renumber_for_streaming(asset, &renumbered);
+      if (!r.ok()) return Status(r.code(), "encode: " + r.message());
+      if (options.layout == Layout::kFlat) return detail::encode_flat(renumbered, out);
+      return detail::encode_packed(renumbered, options, out);
+    }
     if (options.layout == Layout::kFlat) return detail::encode_flat(asset, out);
     return detail::encode_packed(asset, options, out);
   });

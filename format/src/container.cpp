@@ -51,8 +51,8 @@ void write_container(uint32_t file_flags, const std::vector<SectionOut>& section
   if (!table.bytes.empty()) std::memcpy(f + kHeaderSize, table.bytes.data(), table.bytes.size());
   ByteWriter h;
   h.raw(kMagic, 8);
-  h.u16(kVersionMajor);
-  h.u16(kVersionMinor);
+  h.u16((file_flags & kFileStreamIds) ? 2 : 1);
+  h.u16(0);
   h.u32(kHeaderSize);
   h.u32(file_flags);
   h.u32(uint32_t(sections.size()));
@@ -76,10 +76,10 @@ Status parse_container(const uint8_t* data, size_t size, bool allow_prefix, Cont
     return make_error(StatusCode::kNotLodh, "header: bytes 0-7 are not the .lodh magic 89 4C 4F 44 48 0D 0A 1A");
   if (size < 12) return make_error(StatusCode::kTruncated, "header: file of %zu bytes ends before the version", size);
   const uint16_t major = load<uint16_t>(data + 8), minor = load<uint16_t>(data + 10);
-  if (major != kVersionMajor)
+  if (major < kOldestReadableMajor || major > kVersionMajor)
     return make_error(StatusCode::kUnsupportedVersion,
-                      "header: file is .lodh version %u.%u; this reader (%u.%u) reads major version %u only%s", major,
-                      minor, kVersionMajor, kVersionMinor, kVersionMajor,
+                      "header: file is .lodh version %u.%u; this reader (%u.%u) reads major versions %u to %u only%s", major,
+                      minor, kVersionMajor, kVersionMinor, kOldestReadableMajor, kVersionMajor,
                       major > kVersionMajor ? " (a newer semisimp is needed)" : "");
   if (size < kHeaderSize)
     return make_error(StatusCode::kTruncated, "header: file of %zu bytes ends inside the %u-byte header", size,
@@ -94,8 +94,11 @@ Status parse_container(const uint8_t* data, size_t size, bool allow_prefix, Cont
   const uint32_t table_crc = load<uint32_t>(data + 40);
   if (header_size != kHeaderSize)
     return make_error(StatusCode::kMalformed, "header: header size (byte 12) is %u, expected %u", header_size, kHeaderSize);
-  if (flags & ~(kFileFlat | kFileQuantized))
-    return make_error(StatusCode::kMalformed, "header: unknown file flags %08X (byte 16)", flags);
+  const uint32_t known_flags = kFileFlat | kFileQuantized | (major >= 2 ? kFileStreamIds : 0);
+  if (flags & ~known_flags)
+    return make_error(StatusCode::kMalformed, "header: unknown file flags %08X (byte 16) for version %u", flags, major);
+  if ((flags & kFileFlat) && (flags & kFileStreamIds))
+    return make_error(StatusCode::kMalformed, "header: file flags (byte 16) say flat and streaming ids; flat files store ids");
   if ((flags & kFileFlat) && (flags & kFileQuantized))
     return make_error(StatusCode::kMalformed, "header: file flags (byte 16) say flat and quantized; flat files are exact");
   if (count > kMaxSections)

@@ -77,6 +77,8 @@ inline constexpr uint32_t kSecFaceDeath = fourcc("FDTH");
 inline constexpr uint32_t kSectionCompressed = 1u << 0;  ///< u64 raw size + one zstd frame
 inline constexpr uint32_t kFileFlat = 1u << 0;
 inline constexpr uint32_t kFileQuantized = 1u << 1;
+/// 2.0: packed file with streaming ids (ids implied by the streaming order, not stored).
+inline constexpr uint32_t kFileStreamIds = 1u << 2;
 
 inline constexpr uint32_t kHeaderSize = 64;
 inline constexpr uint32_t kTableEntrySize = 32;
@@ -145,6 +147,10 @@ class ByteReader {
     p_ += n;
   }
   uint64_t varint() {
+    if (p_ != end_ && *p_ < 0x80) return *p_++;  // one byte: most values of a predicted stream
+    return varint_long();
+  }
+  uint64_t varint_long() {
     uint64_t v = 0;
     for (int shift = 0; shift < 64; shift += 7) {
       if (p_ == end_) { fail(); return 0; }
@@ -220,7 +226,8 @@ struct Container {
   }
 };
 
-/// Lays out header, table and sections (each aligned to `alignment`, zero padding).
+/// Lays out header, table and sections (each aligned to `alignment`, zero padding). The
+/// version is the oldest that holds the flags: 2.0 with kFileStreamIds, else 1.0.
 void write_container(uint32_t file_flags, const std::vector<SectionOut>& sections, uint32_t alignment,
                      std::vector<uint8_t>* out);
 
@@ -325,7 +332,14 @@ Grid make_grid(float lo, float hi, uint32_t bits);
 /// Fails (returns false) if the rounded value would not be finite.
 bool encode_scalar(float v, uint32_t mantissa_bits, uint32_t* code);
 /// Returns false if the code decodes to a non-finite value or has bits above the pattern.
-bool decode_scalar(uint32_t code, uint32_t mantissa_bits, float* v);
+/// Inline: the packed decoder calls it three times per node.
+inline bool decode_scalar(uint32_t code, uint32_t mantissa_bits, float* v) {
+  const uint32_t shift = 23 - mantissa_bits;
+  const uint64_t mag = uint64_t(code >> 1) << shift;
+  if (mag >= 0x7F800000u) return false;
+  *v = std::bit_cast<float>(uint32_t(mag) | (code & 1u) << 31);
+  return true;
+}
 
 /// Octahedral map of a unit vector to two `bits`-bit codes, and back (normalized).
 void oct_encode(const float n[3], uint32_t bits, uint32_t* u, uint32_t* v);

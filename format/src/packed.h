@@ -24,9 +24,18 @@ enum Stream : uint32_t {
   kStreamPosition, kStreamError, kStreamQslim, kStreamSphere, kStreamCone,
   kStreamNormal, kStreamUV0, kStreamUV1, kStreamColor, kStreamJoints, kStreamWeights,
   kStreamFaceGroup, kStreamFaceId, kStreamFaceSymbol, kStreamFaceCorner, kStreamFaceMaterial,
-  kStreamCount
+  kStreamCount,
+  // 2.0 streaming ids only: fields split out of the streams above, so that zstd's
+  // per-stream literal statistics see one kind of value each.
+  kStreamPositionHigh = kStreamCount,  ///< quantized positions: value >> 8 (the low byte stays in kStreamPosition)
+  kStreamErrorDelta,                   ///< error bounds of interior children (parent deltas)
+  kStreamCornerRank,                   ///< every corner's rank among its leaf's wedges
+  kStreamCornerDelta,                  ///< depth-first deltas of third and raw corners
+  kStreamCount2
 };
-extern const char* const kStreamNames[kStreamCount];
+extern const char* const kStreamNames[kStreamCount2];
+/// Streams of a chunk: 16 in 1.0, 20 with streaming ids.
+inline uint32_t stream_count(bool stream_ids) { return stream_ids ? kStreamCount2 : kStreamCount; }
 /// Whether a stream holds fixed-width values (stored byte-shuffled), and their width:
 /// colors, weights, joints always; the others only in exact files.
 bool fixed_width(uint32_t stream, bool quantized, size_t* width);

@@ -9,6 +9,10 @@
 // < face count, subtree offsets inside the subtree); every stream of a chunk must be
 // consumed exactly. The result of a full decode passes validate().
 //
+// 2.0 streaming ids (file flag bit 2): SKEL holds the tree's shape and the split order, from
+// which the ids are rebuilt (read_tree_shape: valid by construction, checked anyway); faces
+// take their ids in stream order; chunks have 20 streams (packed.h).
+//
 // Streaming: chunks decode in file order, each needing only SKEL and earlier chunks (a
 // child is predicted from its parent, introduced earlier). A prefix decode stops at the
 // first chunk that has not fully arrived.
@@ -87,6 +91,7 @@ class PackedDecoder {
     const Container& c = container_;
     if (c.file_flags & kFileFlat) return make_error(StatusCode::kInvalidArgument, "not a packed file");
     quantized_ = (c.file_flags & kFileQuantized) != 0;
+    stream_ids_ = (c.file_flags & kFileStreamIds) != 0;
     if (!c.find(kSecInfo)) return make_error(StatusCode::kMalformed, "packed file lacks its INFO section");
     std::vector<uint8_t> scratch;
     std::span<const uint8_t> p;
@@ -169,12 +174,13 @@ class PackedDecoder {
   Status allocate() {
     const Info& i = info_;
     // Every node takes at least 12 bytes of stream (52 exact), every face at least 4.
-    // Every interior node takes at least 3 bytes of SKEL and every wedge 2.
-    const uint64_t per_node = quantized_ ? 12 : 52;
+    // Every interior node takes at least 3 bytes of SKEL (with streaming ids: its shape, and
+    // the low byte and at least one more of its split) and every wedge 2.
+    const uint64_t per_node = quantized_ ? 12 : 52, per_interior = 3;
     if (uint64_t(i.node_count) * per_node > total_raw_ || uint64_t(i.face_count) * 4 > total_raw_)
       return make_error(StatusCode::kMalformed, "INFO declares %u nodes and %u faces, more than %llu stream bytes can hold",
                         i.node_count, i.face_count, (unsigned long long)total_raw_);
-    if (3 * uint64_t(i.node_count - i.leaf_count) + 2 * uint64_t(i.wedge_count) > skeleton_.size())
+    if (per_interior * uint64_t(i.node_count - i.leaf_count) + 2 * uint64_t(i.wedge_count) > skeleton_.size())
       return make_error(StatusCode::kMalformed, "section SKEL: %zu bytes cannot hold %u collapses and %u wedges",
                         skeleton_.size(), i.node_count - i.leaf_count, i.wedge_count);
     Mesh& m = a_->mesh;
@@ -212,10 +218,9 @@ class PackedDecoder {
     return Status::Ok();
   }
 
-  Status read_skeleton() {
-    const std::span<const uint8_t> p = skeleton_;
-    ByteReader r(p.data(), p.size());
-    const uint32_t L = info_.leaf_count, N = info_.node_count, I = N - L, W = info_.wedge_count, Wm = info_.mesh_wedge_count;
+  /// 1.0 ids: the order list, then the children of every interior node.
+  Status read_ids(ByteReader& r) {
+    const uint32_t L = info_.leaf_count, N = info_.node_count, I = N - L;
     Hierarchy& h = a_->hierarchy;
     h.order.resize(I);
     int64_t prev = int64_t(L) - 1;
@@ -238,6 +243,77 @@ class PackedDecoder {
                           (long long)c0, (long long)c1, N);
       h.children[2 * size_t(n)] = uint32_t(c0);
       h.children[2 * size_t(n) + 1] = uint32_t(c1);
+    }
+    return Status::Ok();
+  }
+
+  /// 2.0 streaming ids: the roots are leaves [0, leaf roots) and interior nodes [L, L +
+  /// interior roots); each split, in streaming order, names an introduced, unsplit interior
+  /// node and gives its children the next free ids of their kinds. So every id is in range,
+  /// every node gets exactly one parent and the order list is a permutation with children
+  /// first by construction; validate_structure checks it all again.
+  Status read_tree_shape(ByteReader& r) {
+    const uint32_t L = info_.leaf_count, N = info_.node_count, I = N - L;
+    Hierarchy& h = a_->hierarchy;
+    const uint64_t leaf_roots = r.varint(), interior_roots = r.varint();
+    if (r.failed()) return make_error(StatusCode::kMalformed, "section SKEL: ends in the root counts");
+    if (leaf_roots > L || interior_roots > I)
+      return make_error(StatusCode::kInvalidData, "section SKEL: %llu leaf and %llu interior roots, the hierarchy has %u leaves and %u interior nodes",
+                        (unsigned long long)leaf_roots, (unsigned long long)interior_roots, L, I);
+    const uint8_t* shapes = r.take(I);
+    if (!shapes) return make_error(StatusCode::kMalformed, "section SKEL: ends in the shapes of the %u splits", I);
+    const uint8_t* lows = r.take(I);  // low bytes of the zigzag split deltas; the rest follow
+    if (!lows) return make_error(StatusCode::kMalformed, "section SKEL: ends in the split nodes");
+    h.children.assign(2 * size_t(N), kNone);
+    h.order.assign(I, 0);
+    std::vector<uint8_t> done(I, 0);
+    uint32_t next_leaf = uint32_t(leaf_roots), next_interior = L + uint32_t(interior_roots);
+    int64_t prev = int64_t(L) - 1;
+    for (uint32_t s = 0; s < I; ++s) {
+      const uint64_t z = lows[s] | std::min<uint64_t>(r.varint(), uint64_t(1) << 40) << 8;
+      const int64_t x = prev + 1 + (int64_t(z >> 1) ^ -int64_t(z & 1));
+      if (r.failed()) return make_error(StatusCode::kMalformed, "section SKEL: ends in split %u", s);
+      if (x < L || x >= next_interior)
+        return make_error(StatusCode::kInvalidData,
+                          "section SKEL: split %u is of node %lld, expected an interior node introduced so far [%u, %u)", s,
+                          (long long)x, L, next_interior);
+      if (done[size_t(x - L)])
+        return make_error(StatusCode::kInvalidData, "section SKEL: split %u splits node %lld a second time", s, (long long)x);
+      done[size_t(x - L)] = 1;
+      const uint8_t shape = shapes[s];
+      if (shape > 3)
+        return make_error(StatusCode::kMalformed, "section SKEL: split %u has shape %u, expected 0-3", s, shape);
+      for (int k = 0; k < 2; ++k) {
+        uint32_t child;
+        if (shape >> k & 1) {
+          if (next_interior >= N)
+            return make_error(StatusCode::kInvalidData, "section SKEL: split %u introduces more than the %u interior nodes", s, I);
+          child = next_interior++;
+        } else {
+          if (next_leaf >= L)
+            return make_error(StatusCode::kInvalidData, "section SKEL: split %u introduces more than the %u leaves", s, L);
+          child = next_leaf++;
+        }
+        h.children[2 * size_t(x) + size_t(k)] = child;
+      }
+      h.order[I - 1 - s] = uint32_t(x);
+      prev = x;
+    }
+    if (next_leaf != L || next_interior != N)
+      return make_error(StatusCode::kInvalidData, "section SKEL: roots and splits introduce %u of %u leaves and %u of %u interior nodes",
+                        next_leaf, L, next_interior - L, I);
+    return Status::Ok();
+  }
+
+  Status read_skeleton() {
+    const std::span<const uint8_t> p = skeleton_;
+    ByteReader r(p.data(), p.size());
+    const uint32_t L = info_.leaf_count, N = info_.node_count, W = info_.wedge_count, Wm = info_.mesh_wedge_count;
+    Hierarchy& h = a_->hierarchy;
+    if (stream_ids_) {
+      SEMISIMP_RETURN_IF_ERROR(read_tree_shape(r));
+    } else {
+      SEMISIMP_RETURN_IF_ERROR(read_ids(r));
     }
     h.wedge_node.resize(W);
     int64_t prev_node = 0;
@@ -319,17 +395,18 @@ class PackedDecoder {
     for (uint32_t t = t0; t < t1; ++t) wedges += sk_.wedge_first[sk_.intro[t] + 1] - sk_.wedge_first[sk_.intro[t]];
 
     ByteReader table(raw_.data(), raw_.size());
-    uint32_t sizes[kStreamCount];
+    const uint32_t streams = stream_count(stream_ids_);
+    uint32_t sizes[kStreamCount2] = {};
     uint64_t total = 0;
-    for (uint32_t& s : sizes) {
-      s = table.u32();
-      total += s;
+    for (uint32_t k = 0; k < streams; ++k) {
+      sizes[k] = table.u32();
+      total += sizes[k];
     }
     if (table.failed() || total != table.remaining())
       return make_error(StatusCode::kMalformed, "section STRM: chunk %u: stream sizes total %llu, the chunk holds %zu", c,
                         (unsigned long long)total, table.remaining());
-    const uint8_t* at = raw_.data() + 4 * kStreamCount;
-    for (uint32_t k = 0; k < kStreamCount; ++k) {
+    const uint8_t* at = raw_.data() + 4 * streams;
+    for (uint32_t k = 0; k < kStreamCount2; ++k) {
       size_t width = 0;
       if (fixed_width(k, quantized_, &width)) {
         const uint64_t expected = fixed_size(k, t1 - t0, wedges);
@@ -348,13 +425,19 @@ class PackedDecoder {
     // range-checked) and the failure is reported once, here, rather than tested per value.
     for (uint32_t t = t0; t < t1; ++t) {
       const uint32_t x = sk_.intro[t];
-      Status st = read_node(c, x);
+      // The first child of x's parent, from the streaming order itself (children come in
+      // pairs after the roots): no load from the parent's row of `children`, which is a
+      // cache miss per node when ids are scattered.
+      const uint32_t R = sk_.root_count;
+      const uint32_t first = t < R ? kNone : sk_.intro[t - ((t - R) & 1)];
+      Status st = read_node(c, x, first);
       for (uint32_t i = sk_.wedge_first[x]; st.ok() && i < sk_.wedge_first[x + 1]; ++i) st = read_wedge(c, sk_.wedge_list[i]);
       if (!st.ok()) return any_failed() ? stream_error(c, "node", x) : st;
     }
     if (any_failed()) return stream_error(c, "node", sk_.intro[t1 - 1]);
     faces_in_chunk_ = 0;
-    face_budget_ = e.face_end - (c ? chunks_[c - 1].face_end : 0);
+    face_base_ = c ? chunks_[c - 1].face_end : 0;
+    face_budget_ = e.face_end - face_base_;
     int64_t prev_id = -1;
     if (c == 0) SEMISIMP_RETURN_IF_ERROR(read_group(c, kNone, &prev_id));
     const auto& order = a_->hierarchy.order;
@@ -362,7 +445,7 @@ class PackedDecoder {
     if (faces_in_chunk_ != face_budget_)
       return make_error(StatusCode::kMalformed, "section STRM: chunk %u holds %u faces, its directory entry says %u", c,
                         faces_in_chunk_, face_budget_);
-    for (uint32_t k = 0; k < kStreamCount; ++k)
+    for (uint32_t k = 0; k < kStreamCount2; ++k)
       if (!s_[k].at_end())
         return make_error(StatusCode::kMalformed, "section STRM: chunk %u: %zu unread bytes in the %s stream", c,
                           s_[k].remaining(), kStreamNames[k]);
@@ -370,7 +453,7 @@ class PackedDecoder {
   }
 
   Status stream_error(uint32_t c, const char* what, uint32_t id) const {
-    for (uint32_t k = 0; k < kStreamCount; ++k)
+    for (uint32_t k = 0; k < kStreamCount2; ++k)
       if (s_[k].failed())
         return make_error(StatusCode::kMalformed, "section STRM: chunk %u: the %s stream ends early (at %s %u)", c,
                           kStreamNames[k], what, id);
@@ -388,7 +471,8 @@ class PackedDecoder {
                       what, id, (long long)value, (unsigned long long)max);
   }
 
-  Status read_node(uint32_t c, uint32_t x) {
+  /// `first`: the first child of x's parent (kNone for a root).
+  Status read_node(uint32_t c, uint32_t x, uint32_t first) {
     Hierarchy& h = a_->hierarchy;
     const size_t xi = x;
     if (!quantized_) {
@@ -402,11 +486,20 @@ class PackedDecoder {
       Codes& cx = codes_[xi];
       for (int k = 0; k < 3; ++k) {
         int64_t q;
-        if (p == kNone) {
+        if (stream_ids_) {
+          // 2.0: low byte, then the rest; a root's code or a child's zigzag residual.
+          const uint64_t v = s_[kStreamPosition].u8() | std::min<uint64_t>(s_[kStreamPositionHigh].varint(), uint64_t(1) << 40) << 8;
+          if (p == kNone) {
+            q = int64_t(v);
+          } else {
+            const int64_t qp = codes_[p].pos[k];
+            const int64_t pred = first == x ? qp : 2 * qp - int64_t(codes_[first].pos[k]);
+            q = pred + (int64_t(v >> 1) ^ -int64_t(v & 1));
+          }
+        } else if (p == kNone) {
           q = int64_t(std::min<uint64_t>(s_[kStreamPosition].varint(), uint64_t(1) << 40));
         } else {
           const int64_t qp = codes_[p].pos[k];
-          const uint32_t first = h.children[2 * size_t(p)];
           const int64_t pred = first == x ? qp : 2 * qp - int64_t(codes_[first].pos[k]);
           q = pred + s_[kStreamPosition].svarint();
         }
@@ -448,6 +541,7 @@ class PackedDecoder {
   /// A scalar code: raw, or (predict) a delta from the parent's code.
   Status scalar(uint32_t c, uint32_t stream, const char* what, uint32_t x, uint32_t mb, bool predict, uint32_t parent_code,
                 uint32_t* code, float* out) {
+    if (predict && stream_ids_ && stream == kStreamError) stream = kStreamErrorDelta;
     const int64_t v = predict ? int64_t(parent_code) + s_[stream].svarint()
                               : int64_t(std::min<uint64_t>(s_[stream].varint(), uint64_t(1) << 40));
     if (v < 0 || v > int64_t(UINT32_MAX) || !decode_scalar(uint32_t(v), mb, out))
@@ -544,14 +638,17 @@ class PackedDecoder {
       if (s_[kStreamFaceSymbol].failed()) return stream_error(c, "face group of node", split);
       uint32_t w[3];
       ByteReader& in = s_[kStreamFaceCorner];
+      ByteReader& ranks = s_[stream_ids_ ? kStreamCornerRank : kStreamFaceCorner];
+      ByteReader& deltas = s_[stream_ids_ ? kStreamCornerDelta : kStreamFaceCorner];
       const uint32_t where = split;  // for messages: faces are named by their group until their id is known
       if (symbol < kSymbolRaw && split != kNone) {
         const int ia = symbol / 2, ib = symbol % 2 == 0 ? (ia + 1) % 3 : (ia + 2) % 3, io = 3 - ia - ib;
         const uint32_t a = a_->hierarchy.children[2 * size_t(split)], b = a_->hierarchy.children[2 * size_t(split) + 1];
-        const uint64_t oa = in.varint(), ra = in.varint(), ob = in.varint(), rb = in.varint();
-        const int64_t delta = in.svarint();
-        const uint64_t ro = in.varint();
-        if (in.failed()) return stream_error(c, "face group of node", where);
+        // In this order: 1.0 interleaves them in one stream.
+        const uint64_t oa = in.varint(), ra = ranks.varint(), ob = in.varint(), rb = ranks.varint();
+        const int64_t delta = deltas.svarint();
+        const uint64_t ro = ranks.varint();
+        if (in.failed() || ranks.failed() || deltas.failed()) return stream_error(c, "face group of node", where);
         if (oa >= sk_.hi[a] - sk_.lo[a] || ob >= sk_.hi[b] - sk_.lo[b])
           return make_error(StatusCode::kInvalidData,
                             "section STRM: chunk %u: a face removed by node %u has a corner outside its child's subtree", c,
@@ -563,9 +660,9 @@ class PackedDecoder {
       } else if (symbol == kSymbolRaw) {
         int64_t ref = split == kNone ? 0 : sk_.lo[split];
         for (int k = 0; k < 3; ++k) {
-          const int64_t d = ref + in.svarint();
-          const uint64_t rank = in.varint();
-          if (in.failed()) return stream_error(c, "face group of node", where);
+          const int64_t d = ref + deltas.svarint();
+          const uint64_t rank = ranks.varint();
+          if (deltas.failed() || ranks.failed()) return stream_error(c, "face group of node", where);
           SEMISIMP_RETURN_IF_ERROR(corner(c, where, d, rank, &w[k]));
           ref = d;
         }
@@ -574,8 +671,13 @@ class PackedDecoder {
                           c, split, symbol, kSymbolRaw, split == kNone ? " (only 6 for faces no collapse removes)" : "");
       }
       const uint64_t material = s_[kStreamFaceMaterial].varint();
-      const int64_t predicted = i == 0 ? int64_t(uint64_t(w[0]) * F / std::max<uint64_t>(1, info_.mesh_wedge_count)) : *prev_id + 1;
-      const int64_t id = predicted + s_[kStreamFaceId].svarint();
+      int64_t id;
+      if (stream_ids_) {
+        id = face_base_ + faces_in_chunk_;  // faces are numbered in the order the stream lists them
+      } else {
+        const int64_t predicted = i == 0 ? int64_t(uint64_t(w[0]) * F / std::max<uint64_t>(1, info_.mesh_wedge_count)) : *prev_id + 1;
+        id = predicted + s_[kStreamFaceId].svarint();
+      }
       if (s_[kStreamFaceMaterial].failed() || s_[kStreamFaceId].failed()) return stream_error(c, "face group of node", where);
       if (id < 0 || id >= F)
         return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face id %lld, expected < %u", c, (long long)id, F);
@@ -671,9 +773,10 @@ class PackedDecoder {
   std::vector<uint32_t> qnormal_, quv_[2];
   std::vector<Codes> codes_;
   std::vector<uint8_t> raw_;
-  std::vector<uint8_t> unshuffled_[kStreamCount];
-  ByteReader s_[kStreamCount];
-  uint32_t faces_in_chunk_ = 0, face_budget_ = 0;
+  std::vector<uint8_t> unshuffled_[kStreamCount2];
+  ByteReader s_[kStreamCount2];
+  uint32_t faces_in_chunk_ = 0, face_budget_ = 0, face_base_ = 0;
+  bool stream_ids_ = false;  ///< 2.0 streaming ids: tree shape in SKEL, no face ids
 };
 
 }  // namespace

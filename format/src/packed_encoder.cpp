@@ -24,6 +24,14 @@
 //    vertices in similar orders), the next ones from the previous id.
 // Streams are separate (a chunk is one zstd frame of 16 streams), and fixed-width streams
 // are byte-plane shuffled, which is what makes zstd effective on them.
+//
+// 2.0 streaming ids (EncodeOptions::renumber; the asset arrives renumbered by
+// renumber.cpp): SKEL holds the tree's shape and the order of splits instead of ids, faces
+// carry no id, and four fields move to streams of their own (20 in all): the high part of
+// position codes (their low byte is near-uniform noise, the rest a magnitude zstd can
+// model), the error deltas of interior children, corner wedge ranks and third-corner
+// deltas — zstd keeps one set of literal statistics per stream region, and mixing these
+// with the small child-range offsets cost about 17 bits per vertex on the bunny.
 #include <algorithm>
 #include <cmath>
 
@@ -40,7 +48,8 @@ float round_up_to_float(double v) {
 
 class PackedEncoder {
  public:
-  PackedEncoder(const Asset& a, const EncodeOptions& o) : a_(a), h_(a.hierarchy), o_(o), quantized_(o.quantize) {}
+  PackedEncoder(const Asset& a, const EncodeOptions& o)
+      : a_(a), h_(a.hierarchy), o_(o), quantized_(o.quantize), stream_ids_(o.renumber) {}
 
   Status run(std::vector<uint8_t>* out) {
     build_skeleton(h_.leaf_count, h_.node_count, a_.mesh.wedge_count(), h_.children, h_.order, h_.wedge_node, &sk_);
@@ -67,7 +76,8 @@ class PackedEncoder {
       shuffle_bytes(reinterpret_cast<const uint8_t*>(h_.quadrics.data()), h_.quadrics.size(), 8, shuffled.data());
       SEMISIMP_RETURN_IF_ERROR(add(kSecQuadrics, shuffled, true));
     }
-    write_container(quantized_ ? kFileQuantized : 0, sections, kPackedAlignment, out);
+    write_container((quantized_ ? kFileQuantized : 0) | (stream_ids_ ? kFileStreamIds : 0), sections, kPackedAlignment,
+                    out);
     return Status::Ok();
   }
 
@@ -138,9 +148,39 @@ class PackedEncoder {
     return attr(mesh, interior, w, 2)[k];
   }
 
+  /// Streaming ids (2.0): the asset is renumbered (renumber.cpp), so a child's id is the
+  /// next free id of its kind; what remains is each split's shape and which node it splits.
+  void write_tree_shape(ByteWriter* w) const {
+    const uint32_t L = h_.leaf_count, I = h_.node_count - L;
+    uint32_t leaf_roots = 0;
+    for (uint32_t r = 0; r < sk_.root_count; ++r) leaf_roots += sk_.intro[r] < L ? 1 : 0;
+    w->varint(leaf_roots);
+    w->varint(sk_.root_count - leaf_roots);
+    for (uint32_t s = 0; s < I; ++s) {
+      const uint32_t x = sk_.step_node(h_.order, s);
+      w->u8(uint8_t((h_.children[2 * size_t(x)] >= L ? 1 : 0) | (h_.children[2 * size_t(x) + 1] >= L ? 2 : 0)));
+    }
+    // Split nodes: zigzag deltas, their low bytes first, then the rest of each as a varint.
+    int64_t prev = int64_t(L) - 1;
+    ByteWriter high;
+    for (uint32_t s = 0; s < I; ++s) {
+      const int64_t x = sk_.step_node(h_.order, s), r = x - prev - 1;
+      const uint64_t z = (uint64_t(r) << 1) ^ uint64_t(r >> 63);
+      w->u8(uint8_t(z & 0xFF));
+      high.varint(z >> 8);
+      prev = x;
+    }
+    w->raw(high.bytes.data(), high.bytes.size());
+  }
+
   std::vector<uint8_t> write_skeleton() const {
     ByteWriter w;
     const uint32_t L = h_.leaf_count, N = h_.node_count;
+    if (stream_ids_) {
+      write_tree_shape(&w);
+      write_wedges(&w);
+      return std::move(w.bytes);
+    }
     int64_t prev = int64_t(L) - 1;
     for (uint32_t n : h_.order) {
       w.svarint(int64_t(n) - prev - 1);
@@ -151,13 +191,17 @@ class PackedEncoder {
       w.svarint(int64_t(n) - c0);
       w.svarint(c1 - c0);
     }
+    write_wedges(&w);
+    return std::move(w.bytes);
+  }
+
+  void write_wedges(ByteWriter* w) const {
     int64_t prev_node = 0;
     for (uint32_t node : h_.wedge_node) {
-      w.svarint(int64_t(node) - prev_node);
+      w->svarint(int64_t(node) - prev_node);
       prev_node = node;
     }
-    for (uint32_t p : h_.wedge_parent) w.varint(p == kNone ? 0 : 1 + uint64_t(sk_.wedge_rank[p]));
-    return std::move(w.bytes);
+    for (uint32_t p : h_.wedge_parent) w->varint(p == kNone ? 0 : 1 + uint64_t(sk_.wedge_rank[p]));
   }
 
   Status write_stream(std::vector<uint8_t>* out) {
@@ -213,14 +257,22 @@ class PackedEncoder {
     ByteWriter& pos = s_[kStreamPosition];
     for (int k = 0; k < 3; ++k) {
       const int64_t qx = qpos_[3 * xi + size_t(k)];
+      uint64_t v;
       if (p == kNone) {
-        pos.varint(uint64_t(qx));
-        continue;
+        v = uint64_t(qx);
+      } else {
+        const int64_t qp = qpos_[3 * size_t(p) + size_t(k)];
+        const uint32_t first = h_.children[2 * size_t(p)];
+        const int64_t r = first == x ? qx - qp : qx - (2 * qp - int64_t(qpos_[3 * size_t(first) + size_t(k)]));
+        v = (uint64_t(r) << 1) ^ uint64_t(r >> 63);  // zigzag
       }
-      const int64_t qp = qpos_[3 * size_t(p) + size_t(k)];
-      const uint32_t first = h_.children[2 * size_t(p)];
-      if (first == x) pos.svarint(qx - qp);
-      else pos.svarint(qx - (2 * qp - int64_t(qpos_[3 * size_t(first) + size_t(k)])));
+      if (stream_ids_) {
+        // 2.0: the low byte (near-uniform noise) apart from the rest (the magnitude).
+        pos.u8(uint8_t(v & 0xFF));
+        s_[kStreamPositionHigh].varint(v >> 8);
+      } else {
+        pos.varint(v);
+      }
     }
     // Scalars: leaves raw (their error and radius are usually 0), interior children as a
     // delta from the parent's code (a child's bound is below its parent's, and close).
@@ -228,7 +280,7 @@ class PackedEncoder {
     const bool predict = p != kNone && x >= h_.leaf_count;
     const Codes* cp = p != kNone ? &codes_[p] : nullptr;
     auto scalar = [&](uint32_t stream, uint32_t code, uint32_t parent_code) {
-      if (predict) s_[stream].svarint(int64_t(code) - int64_t(parent_code));
+      if (predict) s_[stream_ids_ && stream == kStreamError ? kStreamErrorDelta : stream].svarint(int64_t(code) - int64_t(parent_code));
       else s_[stream].varint(code);
     };
     scalar(kStreamError, cx.error, cp ? cp->error : 0);
@@ -334,12 +386,14 @@ class PackedEncoder {
     const uint32_t* w = &a_.mesh.corners[3 * size_t(f)];
     write_corners(w, split);
     s_[kStreamFaceMaterial].varint(a_.mesh.face_material[f]);
-    s_[kStreamFaceId].svarint(int64_t(f) - (first_of_group ? predict_face(w[0]) : *prev_id + 1));
+    if (!stream_ids_) s_[kStreamFaceId].svarint(int64_t(f) - (first_of_group ? predict_face(w[0]) : *prev_id + 1));
     *prev_id = f;
   }
 
   void write_corners(const uint32_t* w, uint32_t split) {
     ByteWriter& out = s_[kStreamFaceCorner];
+    ByteWriter& ranks = s_[stream_ids_ ? kStreamCornerRank : kStreamFaceCorner];
+    ByteWriter& deltas = s_[stream_ids_ ? kStreamCornerDelta : kStreamFaceCorner];
     if (split != kNone) {
       const uint32_t a = h_.children[2 * size_t(split)], b = h_.children[2 * size_t(split) + 1];
       int ia = -1, ib = -1, na = 0, nb = 0;
@@ -352,11 +406,11 @@ class PackedEncoder {
         const int io = 3 - ia - ib;
         s_[kStreamFaceSymbol].u8(uint8_t(ia * 2 + (ib == (ia + 1) % 3 ? 0 : 1)));
         out.varint(dfs_of(w[ia]) - sk_.lo[a]);
-        out.varint(sk_.wedge_rank[w[ia]]);
+        ranks.varint(sk_.wedge_rank[w[ia]]);
         out.varint(dfs_of(w[ib]) - sk_.lo[b]);
-        out.varint(sk_.wedge_rank[w[ib]]);
-        out.svarint(int64_t(dfs_of(w[io])) - int64_t(dfs_of(w[ia])));
-        out.varint(sk_.wedge_rank[w[io]]);
+        ranks.varint(sk_.wedge_rank[w[ib]]);
+        deltas.svarint(int64_t(dfs_of(w[io])) - int64_t(dfs_of(w[ia])));
+        ranks.varint(sk_.wedge_rank[w[io]]);
         return;
       }
     }
@@ -364,8 +418,8 @@ class PackedEncoder {
     int64_t ref = split == kNone ? 0 : sk_.lo[split];
     for (int k = 0; k < 3; ++k) {
       const int64_t d = dfs_of(w[k]);
-      out.svarint(d - ref);
-      out.varint(sk_.wedge_rank[w[k]]);
+      deltas.svarint(d - ref);
+      ranks.varint(sk_.wedge_rank[w[k]]);
       ref = d;
     }
   }
@@ -388,8 +442,9 @@ class PackedEncoder {
     for (uint32_t s = s0; s < s1; ++s) write_group(s + 1, sk_.step_node(h_.order, s));
 
     ByteWriter raw;
-    for (uint32_t k = 0; k < kStreamCount; ++k) raw.u32(uint32_t(s_[k].bytes.size()));
-    for (uint32_t k = 0; k < kStreamCount; ++k) {
+    const uint32_t streams = stream_count(stream_ids_);
+    for (uint32_t k = 0; k < streams; ++k) raw.u32(uint32_t(s_[k].bytes.size()));
+    for (uint32_t k = 0; k < streams; ++k) {
       size_t width = 0;
       const std::vector<uint8_t>& b = s_[k].bytes;
       if (fixed_width(k, quantized_, &width) && !b.empty()) {
@@ -407,13 +462,14 @@ class PackedEncoder {
   const Hierarchy& h_;
   const EncodeOptions& o_;
   const bool quantized_;
+  const bool stream_ids_;  ///< 2.0 streaming ids: the asset is renumbered, ids are implied
   Skeleton sk_;
   Quant q_;
   std::vector<uint32_t> qpos_, qnormal_, quv_[2];
   std::vector<Codes> codes_;
   double centre_slack_ = 0;
   std::vector<uint32_t> group_first_, group_faces_;
-  ByteWriter s_[kStreamCount];
+  ByteWriter s_[kStreamCount2];
 };
 
 }  // namespace

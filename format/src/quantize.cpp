@@ -48,14 +48,6 @@ bool encode_scalar(float v, uint32_t mantissa_bits, uint32_t* code) {
   return true;
 }
 
-bool decode_scalar(uint32_t code, uint32_t mantissa_bits, float* v) {
-  const uint32_t shift = 23 - mantissa_bits;
-  const uint64_t mag = uint64_t(code >> 1) << shift;
-  if (mag >= 0x7F800000u) return false;
-  *v = std::bit_cast<float>(uint32_t(mag) | (code & 1u) << 31);
-  return true;
-}
-
 void oct_decode(uint32_t u, uint32_t v, uint32_t bits, float n[3]) {
   const float max = float((1u << bits) - 1);
   float x = float(u) / max * 2.0f - 1.0f, y = float(v) / max * 2.0f - 1.0f;

@@ -1,8 +1,8 @@
-// Golden files of format version 1.0 (tests/format/golden). Every later version must keep
-// decoding them to the same assets: they are never regenerated once released; a new
-// version adds its own files beside them.
+// Golden files of format versions 1.0 and 2.0 (tests/format/golden). Every later version
+// must keep decoding them to the same assets: they are never regenerated once released; a
+// new version adds its own files beside them (2.0: the streaming-ids files, v2.0_*).
 //
-// They were written by this test with (it rewrites them, then checks them)
+// They were written by this test with (it writes those missing, then checks them all)
 //   SEMISIMP_REGENERATE_GOLDEN=1 build/tests/semisimp_format_tests --gtest_filter='Golden.*'
 // from make_synthetic() — so the synthetic generator's existing options and defaults are
 // frozen too (add options; never change what existing ones produce).
@@ -22,7 +22,20 @@ struct Golden {
   const char* file;
   SyntheticOptions asset;
   EncodeOptions options;
+  uint16_t major = 1;  ///< the version the writer stamps on it
 };
+
+/// The asset a golden file holds: the synthetic one, renumbered (and without its journal,
+/// which renumbering refuses) for the 2.0 streaming-ids files — so, like make_synthetic,
+/// renumber_for_streaming is frozen once 2.0 is released.
+Asset golden_asset(const Golden& g) {
+  Asset a = make_synthetic(g.asset);
+  if (!g.options.renumber) return a;
+  a.journal.clear();
+  Asset r;
+  EXPECT_TRUE(renumber_for_streaming(a, &r).ok());
+  return r;
+}
 
 std::vector<Golden> goldens() {
   SyntheticOptions full;
@@ -43,35 +56,44 @@ std::vector<Golden> goldens() {
   exact.quantize = false;
   EncodeOptions flat;
   flat.layout = Layout::kFlat;
+  EncodeOptions streaming = quantized, streaming_exact = exact;
+  streaming.renumber = streaming_exact.renumber = true;
   return {{"v1.0_packed_quantized.lodh", full, quantized},
           {"v1.0_packed_exact.lodh", full, exact},
           {"v1.0_flat.lodh", full, flat},
-          {"v1.0_partial_quantized.lodh", partial, quantized}};
+          {"v1.0_partial_quantized.lodh", partial, quantized},
+          {"v2.0_streaming_ids_quantized.lodh", full, streaming, 2},
+          {"v2.0_streaming_ids_exact.lodh", full, streaming_exact, 2},
+          {"v2.0_partial_streaming_ids_quantized.lodh", partial, streaming, 2}};
 }
 
 std::string golden_path(const char* name) { return std::string(SEMISIMP_SOURCE_DIR) + "/tests/format/golden/" + name; }
 
+/// Writes the golden files that do not exist yet (a released one is never rewritten).
 void regenerate_if_asked() {
   if (!std::getenv("SEMISIMP_REGENERATE_GOLDEN")) return;
   for (const Golden& g : goldens()) {
+    if (std::filesystem::exists(golden_path(g.file))) continue;
     std::vector<uint8_t> bytes;
-    ASSERT_TRUE(encode(make_synthetic(g.asset), g.options, &bytes).ok());
+    Asset a = make_synthetic(g.asset);
+    if (g.options.renumber) a.journal.clear();
+    ASSERT_TRUE(encode(a, g.options, &bytes).ok());
     write_bytes(golden_path(g.file), bytes);
   }
 }
 
-TEST(Golden, Version1FilesDecodeToTheirAssets) {
+TEST(Golden, FilesOfEveryVersionDecodeToTheirAssets) {
   regenerate_if_asked();
   for (const Golden& g : goldens()) {
     SCOPED_TRACE(g.file);
     const std::vector<uint8_t> bytes = read_bytes(golden_path(g.file));
     StatusOr<FileInfo> info = read_info(bytes.data(), bytes.size());
     ASSERT_TRUE(info.ok()) << info.status().to_string();
-    EXPECT_EQ(info->version_major, 1);
+    EXPECT_EQ(info->version_major, g.major);
     EXPECT_EQ(info->version_minor, 0);
     StatusOr<Asset> d = decode(bytes.data(), bytes.size());
     ASSERT_TRUE(d.ok()) << d.status().to_string();
-    const Asset expected = make_synthetic(g.asset);
+    const Asset expected = golden_asset(g);
     if (g.options.layout == Layout::kPacked && g.options.quantize) {
       EXPECT_EQ(check_within_bounds(expected, *d, g.options), "");
     } else {

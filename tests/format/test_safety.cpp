@@ -20,12 +20,18 @@ struct Case {
 };
 
 std::vector<Case> layouts() {
-  EncodeOptions q, e, f;
+  EncodeOptions q, e, f, rq, re;
   q.first_chunk_collapses = 2;
   e.quantize = false;
   e.first_chunk_collapses = 5;
   f.layout = Layout::kFlat;
-  return {{"packed quantized", q}, {"packed exact", e}, {"flat", f}};
+  // 2.0 streaming ids (EncodeOptions::renumber): the tree shape in SKEL, no face ids.
+  rq = q;
+  rq.renumber = true;
+  re = e;
+  re.renumber = true;
+  return {{"packed quantized", q}, {"packed exact", e}, {"flat", f},
+          {"packed quantized, streaming ids", rq}, {"packed exact, streaming ids", re}};
 }
 
 const Asset& small_asset() {
@@ -35,7 +41,12 @@ const Asset& small_asset() {
 
 std::vector<uint8_t> encoded(const EncodeOptions& o, const Asset& a = small_asset()) {
   std::vector<uint8_t> out;
-  Status s = encode(a, o, &out);
+  Asset without_journal;
+  if (o.renumber) {  // renumbering refuses a journal (it names node ids)
+    without_journal = a;
+    without_journal.journal.clear();
+  }
+  Status s = encode(o.renumber ? without_journal : a, o, &out);
   EXPECT_TRUE(s.ok()) << s.to_string();
   return out;
 }
@@ -67,7 +78,7 @@ TEST(Safety, EverySingleByteChangeOfHeaderAndTableIsRefused) {
   for (const Case& c : layouts()) {
     std::vector<uint8_t> file = encoded(c.options);
     const size_t end = table_end(file);
-    ASSERT_GT(end, 64u + 32 * 8);
+    ASSERT_GE(end, 64u + 32 * 8);
     for (size_t i = 0; i < end; ++i) {
       const uint8_t original = file[i];
       for (int v = 0; v < 256; ++v) {
@@ -151,10 +162,10 @@ TEST(Safety, CorruptBodiesWithoutChecksumsNeverCrash) {
 TEST(Safety, NewerMajorVersionIsRefusedNewerMinorAccepted) {
   const std::vector<uint8_t> file = encoded({});
   RawFile raw = split_file(file);
-  raw.major = 2;
+  raw.major = 3;
   Status s = decode_status(join_file(raw));
   EXPECT_EQ(s.code(), StatusCode::kUnsupportedVersion);
-  EXPECT_NE(s.message().find("2.0"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("3.0"), std::string::npos) << s.message();
   EXPECT_NE(s.message().find("newer semisimp"), std::string::npos) << s.message();
   raw.major = 0;
   EXPECT_EQ(decode_status(join_file(raw)).code(), StatusCode::kUnsupportedVersion);

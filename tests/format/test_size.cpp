@@ -67,6 +67,10 @@ TEST(Size, BitsPerVertexOnSyntheticGrids) {
     e.quantize = false;
     f.layout = Layout::kFlat;
     const double b = bits_per_vertex("bare (issue's metric), quantized", bare(so), q);
+    EncodeOptions r = q;
+    r.renumber = true;  // 2.0 streaming ids
+    const double br = bits_per_vertex("bare, quantized, renumbered", bare(so), r);
+    EXPECT_LT(br, b);
     SyntheticOptions core = so;
     core.attributes = 0;
     core.seam = false;

@@ -4,7 +4,8 @@
 // Each input is decoded as is (checksums on: the header/table gate), and a second time
 // "resealed" — its header and table checksums recomputed and section checksums ignored —
 // so mutations reach the section decoders instead of stopping at a CRC. Whatever decodes
-// must pass validate() and survive a re-encode/decode in every layout; anything else
+// must pass validate() and survive a re-encode/decode in every layout (and in the 2.0
+// streaming-ids coding, as its renumbering); anything else
 // (crash, sanitizer report, broken invariant) is a bug.
 #include <cstdint>
 #include <cstdlib>
@@ -55,6 +56,19 @@ void exercise(const uint8_t* data, size_t size, const DecodeOptions& o) {
       StatusOr<Asset> back = decode(again.data(), again.size());
       check(back.ok());
       if (mode != 0) check(*back == *asset);  // the exact layouts are exact
+    }
+    // The 2.0 streaming-ids coding of the same asset decodes to its renumbering exactly
+    // (renumbering refuses an asset with an edit journal).
+    if (asset->journal.empty()) {
+      e.layout = Layout::kPacked;
+      e.quantize = false;
+      e.renumber = true;
+      std::vector<uint8_t> again;
+      check(encode(*asset, e, &again).ok());
+      Asset renumbered;
+      check(renumber_for_streaming(*asset, &renumbered).ok());
+      StatusOr<Asset> back = decode(again.data(), again.size());
+      check(back.ok() && *back == renumbered);
     }
   } else {
     check(!asset.status().message().empty());

@@ -29,13 +29,19 @@
 
 namespace semisimp::format {
 
-/// Version of the .lodh layout this build writes. Readers accept every file of the same
-/// major version (newer minor versions only add section types, which older readers skip)
-/// and refuse a newer major version with kUnsupportedVersion.
-inline constexpr uint16_t kVersionMajor = 1;
+/// Newest version of the .lodh layout this build reads and writes. Readers accept every
+/// file of a major version from kOldestReadableMajor to kVersionMajor, whatever its minor
+/// version (newer minor versions only add section types, which older readers skip), and
+/// refuse any other major version with kUnsupportedVersion.
+///
+/// The writer stamps each file with the oldest version whose layout holds it: 1.0 unless
+/// EncodeOptions::renumber made a packed file use the 2.0 "streaming ids" coding (ids
+/// implied by the streaming order), so files a 1.0 reader can read stay readable by it.
+inline constexpr uint16_t kVersionMajor = 2;
 inline constexpr uint16_t kVersionMinor = 0;
+inline constexpr uint16_t kOldestReadableMajor = 1;
 
-/// "MAJOR.MINOR" of the layout, for tools and diagnostics. Never null.
+/// "MAJOR.MINOR" of the newest layout, for tools and diagnostics. Never null.
 const char* version_string();
 
 /// The invalid id.
@@ -281,7 +287,36 @@ struct EncodeOptions {
   /// Collapses in the first streaming chunk; each next chunk holds twice as many (at most
   /// 65536). Smaller first chunks show the root cut sooner. In [1, 65536].
   uint32_t first_chunk_collapses = 256;
+  /// Let the writer renumber vertices (leaves), interior nodes, wedges and faces in
+  /// streaming order (renumber_for_streaming() below). The decoded asset is then the same
+  /// asset up to that permutation, not the one passed in: same mesh, same hierarchy, same
+  /// order of collapses, but other ids (partitions are remapped with it). A packed file
+  /// then stores no ids but the tree's shape and the order of splits (docs/format.md,
+  /// version 2.0 "streaming ids"): much smaller, and faster to decode, since every node and
+  /// face is written sequentially. Refused (kInvalidArgument) for an asset with an edit
+  /// journal, whose entries name node ids. Off by default: ids are kept as they are.
+  bool renumber = false;
 };
+
+/// Old id -> new id maps of a renumbering, one entry per node, wedge and face, and each
+/// face's corner rotation: new face face[f] has corners (k + face_rotation[f]) % 3 of old
+/// face f, k = 0, 1, 2 (the same triangle, same orientation).
+struct Renumbering {
+  std::vector<uint32_t> node, wedge, face;
+  std::vector<uint8_t> face_rotation;
+};
+
+/// The streaming renumbering EncodeOptions::renumber applies. Leaves are numbered in the
+/// order the streaming order (docs/format.md) introduces them, interior nodes likewise
+/// (a node's children then get the next free ids of their kind when it is split), wedges
+/// by their new node (ties by old id), faces by the collapse
+/// that removes them in streaming order (first those no collapse removes), then by corner
+/// symbol parity (docs/format.md), ties by old id; a face removed by a collapse has its
+/// corners rotated (orientation kept) to start at its corner in the collapse's child0 subtree. Every array of `in` is permuted accordingly; partitions of kind kPartitionFaces and
+/// kPartitionNodes have their ids mapped, other kinds are copied. The result passes
+/// validate(), and renumbering it again changes nothing. `in` must pass validate() and
+/// have no journal (kInvalidArgument otherwise). `map` may be null.
+Status renumber_for_streaming(const Asset& in, Asset* out, Renumbering* map = nullptr);
 
 /// Writes `asset` as a .lodh file into *out (replacing its contents). Refuses an asset
 /// that validate() refuses, or options out of range, with kInvalidArgument (also, when

@@ -70,7 +70,9 @@ constexpr uint32_t kNone = ~0u;
 constexpr uint32_t kDeferred = 1u << 31;  // mark on a neighbour-list entry: edge was rejected
 constexpr uint32_t kIdMask = ~kDeferred;
 
-// Vetoes are lifted in this order when nothing legal is left (see Builder::run).
+// Vetoes are lifted in this order when nothing legal is left (see Builder::run). With
+// partitions (BuildOptions::partition) a collapse joining two labels is vetoed at every
+// level until a pass at kAnything finds nothing else; then partitions merge, from kNoFlip.
 enum Level : int {
   kStrict = 0,    // everything checked
   kNoFlip = 1,    // flips and valence allowed
@@ -411,6 +413,10 @@ class Builder {
   Hierarchy h_;
 
   uint32_t V_ = 0, F_ = 0, nodes_ = 0;
+  // Partition label per node (BuildOptions::partition), empty without partitions; merging_
+  // is set once no collapse within a partition is left (see run).
+  std::vector<uint32_t> label_;
+  bool merging_ = false;
   double center_[3] = {0, 0, 0};
   double diag_ = 1;
   double grid_ = 0;  // placement rounding step (see detail::place)
@@ -977,6 +983,7 @@ bool Builder::flips(uint32_t n, uint32_t other, const double p[3]) {
 // Edges along a boundary, along a seam (each side's wedges pair up) and interior edges are
 // all legal; their constraint planes, not rules, keep features in place.
 bool Builder::legal(uint32_t u, uint32_t v, const double p[3], bool seam_veto, int level) {
+  if (!merging_ && !label_.empty() && label_[u] != label_[v]) return false;  // partitions first
   if (level >= kAnything) return true;
   if (seam_veto) return false;
   if (level >= kNoLink) return true;
@@ -1048,6 +1055,7 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   h_.qslim_error[p] = float(cost);
   pos(p)[0] = pp[0], pos(p)[1] = pp[1], pos(p)[2] = pp[2];
   qg_[p] = qg_[u] + qg_[v];
+  if (!label_.empty()) label_[p] = label_[u];
 
   // ef_, uf_ still hold the edge's faces and wedge groups from the evaluation that chose
   // this collapse (legal() leaves them alone).
@@ -1263,7 +1271,13 @@ Hierarchy Builder::run() {
     if (!(w >= 0) || !std::isfinite(w)) bad("weights must be finite and >= 0");
   if (!(opt_.flip_min_dot >= -1.0f && opt_.flip_min_dot < 1.0f)) bad("flip_min_dot must be in [-1, 1)");
 
+  if (!opt_.partition.empty() && opt_.partition.size() != m_.vertex_count())
+    bad("partition must have one label per vertex");
   setup();
+  if (!opt_.partition.empty()) {
+    label_.assign(2 * size_t(V_), 0u);
+    std::copy(opt_.partition.begin(), opt_.partition.end(), label_.begin());
+  }
 
   // Expected collapses = vertices - components, for progress only.
   uint64_t expected = 0;
@@ -1327,7 +1341,14 @@ Hierarchy Builder::run() {
       forced_.pop(&u, &v);
       from_forced = true;
     } else {
-      if (forced_filled) level = forced_progress ? int(kNoFlip) : std::min(level + 1, int(kAnything));
+      if (forced_filled) {
+        if (!forced_progress && level == kAnything && !label_.empty() && !merging_) {
+          merging_ = true;  // every partition is as far collapsed as it goes: let them merge
+          level = kNoFlip;
+        } else {
+          level = forced_progress ? int(kNoFlip) : std::min(level + 1, int(kAnything));
+        }
+      }
       forced_filled = true;
       forced_progress = false;
       for (uint32_t n = 0; n < nodes_; ++n) {

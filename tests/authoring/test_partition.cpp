@@ -54,3 +54,75 @@ TEST(Partition, MaterialsAndSkinningJoints) {
 
 }  // namespace
 }  // namespace semisimp::test
+
+namespace semisimp::test {
+namespace {
+
+// The builder's partition constraint: the cow's head (a sphere of vertices) is its own
+// partition; every collapse before the first merge stays within one label, at that point
+// the head is one node, and no cut face mixes labels unless the input face did.
+TEST(Partition, TheBuilderSimplifiesEachPartitionToOneNodeBeforeMerging) {
+  Mesh mesh = import_mesh(data_path("cow.obj"));
+  const float c[3] = {4.7f, 1.5f, 0.0f}, r = 1.7f;
+  BuildOptions o;
+  o.partition.assign(mesh.vertex_count(), 0);
+  for (uint32_t v = 0; v < mesh.vertex_count(); ++v) {
+    const float* p = &mesh.positions[3 * v];
+    float d2 = (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]) + (p[2] - c[2]) * (p[2] - c[2]);
+    o.partition[v] = d2 <= r * r ? 1 : 0;
+  }
+  Hierarchy h = build_hierarchy(mesh, o);
+  ASSERT_EQ(check_hierarchy(h), "");
+  const uint32_t L = h.leaf_count, N = h.node_count();
+  // Label of every node: its leaves' if they agree, else ~0u (mixed).
+  std::vector<uint32_t> label(N);
+  for (uint32_t n = 0; n < L; ++n) label[n] = o.partition[n];
+  uint32_t first_mixed = ~0u;
+  for (uint32_t i = 0; i < h.order.size(); ++i) {
+    uint32_t n = h.order[i].value, a = h.children[2 * n].value, b = h.children[2 * n + 1].value;
+    label[n] = label[a] == label[b] ? label[a] : ~0u;
+    if (label[n] == ~0u && first_mixed == ~0u) first_mixed = i;
+  }
+  ASSERT_NE(first_mixed, ~0u) << "the partitions merge in the end";
+  // At the first merge the head is one node.
+  AppliedSet applied = applied_at_position(h, h.order, first_mixed);
+  uint32_t head_nodes = 0;
+  for (uint32_t n = 0; n < N; ++n) {
+    bool is_applied = n < L || applied[n];
+    bool cut = is_applied && (!h.parent[n].valid() || !applied[h.parent[n].value]);
+    if (cut && label[n] == 1) ++head_nodes;
+  }
+  EXPECT_EQ(head_nodes, 1u);
+  // Before it, no face of any cut mixes labels unless it did in the input.
+  uint32_t border_faces = 0;
+  for (uint32_t f = 0; f < mesh.face_count(); ++f) {
+    std::set<uint32_t> ls;
+    for (int k = 0; k < 3; ++k) ls.insert(o.partition[mesh.corner_vertex(FaceId(f), k).value]);
+    border_faces += ls.size() > 1;
+  }
+  EXPECT_GT(border_faces, 0u);
+  // A border face dies once two of its corners on one side meet, so look at several cuts.
+  uint32_t mixed_faces = 0;
+  for (uint32_t k : {first_mixed / 4, first_mixed / 2, 3 * first_mixed / 4, first_mixed}) {
+    CutMapping map;
+    Mesh cut = extract_cut_at_position(h, mesh, k, &map);
+    for (uint32_t f = 0; f < cut.face_count(); ++f) {
+      std::set<uint32_t> ls;
+      for (int j = 0; j < 3; ++j)
+        ls.insert(label[map.vertex_node[cut.wedge_vertex[cut.corners[3 * f + j].value].value].value]);
+      if (ls.size() > 1) {
+        ++mixed_faces;
+        std::set<uint32_t> orig;
+        for (int j = 0; j < 3; ++j) orig.insert(o.partition[mesh.corner_vertex(map.face_source[f], j).value]);
+        EXPECT_GT(orig.size(), 1u) << "position " << k << ": cut face " << f << " mixes labels its original did not";
+      }
+    }
+  }
+  EXPECT_GT(mixed_faces, 0u);
+  // Without the option the build is the usual one; a wrong-sized partition is refused.
+  o.partition.resize(5);
+  EXPECT_THROW(build_hierarchy(mesh, o), Error);
+}
+
+}  // namespace
+}  // namespace semisimp::test

@@ -365,6 +365,12 @@ struct BuildOptions {
   /// Veto a collapse whose node would have more than this many neighbours (0: no limit).
   /// Keeps fans from forming around one node, at some cost in error.
   uint32_t max_valence = 0;
+  /// Partitions (Li & Watson §5.4): empty, or one label per mesh vertex (partition_vertices
+  /// makes them). A collapse joining two different labels is vetoed until nothing else can
+  /// be collapsed anywhere (every other veto lifted), so each connected piece of a partition
+  /// simplifies to one node before it merges with its neighbours, and until then no face of
+  /// any cut has corners in two partitions unless it had them in the input.
+  std::vector<uint32_t> partition;
   /// Called with the fraction of collapses done; return false to abort (Error{kAborted}).
   ProgressFn progress;
 };
@@ -376,8 +382,7 @@ enum class PartitionBy : uint32_t {
   kSkin,      ///< the dominant joint: largest total skinning weight over the vertex's wedges
 };
 
-/// One partition label per mesh vertex, for segmented simplification (issue 8: the builder's
-/// partition constraint that consumes these labels is the next step). A vertex on a border between partitions (faces of
+/// One partition label per mesh vertex, for BuildOptions::partition. A vertex on a border between partitions (faces of
 /// two materials or charts around it) takes the lowest of their labels, so borders belong
 /// to one side and no collapse crosses them. Vertices of no face get label 0. kSkin needs
 /// kAttrJoints and kAttrWeights (Error{kInvalidArgument} otherwise).

@@ -120,6 +120,84 @@ format::Asset to_asset(const Mesh& mesh, const Hierarchy& h, const LodhWriteOpti
   return asset;
 }
 
+// A file written with renumbering (format 2.0 streaming ids) numbers interior nodes coarse
+// end first; the authoring Hierarchy numbers them children first (a parent's id above its
+// children's, wedges likewise). Renumbers interior nodes by their place in the order list
+// (a valid order puts children first) and interior wedges by their new node, keeping
+// everything else. Leaves and leaf wedges are the mesh's and keep their ids.
+void renumber_children_first(Hierarchy& h) {
+  const uint32_t L = h.leaf_count, N = h.node_count(), LW = h.leaf_wedge_count, W = h.wedge_count();
+  if (h.order.size() != size_t(N - L)) return;  // let check_hierarchy name the problem
+  bool ok = true;
+  for (uint32_t n = L; n < N && ok; ++n)
+    for (int k = 0; k < 2; ++k) ok = ok && h.children[2 * size_t(n) + k].value < n;
+  for (uint32_t w = 0; w < W && ok; ++w) ok = !h.wedge_parent[w].valid() || h.wedge_parent[w].value > w;
+  if (ok) return;
+  std::vector<uint32_t> nid(N);
+  for (uint32_t n = 0; n < L; ++n) nid[n] = n;
+  std::vector<uint8_t> seen(N, 0);
+  for (uint32_t i = 0; i < h.order.size(); ++i) {
+    uint32_t n = h.order[i].value;
+    if (n < L || n >= N || seen[n]) return;  // not an order list: check_hierarchy reports it
+    seen[n] = 1;
+    nid[n] = L + i;
+  }
+  auto map_node = [&](NodeId x) { return x.valid() && x.value < N ? NodeId(nid[x.value]) : x; };
+  auto permute = [&](auto& a, size_t width) {
+    if (a.empty()) return;
+    auto b = a;
+    for (uint32_t n = L; n < N; ++n) std::copy_n(&a[width * n], width, &b[width * nid[n]]);
+    a.swap(b);
+  };
+  {
+    std::vector<NodeId> children(h.children.size()), parent(N);
+    for (uint32_t n = 0; n < N; ++n) {
+      for (int k = 0; k < 2; ++k) children[2 * size_t(nid[n]) + k] = map_node(h.children[2 * size_t(n) + k]);
+      parent[nid[n]] = map_node(h.parent[n]);
+    }
+    h.children.swap(children);
+    h.parent.swap(parent);
+  }
+  permute(h.position, 3);
+  permute(h.quadric, 10);
+  permute(h.qslim_error, 1);
+  permute(h.error_bound, 1);
+  permute(h.sphere, 4);
+  permute(h.cone, 4);
+  for (NodeId& d : h.face_death) d = map_node(d);
+  for (NodeId& n : h.order) n = map_node(n);
+  // Interior wedges by (new node, old id).
+  std::vector<uint32_t> ws(W - LW);
+  for (uint32_t i = 0; i < ws.size(); ++i) ws[i] = LW + i;
+  std::stable_sort(ws.begin(), ws.end(), [&](uint32_t a, uint32_t b) {
+    return nid[h.wedge_node[a].value] < nid[h.wedge_node[b].value];
+  });
+  std::vector<uint32_t> wid(W);
+  for (uint32_t w = 0; w < LW; ++w) wid[w] = w;
+  for (uint32_t i = 0; i < ws.size(); ++i) wid[ws[i]] = LW + i;
+  auto wpermute = [&](auto& a, size_t width) {
+    if (a.empty()) return;
+    auto b = a;
+    for (uint32_t w = LW; w < W; ++w) std::copy_n(&a[width * w], width, &b[width * wid[w]]);
+    a.swap(b);
+  };
+  std::vector<NodeId> wnode(W);
+  std::vector<WedgeId> wparent(W);
+  for (uint32_t w = 0; w < W; ++w) {
+    wnode[wid[w]] = map_node(h.wedge_node[w]);
+    WedgeId p = h.wedge_parent[w];
+    wparent[wid[w]] = p.valid() && p.value < W ? WedgeId(wid[p.value]) : p;
+  }
+  h.wedge_node.swap(wnode);
+  h.wedge_parent.swap(wparent);
+  wpermute(h.normals, 3);
+  wpermute(h.uv0, 2);
+  wpermute(h.uv1, 2);
+  wpermute(h.colors, 4);
+  wpermute(h.joints, 4);
+  wpermute(h.weights, 4);
+}
+
 }  // namespace
 
 void make_lodh_asset(const Mesh& mesh, const Hierarchy& hierarchy, const LodhWriteOptions& options,
@@ -211,6 +289,7 @@ void read_lodh(const std::string& path, Mesh& mesh, Hierarchy& h, std::string* j
   h.weights = mesh.weights;
   append_attributes(f.interior_wedges, h);
   h.order = from_u32<NodeId>(f.order);
+  renumber_children_first(h);
   h.faces_removed.assign(h.node_count(), 0);
   for (NodeId d : h.face_death)
     if (d.valid()) ++h.faces_removed[d.value];

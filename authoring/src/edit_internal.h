@@ -3,6 +3,7 @@
 // edit_script.cpp (edit scripts and the journal).
 #pragma once
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -24,6 +25,8 @@ struct EditChange {
   std::vector<uint32_t> pos_nodes, quadric_nodes;
   std::vector<float> pos_before, pos_after;
   std::vector<double> quadric_before, quadric_after;
+  // Hierarchy edits (segment): the whole hierarchy before and after.
+  std::shared_ptr<const Hierarchy> hierarchy_before, hierarchy_after;
   nlohmann::json record;
 };
 
@@ -77,6 +80,8 @@ struct EditSession::Impl {
   /// Applies the position and quadric values of a geometric change (after or before).
   void apply_geometry(const EditChange& c, bool after);
   void ensure_adjacency();
+  /// Replaces the hierarchy (a segment or its undo): indices, face counts, scratch.
+  void replace_hierarchy(const Hierarchy& h);
   void ensure_quadrics();
 };
 

@@ -161,6 +161,8 @@ void EditSession::apply_script(const std::string& text, const std::string& what)
           preserve(sel, position(), to);
         else
           eliminate(sel, position(), to);
+      } else if (op == "segment") {
+        segment(resolve_selection(*this, e));
       } else if (op == "move") {
         NodeId node;
         if (e.contains("node"))
@@ -191,7 +193,7 @@ void EditSession::apply_script(const std::string& text, const std::string& what)
         move(node, delta, mo);
       } else {
         fail("unknown op \"" + op + "\" (this version knows position, reorder, refine, simplify, preserve, "
-             "eliminate, move)");
+             "eliminate, move, segment)");
       }
       if (undo_depth() > depth) {  // keep the script's own description beside the resolved nodes
         json& rec = impl_->undo.back().record;

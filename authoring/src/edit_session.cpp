@@ -133,6 +133,17 @@ void EditSession::Impl::require_cut_nodes(const std::vector<NodeId>& nodes, uint
   }
 }
 
+void EditSession::Impl::replace_hierarchy(const Hierarchy& nh) {
+  h = nh;
+  const uint32_t N = h.node_count();
+  index.assign(N, ~0u);
+  for (uint32_t i = 0; i < size(); ++i) index[h.order[i].value] = i;
+  counts = face_counts(h, h.order);
+  stamp.assign(N, 0u);
+  epoch = 0;
+  bounds_dirty = false;
+}
+
 void EditSession::Impl::write_window(uint32_t start, const std::vector<NodeId>& window) {
   for (size_t i = 0; i < window.size(); ++i) {
     h.order[start + i] = window[i];
@@ -173,6 +184,7 @@ bool EditSession::undo() {
   if (s.undo.empty()) return false;
   EditChange c = std::move(s.undo.back());
   s.undo.pop_back();
+  if (c.hierarchy_before) s.replace_hierarchy(*c.hierarchy_before);
   s.write_window(c.start, c.before);
   s.apply_geometry(c, false);
   s.position = c.position_before;
@@ -186,6 +198,7 @@ bool EditSession::redo() {
   if (s.redo.empty()) return false;
   EditChange c = std::move(s.redo.back());
   s.redo.pop_back();
+  if (c.hierarchy_after) s.replace_hierarchy(*c.hierarchy_after);
   s.write_window(c.start, c.after);
   s.apply_geometry(c, true);
   s.position = c.position_after;

@@ -27,7 +27,16 @@ Hierarchy rebuild_above_cut(const Hierarchy& h, const Mesh& mesh, uint32_t posit
   CutMapping map;
   Mesh cut = extract_cut(h, mesh, applied, &map);
   Hierarchy hs;
-  if (cut.face_count() > 0) hs = build_hierarchy(cut, options);
+  if (!options.partition.empty() && options.partition.size() != N)
+    throw Error(ErrorCode::kInvalidArgument, "rebuild: the partition needs one label per node of the hierarchy");
+  if (cut.face_count() > 0) {
+    BuildOptions o = options;
+    if (!options.partition.empty()) {  // per node of h -> per vertex of the cut mesh
+      o.partition.resize(map.vertex_node.size());
+      for (size_t i = 0; i < map.vertex_node.size(); ++i) o.partition[i] = options.partition[map.vertex_node[i].value];
+    }
+    hs = build_hierarchy(cut, o);
+  }
   const uint32_t SL = hs.leaf_count, SW = hs.leaf_wedge_count;
 
   // Ids: kept nodes and wedges first (in id order), then the new ones.

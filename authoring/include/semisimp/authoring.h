@@ -546,8 +546,10 @@ Mesh extract_cut_at_position(const Hierarchy& h, const Mesh& source, uint32_t k,
 /// nodes above the cut are replaced, and the order list is h.order's first `position`
 /// entries followed by the new collapses; positions up to `position` give the same cuts.
 /// `node_map` (when not null) receives, per node of h, its id in the result, or invalid
-/// for a replaced node. The new nodes' placement uses quadrics of the cut's faces, not
-/// the cut nodes' own (segmentation with partitions, issue 8, builds on this). O(model).
+/// for a replaced node. `options.partition`, when not empty, holds one label per node of
+/// h (only the cut nodes' labels matter): the cut is then simplified partition by
+/// partition before the partitions merge (segmented resimplification). The new nodes'
+/// placement uses quadrics of the cut's faces, not the cut nodes' own. O(model).
 Hierarchy rebuild_above_cut(const Hierarchy& h, const Mesh& mesh, uint32_t position, const BuildOptions& options = {},
                             std::vector<NodeId>* node_map = nullptr);
 
@@ -687,6 +689,15 @@ class EditSession {
   /// move) change; the order list does not. Error bounds, spheres and cones are recomputed
   /// the next time hierarchy() is read. Undoable and journaled (op "move").
   void move(NodeId node, const float delta[3], const MoveOptions& options = {});
+
+  /// Hierarchy manipulation (Li & Watson §5.4): the selected cut nodes at position() form a
+  /// patch that is simplified on its own, to one node where the patch is connected, before
+  /// it merges with the rest. Patch nodes on the patch's border (sharing a cut face with an
+  /// unselected node) go to the surround. The hierarchy above the cut is rebuilt with
+  /// default BuildOptions (rebuild_above_cut) and node ids change (the cut's nodes keep
+  /// their relative order); earlier journal entries keep the ids they had. Undoable.
+  /// Throws Error{kInvalidArgument} when no patch node is left off the border.
+  void segment(const std::vector<NodeId>& patch);
 
   // --- History -------------------------------------------------------------------------
   bool undo();  ///< false when nothing to undo; restores order and position exactly

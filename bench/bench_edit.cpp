@@ -11,7 +11,9 @@
 //  * preserve: the same selection kept visible from 10% of the faces down to 1%;
 //  * move-direct / move-attenuated: one cut node of that selection moved with full
 //    propagation (neighbours within 3 edges, ancestors to the root, descendants direct or
-//    attenuated; issue 7 item 6). The session's one-off vertex-face lists are built before.
+//    attenuated; issue 7 item 6). The session's one-off vertex-face lists are built before;
+//  * segment: the cut nodes in a sphere of 15% of the diagonal, at 10% of the faces, made a
+//    patch and the hierarchy above the cut rebuilt (issue 8 item 5).
 // Meshes: the cow, the Stanford bunny and bunny-loop2 (the bunny Loop-subdivided twice,
 // 1.1M triangles; left out with --quick).
 //
@@ -90,14 +92,14 @@ void BM_Reorder(benchmark::State& state, std::string name) {
 
 // A selection: the cut nodes in a sphere of 5% of the diagonal around a random vertex, at
 // the position of 10% of the faces.
-std::vector<NodeId> some_selection(Model& m, std::mt19937& rng) {
+std::vector<NodeId> some_selection(Model& m, std::mt19937& rng, float radius = 0.05f) {
   EditSession& s = *m.session;
   s.set_position(s.resolve(LodTarget::faces(m.mesh.face_count() / 10)));
   uint32_t v = rng() % m.mesh.vertex_count();
-  return s.select_sphere(&m.mesh.positions[3 * size_t(v)], 0.05f * m.diagonal, SelectMode::kPatches);
+  return s.select_sphere(&m.mesh.positions[3 * size_t(v)], radius * m.diagonal, SelectMode::kPatches);
 }
 
-enum class Op { kRefine, kSimplify, kPreserve, kMove, kMoveAttenuated };
+enum class Op { kRefine, kSimplify, kPreserve, kMove, kMoveAttenuated, kSegment };
 
 void BM_Edit(benchmark::State& state, std::string name, Op op) {
   Model& m = model(name);
@@ -112,7 +114,7 @@ void BM_Edit(benchmark::State& state, std::string name, Op op) {
   }
   for (auto _ : state) {
     state.PauseTiming();
-    std::vector<NodeId> sel = some_selection(m, rng);
+    std::vector<NodeId> sel = some_selection(m, rng, op == Op::kSegment ? 0.15f : 0.05f);
     selected += double(sel.size());
     iterations += 1;
     const size_t depth = s.undo_depth();
@@ -121,6 +123,7 @@ void BM_Edit(benchmark::State& state, std::string name, Op op) {
       case Op::kRefine: s.refine_locally(sel); break;
       case Op::kSimplify: s.simplify_locally(sel); break;
       case Op::kPreserve: s.preserve(sel, s.position(), LodTarget::faces(m.mesh.face_count() / 100)); break;
+      case Op::kSegment: s.segment(sel); break;
       case Op::kMove:
       case Op::kMoveAttenuated: {
         // Full propagation: 3 edges of neighbours, ancestors to the root, descendants.
@@ -235,6 +238,9 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMillisecond);
       benchmark::RegisterBenchmark(("preserve/" + s).c_str(), BM_Edit, name, Op::kPreserve)
           ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("segment/" + s).c_str(), BM_Edit, name, Op::kSegment)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(name == "bunny-loop2" ? 3 : 10);
       benchmark::RegisterBenchmark(("move-direct/" + s).c_str(), BM_Edit, name, Op::kMove)
           ->Unit(benchmark::kMillisecond);
       benchmark::RegisterBenchmark(("move-attenuated/" + s).c_str(), BM_Edit, name, Op::kMoveAttenuated)

@@ -40,4 +40,9 @@ for f in 300 800 2500; do
   s render "$work/cow-move.lodh" --faces $f --wireframe --size 480x320 -o "$out/edit_move_${f}_direct.png"
   s render "$work/cow-move-att.lodh" --faces $f --wireframe --size 480x320 -o "$out/edit_move_${f}_attenuated.png"
 done
+# Figure 7: the bunny's head segmented at 8000 faces; the neck at 400 faces before and after.
+s edit "$work/bunny.lodh" --script "$here/bench/edits/bunny-head-segment.json" -o "$work/bunny-seg.lodh"
+neck=""
+s render "$work/bunny.lodh" --faces 400 --wireframe $neck --size 480x400 -o "$out/edit_segment_400_before.png"
+s render "$work/bunny-seg.lodh" --faces 400 --wireframe $neck --size 480x400 -o "$out/edit_segment_400_after.png"
 ls -l "$out"/edit_*.png

@@ -46,6 +46,25 @@ bool normalize(double v[3]) {
   return true;
 }
 
+// The unit normal and area of triangle abc; false when it is degenerate.
+bool triangle_normal(const float* a, const float* b, const float* c, double n[3], double* area) {
+  double e1[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+  double e2[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
+  cross(e1, e2, n);
+  double len = std::sqrt(dot(n, n));
+  if (!(len > 0)) return false;
+  n[0] /= len, n[1] /= len, n[2] /= len;
+  *area = 0.5 * len;
+  return true;
+}
+
+// The area-weighted quadric of the plane of triangle abc (zero when degenerate).
+Quadric face_quadric(const float* a, const float* b, const float* c) {
+  double n[3], area;
+  if (!triangle_normal(a, b, c, n, &area)) return Quadric{};
+  return Quadric::plane(n, -(n[0] * a[0] + n[1] * a[1] + n[2] * a[2]), area);
+}
+
 double bezier(float c1, float c2, double t) {
   double u = 1 - t;
   return u * u * u + 3 * u * u * t * c1 + 3 * u * t * t * c2;
@@ -128,12 +147,9 @@ Frame frame_at(const EditSession::Impl& s, uint32_t n, const std::vector<uint32_
   double z[3] = {0, 0, 0};
   uint32_t nb = ~0u;
   for (size_t i = 0; i + 2 < corners.size(); i += 3) {
-    const float *a = pos(s, corners[i]), *b = pos(s, corners[i + 1]), *c = pos(s, corners[i + 2]);
-    double e1[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
-    double e2[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
-    double nrm[3];
-    cross(e1, e2, nrm);
-    if (normalize(nrm)) z[0] += nrm[0], z[1] += nrm[1], z[2] += nrm[2];
+    double nrm[3], area;
+    if (triangle_normal(pos(s, corners[i]), pos(s, corners[i + 1]), pos(s, corners[i + 2]), nrm, &area))
+      z[0] += nrm[0], z[1] += nrm[1], z[2] += nrm[2];
     for (int k = 0; k < 3; ++k)
       if (corners[i + k] != n) nb = std::min(nb, corners[i + k]);
   }
@@ -174,15 +190,7 @@ void EditSession::Impl::ensure_quadrics() {
   for (uint32_t f = 0; f < mesh.face_count(); ++f) {
     const float* p[3];
     for (int k = 0; k < 3; ++k) p[k] = &mesh.positions[3 * size_t(mesh.corner_vertex(FaceId(f), k).value)];
-    double e1[3] = {double(p[1][0]) - p[0][0], double(p[1][1]) - p[0][1], double(p[1][2]) - p[0][2]};
-    double e2[3] = {double(p[2][0]) - p[0][0], double(p[2][1]) - p[0][1], double(p[2][2]) - p[0][2]};
-    double n[3];
-    cross(e1, e2, n);
-    double len = std::sqrt(dot(n, n));
-    if (!(len > 0)) continue;
-    n[0] /= len, n[1] /= len, n[2] /= len;
-    double d = -(n[0] * p[0][0] + n[1] * p[0][1] + n[2] * p[0][2]);
-    Quadric pq = Quadric::plane(n, d, 0.5 * len);
+    Quadric pq = face_quadric(p[0], p[1], p[2]);
     for (int k = 0; k < 3; ++k) q[mesh.corner_vertex(FaceId(f), k).value] += pq;
   }
   for (uint32_t n = L(); n < N; ++n) q[n] = q[h.children[2 * size_t(n)].value] + q[h.children[2 * size_t(n) + 1].value];
@@ -327,17 +335,7 @@ void EditSession::move(NodeId node, const float delta[3], const MoveOptions& o) 
       const uint32_t m = moved[i];
       Quadric q;
       const std::vector<uint32_t>& c = corners_of[i];
-      for (size_t j = 0; j + 2 < c.size(); j += 3) {
-        const float *a = pos(s, c[j]), *b = pos(s, c[j + 1]), *cc = pos(s, c[j + 2]);
-        double e1[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
-        double e2[3] = {double(cc[0]) - a[0], double(cc[1]) - a[1], double(cc[2]) - a[2]};
-        double n[3];
-        cross(e1, e2, n);
-        double len = std::sqrt(dot(n, n));
-        if (!(len > 0)) continue;
-        n[0] /= len, n[1] /= len, n[2] /= len;
-        q += Quadric::plane(n, -(n[0] * a[0] + n[1] * a[1] + n[2] * a[2]), 0.5 * len);
-      }
+      for (size_t j = 0; j + 2 < c.size(); j += 3) q += face_quadric(pos(s, c[j]), pos(s, c[j + 1]), pos(s, c[j + 2]));
       s.stamp[m] = qmark;
       save_quadric(m);
       store_quadric(s.h.quadric, m, q);

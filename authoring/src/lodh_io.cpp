@@ -143,12 +143,14 @@ void renumber_children_first(Hierarchy& h) {
     nid[n] = L + i;
   }
   auto map_node = [&](NodeId x) { return x.valid() && x.value < N ? NodeId(nid[x.value]) : x; };
-  auto permute = [&](auto& a, size_t width) {
+  // Moves the elements [first, count) of an array of `width`-wide records to map[i].
+  auto permute_from = [](auto& a, size_t width, uint32_t first, uint32_t count, const std::vector<uint32_t>& map) {
     if (a.empty()) return;
     auto b = a;
-    for (uint32_t n = L; n < N; ++n) std::copy_n(&a[width * n], width, &b[width * nid[n]]);
+    for (uint32_t i = first; i < count; ++i) std::copy_n(&a[width * i], width, &b[width * map[i]]);
     a.swap(b);
   };
+  auto permute = [&](auto& a, size_t width) { permute_from(a, width, L, N, nid); };
   {
     std::vector<NodeId> children(h.children.size()), parent(N);
     for (uint32_t n = 0; n < N; ++n) {
@@ -175,12 +177,7 @@ void renumber_children_first(Hierarchy& h) {
   std::vector<uint32_t> wid(W);
   for (uint32_t w = 0; w < LW; ++w) wid[w] = w;
   for (uint32_t i = 0; i < ws.size(); ++i) wid[ws[i]] = LW + i;
-  auto wpermute = [&](auto& a, size_t width) {
-    if (a.empty()) return;
-    auto b = a;
-    for (uint32_t w = LW; w < W; ++w) std::copy_n(&a[width * w], width, &b[width * wid[w]]);
-    a.swap(b);
-  };
+  auto wpermute = [&](auto& a, size_t width) { permute_from(a, width, LW, W, wid); };
   std::vector<NodeId> wnode(W);
   std::vector<WedgeId> wparent(W);
   for (uint32_t w = 0; w < W; ++w) {

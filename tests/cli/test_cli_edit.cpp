@@ -62,6 +62,20 @@ TEST(CliEdit, ScriptEditsTheOrderAndTheJournalReplays) {
   EXPECT_TRUE(fc == faces(read_text(other + "/c.obj"))) << "replayed journal gives another cut";
 }
 
+TEST(CliEdit, BuildWithPartitions) {
+  std::string dir = temp_dir();
+  CommandResult r = run(cli() + " build " + q(data_path("spot.obj")) + " -o " + q(dir + "/spot.lodh") +
+                        " --partition uv-chart");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json j = info(dir + "/spot.lodh");
+  EXPECT_EQ(j["hierarchy"]["roots"], j["components"]) << "partitions merge in the end";
+  r = run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(dir + "/c.lodh") + " --partition skin");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no joints"), std::string::npos) << r.err;
+  EXPECT_EQ(run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(dir + "/c.lodh") + " --partition x").exit_code, 2);
+  EXPECT_FALSE(file_exists(dir + "/c.lodh"));
+}
+
 TEST(CliEdit, BadScriptsFailCleanlyAndWriteNothing) {
   std::string dir = temp_dir();
   std::string lodh = dir + "/cow.lodh", out = dir + "/out.lodh";

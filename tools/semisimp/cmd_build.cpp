@@ -11,6 +11,7 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
     std::string in, out;
     bool flat = false, exact = false, quadrics = false;
     uint32_t position_bits = 16;
+    std::string partition;
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("build", "Build the simplification hierarchy of a mesh and write it as .lodh");
@@ -20,19 +21,34 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
   sub->add_flag("--exact", args->exact, "Packed but not quantized: every float stored exactly");
   sub->add_option("--position-bits", args->position_bits, "Quantization of positions, bits per axis (8..24)");
   sub->add_flag("--quadrics", args->quadrics, "Also store per-node quadrics (for geometric editing)");
+  sub->add_option("--partition", args->partition,
+                  "Simplify each partition on its own before they merge: material, uv-chart or skin "
+                  "(dominant joint); rebuilds a .lodh input's hierarchy")
+      ->check(CLI::IsMember({"material", "uv-chart", "skin"}));
   sub->callback([&g, &action, args] {
     if (!is_lodh_path(args->out)) throw CLI::ValidationError("--output", "must end in .lodh");
     if (args->position_bits < 8 || args->position_bits > 24)
       throw CLI::ValidationError("--position-bits", "must be in [8, 24]");
     action = [&g, args] {
       Input input = load_input(g, args->in);
+      if (!args->partition.empty()) {
+        PartitionBy by = args->partition == "material"   ? PartitionBy::kMaterial
+                         : args->partition == "uv-chart" ? PartitionBy::kUVChart
+                                                         : PartitionBy::kSkin;
+        ProgressBar bar(g, "simplify");
+        BuildOptions bo;
+        bo.partition = partition_vertices(input.mesh, by);
+        bo.progress = bar.fn();
+        input.hierarchy = build_hierarchy(input.mesh, bo);
+      }
       const Hierarchy& h = hierarchy_of(g, input);
       LodhWriteOptions options;
       options.flat = args->flat;
       options.exact = args->exact;
       options.position_bits = args->position_bits;
       options.store_quadrics = args->quadrics;
-      nlohmann::json build = {{"builder", "quadric edge collapse"}, {"defaults", true}};
+      nlohmann::json build = {{"builder", "quadric edge collapse"}, {"defaults", args->partition.empty()}};
+      if (!args->partition.empty()) build["partition"] = args->partition;
       options.build_options_json = build.dump();
       write_lodh(args->out, input.mesh, h, options);
       size_t bytes = read_file(args->out).size();

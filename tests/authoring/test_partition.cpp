@@ -58,25 +58,17 @@ TEST(Partition, MaterialsAndSkinningJoints) {
 namespace semisimp::test {
 namespace {
 
-// The builder's partition constraint: the cow's head (a sphere of vertices) is its own
-// partition; every collapse before the first merge stays within one label, at that point
-// the head is one node, and no cut face mixes labels unless the input face did.
-TEST(Partition, TheBuilderSimplifiesEachPartitionToOneNodeBeforeMerging) {
-  Mesh mesh = import_mesh(data_path("cow.obj"));
-  const float c[3] = {4.7f, 1.5f, 0.0f}, r = 1.7f;
+// The builder's partition constraint with `labels` on `mesh`: every collapse before the
+// first merge stays within one label, at that point label `one` is one node (its region is
+// connected), and no cut face before it mixes labels unless its original face did.
+void expect_partitions_respected(const Mesh& mesh, const std::vector<uint32_t>& labels, uint32_t one) {
   BuildOptions o;
-  o.partition.assign(mesh.vertex_count(), 0);
-  for (uint32_t v = 0; v < mesh.vertex_count(); ++v) {
-    const float* p = &mesh.positions[3 * v];
-    float d2 = (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]) + (p[2] - c[2]) * (p[2] - c[2]);
-    o.partition[v] = d2 <= r * r ? 1 : 0;
-  }
+  o.partition = labels;
   Hierarchy h = build_hierarchy(mesh, o);
   ASSERT_EQ(check_hierarchy(h), "");
   const uint32_t L = h.leaf_count, N = h.node_count();
-  // Label of every node: its leaves' if they agree, else ~0u (mixed).
-  std::vector<uint32_t> label(N);
-  for (uint32_t n = 0; n < L; ++n) label[n] = o.partition[n];
+  std::vector<uint32_t> label(N);  // its leaves' label, or ~0u when they differ
+  for (uint32_t n = 0; n < L; ++n) label[n] = labels[n];
   uint32_t first_mixed = ~0u;
   for (uint32_t i = 0; i < h.order.size(); ++i) {
     uint32_t n = h.order[i].value, a = h.children[2 * n].value, b = h.children[2 * n + 1].value;
@@ -84,23 +76,14 @@ TEST(Partition, TheBuilderSimplifiesEachPartitionToOneNodeBeforeMerging) {
     if (label[n] == ~0u && first_mixed == ~0u) first_mixed = i;
   }
   ASSERT_NE(first_mixed, ~0u) << "the partitions merge in the end";
-  // At the first merge the head is one node.
   AppliedSet applied = applied_at_position(h, h.order, first_mixed);
-  uint32_t head_nodes = 0;
+  uint32_t pure_nodes = 0;
   for (uint32_t n = 0; n < N; ++n) {
     bool is_applied = n < L || applied[n];
     bool cut = is_applied && (!h.parent[n].valid() || !applied[h.parent[n].value]);
-    if (cut && label[n] == 1) ++head_nodes;
+    if (cut && label[n] == one) ++pure_nodes;
   }
-  EXPECT_EQ(head_nodes, 1u);
-  // Before it, no face of any cut mixes labels unless it did in the input.
-  uint32_t border_faces = 0;
-  for (uint32_t f = 0; f < mesh.face_count(); ++f) {
-    std::set<uint32_t> ls;
-    for (int k = 0; k < 3; ++k) ls.insert(o.partition[mesh.corner_vertex(FaceId(f), k).value]);
-    border_faces += ls.size() > 1;
-  }
-  EXPECT_GT(border_faces, 0u);
+  EXPECT_EQ(pure_nodes, 1u) << "partition " << one << " is one node when the partitions start to merge";
   // A border face dies once two of its corners on one side meet, so look at several cuts.
   uint32_t mixed_faces = 0;
   for (uint32_t k : {first_mixed / 4, first_mixed / 2, 3 * first_mixed / 4, first_mixed}) {
@@ -113,15 +96,42 @@ TEST(Partition, TheBuilderSimplifiesEachPartitionToOneNodeBeforeMerging) {
       if (ls.size() > 1) {
         ++mixed_faces;
         std::set<uint32_t> orig;
-        for (int j = 0; j < 3; ++j) orig.insert(o.partition[mesh.corner_vertex(map.face_source[f], j).value]);
+        for (int j = 0; j < 3; ++j) orig.insert(labels[mesh.corner_vertex(map.face_source[f], j).value]);
         EXPECT_GT(orig.size(), 1u) << "position " << k << ": cut face " << f << " mixes labels its original did not";
       }
     }
   }
   EXPECT_GT(mixed_faces, 0u);
-  // Without the option the build is the usual one; a wrong-sized partition is refused.
-  o.partition.resize(5);
+}
+
+TEST(Partition, TheBuilderSimplifiesEachPartitionToOneNodeBeforeMerging) {
+  Mesh mesh = import_mesh(data_path("cow.obj"));
+  const float c[3] = {4.7f, 1.5f, 0.0f}, r = 1.7f;
+  std::vector<uint32_t> labels(mesh.vertex_count(), 0);
+  for (uint32_t v = 0; v < mesh.vertex_count(); ++v) {
+    const float* p = &mesh.positions[3 * v];
+    float d2 = (p[0] - c[0]) * (p[0] - c[0]) + (p[1] - c[1]) * (p[1] - c[1]) + (p[2] - c[2]) * (p[2] - c[2]);
+    labels[v] = d2 <= r * r ? 1 : 0;
+  }
+  expect_partitions_respected(mesh, labels, 1);  // the head (the horn tips are outside the sphere)
+  BuildOptions o;
+  o.partition.assign(5, 0);  // a wrong-sized partition is refused
   EXPECT_THROW(build_hierarchy(mesh, o), Error);
+}
+
+// The animation case (§1): a tube skinned to two joints keeps its joint border.
+TEST(Partition, ASkinnedModelKeepsItsJointBorder) {
+  Mesh mesh = import_mesh(data_path("skinned_cylinder.gltf"));
+  ASSERT_EQ(mesh.attributes & (kAttrJoints | kAttrWeights), kAttrJoints | kAttrWeights);
+  std::vector<uint32_t> labels = partition_vertices(mesh, PartitionBy::kSkin);
+  uint32_t upper = 0;
+  for (uint32_t v = 0; v < mesh.vertex_count(); ++v) {
+    EXPECT_EQ(labels[v], mesh.positions[3 * v + 1] > 1.0f + 1e-5f ? 1u : 0u) << "vertex " << v;
+    upper += labels[v];
+  }
+  EXPECT_GT(upper, 300u);
+  expect_partitions_respected(mesh, labels, 0);
+  expect_partitions_respected(mesh, labels, 1);
 }
 
 }  // namespace

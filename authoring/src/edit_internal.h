@@ -77,6 +77,8 @@ struct EditSession::Impl {
   void write_window(uint32_t start, const std::vector<NodeId>& window);
   void debug_check() const;
 
+  /// Undo (forward = false) or redo: the newest change of `from`, applied, goes to `to`.
+  bool step(std::vector<EditChange>& from, std::vector<EditChange>& to, bool forward);
   /// Applies the position and quadric values of a geometric change (after or before).
   void apply_geometry(const EditChange& c, bool after);
   void ensure_adjacency();

@@ -179,33 +179,22 @@ void EditSession::Impl::debug_check() const {
 #endif
 }
 
-bool EditSession::undo() {
-  Impl& s = *impl_;
-  if (s.undo.empty()) return false;
-  EditChange c = std::move(s.undo.back());
-  s.undo.pop_back();
-  if (c.hierarchy_before) s.replace_hierarchy(*c.hierarchy_before);
-  s.write_window(c.start, c.before);
-  s.apply_geometry(c, false);
-  s.position = c.position_before;
-  s.redo.push_back(std::move(c));
-  s.debug_check();
+// Moves the newest change of `from` onto `to`, applying its state after (forward) or before.
+bool EditSession::Impl::step(std::vector<EditChange>& from, std::vector<EditChange>& to, bool forward) {
+  if (from.empty()) return false;
+  EditChange c = std::move(from.back());
+  from.pop_back();
+  if (const auto& hh = forward ? c.hierarchy_after : c.hierarchy_before) replace_hierarchy(*hh);
+  write_window(c.start, forward ? c.after : c.before);
+  apply_geometry(c, forward);
+  position = forward ? c.position_after : c.position_before;
+  to.push_back(std::move(c));
+  debug_check();
   return true;
 }
 
-bool EditSession::redo() {
-  Impl& s = *impl_;
-  if (s.redo.empty()) return false;
-  EditChange c = std::move(s.redo.back());
-  s.redo.pop_back();
-  if (c.hierarchy_after) s.replace_hierarchy(*c.hierarchy_after);
-  s.write_window(c.start, c.after);
-  s.apply_geometry(c, true);
-  s.position = c.position_after;
-  s.undo.push_back(std::move(c));
-  s.debug_check();
-  return true;
-}
+bool EditSession::undo() { return impl_->step(impl_->undo, impl_->redo, false); }
+bool EditSession::redo() { return impl_->step(impl_->redo, impl_->undo, true); }
 
 size_t EditSession::undo_depth() const { return impl_->undo.size(); }
 size_t EditSession::redo_depth() const { return impl_->redo.size(); }

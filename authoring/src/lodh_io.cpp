@@ -28,8 +28,10 @@ std::vector<IdT> from_u32(const std::vector<uint32_t>& ids) {
   return out;
 }
 
-format::Material to_format(const Material& m) {
-  format::Material f;
+// Material and format::Material have the same fields: one copy for both directions.
+template <class To, class From>
+To copy_material(const From& m) {
+  To f;
   f.name = m.name;
   std::memcpy(f.base_color, m.base_color, sizeof f.base_color);
   f.metallic = m.metallic;
@@ -41,20 +43,8 @@ format::Material to_format(const Material& m) {
   f.texture_texcoord = m.texture_texcoord;
   return f;
 }
-
-Material from_format(const format::Material& f) {
-  Material m;
-  m.name = f.name;
-  std::memcpy(m.base_color, f.base_color, sizeof m.base_color);
-  m.metallic = f.metallic;
-  m.roughness = f.roughness;
-  m.double_sided = f.double_sided;
-  m.texture_uri = f.texture_uri;
-  m.texture_data = f.texture_data;
-  m.texture_mime = f.texture_mime;
-  m.texture_texcoord = f.texture_texcoord;
-  return m;
-}
+format::Material to_format(const Material& m) { return copy_material<format::Material>(m); }
+Material from_format(const format::Material& f) { return copy_material<Material>(f); }
 
 // Splits hierarchy wedge attributes [begin, end) into a format attribute block.
 format::WedgeAttributes slice_attributes(const Hierarchy& h, size_t begin, size_t end) {

@@ -8,25 +8,12 @@
 #include <set>
 
 #include "semisimp/authoring.h"
+#include "test_models.h"
 #include "test_support.h"
 
 namespace semisimp::test {
 namespace {
 
-struct Model {
-  Mesh mesh;
-  Hierarchy h;
-};
-
-const Model& cow() {
-  static const Model m = [] {
-    Model r;
-    r.mesh = import_mesh(data_path("cow.obj"));
-    r.h = build_hierarchy(r.mesh);
-    return r;
-  }();
-  return m;
-}
 
 EditSession cow_session() { return EditSession(cow().mesh, cow().h); }
 

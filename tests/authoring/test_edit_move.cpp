@@ -6,24 +6,12 @@
 #include <set>
 
 #include "semisimp/authoring.h"
+#include "test_models.h"
 #include "test_support.h"
 
 namespace semisimp::test {
 namespace {
 
-struct Cow {
-  Mesh mesh;
-  Hierarchy h;
-};
-const Cow& cow() {
-  static const Cow c = [] {
-    Cow r;
-    r.mesh = import_mesh(data_path("cow.obj"));
-    r.h = build_hierarchy(r.mesh);
-    return r;
-  }();
-  return c;
-}
 
 std::vector<uint32_t> subtree(const Hierarchy& h, uint32_t n) {
   std::vector<uint32_t> out, stack{n};

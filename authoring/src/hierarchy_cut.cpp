@@ -30,13 +30,14 @@ std::string check_order(const Hierarchy& h, const std::vector<NodeId>& order) {
   std::vector<uint8_t> seen(N, 0);
   for (size_t i = 0; i < order.size(); ++i) {
     uint32_t n = order[i].value;
-    std::string at = "order[" + num(i) + "]: ";
-    if (n >= N) return at + "node " + num(n) + " out of range";
-    if (n < L) return at + "node " + num(n) + " is a leaf";
-    if (seen[n]) return at + "node " + num(n) + " listed twice";
+    // The prefix is built only when a check fails (this runs once per node on every load).
+    auto at = [&] { return "order[" + num(i) + "]: "; };
+    if (n >= N) return at() + "node " + num(n) + " out of range";
+    if (n < L) return at() + "node " + num(n) + " is a leaf";
+    if (seen[n]) return at() + "node " + num(n) + " listed twice";
     for (int k = 0; k < 2; ++k) {
       uint32_t c = h.children[2 * size_t(n) + k].value;
-      if (c >= L && c < N && !seen[c]) return at + "node " + num(n) + " before its child " + num(c);
+      if (c >= L && c < N && !seen[c]) return at() + "node " + num(n) + " before its child " + num(c);
     }
     seen[n] = 1;
   }
@@ -77,26 +78,26 @@ std::string check_hierarchy(const Hierarchy& h) {
     if (!(e = sized(a.name, a.size, (h.attributes & a.bit) ? a.width * W : 0)).empty()) return e;
 
   for (uint32_t n = 0; n < N; ++n) {
-    std::string at = "hierarchy: node " + num(n) + ": ";
+    auto at = [n] { return "hierarchy: node " + num(n) + ": "; };
     NodeId c0 = h.children[2 * size_t(n)], c1 = h.children[2 * size_t(n) + 1];
     if (n < L) {
-      if (c0.valid() || c1.valid()) return at + "a leaf with children";
-      if (h.faces_removed[n] != 0) return at + "a leaf with faces_removed";
+      if (c0.valid() || c1.valid()) return at() + "a leaf with children";
+      if (h.faces_removed[n] != 0) return at() + "a leaf with faces_removed";
     } else {
-      if (!c0.valid() || !c1.valid() || c0 == c1) return at + "needs two distinct children";
+      if (!c0.valid() || !c1.valid() || c0 == c1) return at() + "needs two distinct children";
       for (NodeId c : {c0, c1}) {
-        if (c.value >= n) return at + "child " + num(c.value) + " is not older than its parent";
-        if (h.parent[c.value].value != n) return at + "child " + num(c.value) + " names another parent";
+        if (c.value >= n) return at() + "child " + num(c.value) + " is not older than its parent";
+        if (h.parent[c.value].value != n) return at() + "child " + num(c.value) + " names another parent";
       }
     }
     NodeId p = h.parent[n];
     if (p.valid()) {
-      if (p.value <= n || p.value >= N) return at + "parent " + num(p.value) + " out of range";
+      if (p.value <= n || p.value >= N) return at() + "parent " + num(p.value) + " out of range";
       if (h.children[2 * size_t(p.value)].value != n && h.children[2 * size_t(p.value) + 1].value != n)
-        return at + "parent " + num(p.value) + " does not list it as a child";
+        return at() + "parent " + num(p.value) + " does not list it as a child";
     }
-    if (h.error_bound[n] < 0) return at + "negative error_bound";
-    if (p.valid() && h.error_bound[p.value] < h.error_bound[n]) return at + "error_bound not monotone";
+    if (h.error_bound[n] < 0) return at() + "negative error_bound";
+    if (p.valid() && h.error_bound[p.value] < h.error_bound[n]) return at() + "error_bound not monotone";
   }
   std::vector<uint32_t> removed(N, 0);
   for (uint32_t f = 0; f < h.face_count; ++f) {
@@ -110,14 +111,14 @@ std::string check_hierarchy(const Hierarchy& h) {
       return "hierarchy: node " + num(n) + ": faces_removed " + num(h.faces_removed[n]) + " but " + num(removed[n]) +
              " faces die there";
   for (uint32_t w = 0; w < W; ++w) {
-    std::string at = "hierarchy: wedge " + num(w) + ": ";
+    auto at = [w] { return "hierarchy: wedge " + num(w) + ": "; };
     NodeId n = h.wedge_node[w];
-    if (n.value >= N) return at + "node out of range";
-    if ((w < h.leaf_wedge_count) != (n.value < L)) return at + "leaf wedges must belong to leaves and only they";
+    if (n.value >= N) return at() + "node out of range";
+    if ((w < h.leaf_wedge_count) != (n.value < L)) return at() + "leaf wedges must belong to leaves and only they";
     WedgeId p = h.wedge_parent[w];
     if (!p.valid()) continue;
-    if (p.value <= w || p.value >= W) return at + "parent wedge out of range";
-    if (h.wedge_node[p.value] != h.parent[n.value]) return at + "parent wedge is not on the parent node";
+    if (p.value <= w || p.value >= W) return at() + "parent wedge out of range";
+    if (h.wedge_node[p.value] != h.parent[n.value]) return at() + "parent wedge is not on the parent node";
   }
   return check_order(h, h.order);
 }

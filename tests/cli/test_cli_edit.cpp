@@ -62,6 +62,32 @@ TEST(CliEdit, ScriptEditsTheOrderAndTheJournalReplays) {
   EXPECT_TRUE(fc == faces(read_text(other + "/c.obj"))) << "replayed journal gives another cut";
 }
 
+TEST(CliEdit, VerifyReplaysSegmentsAndMovesFromTheInput) {
+  std::string dir = temp_dir();
+  std::string lodh = dir + "/bunny.lodh", seg = dir + "/seg.lodh", moved = dir + "/moved.lodh";
+  ASSERT_EQ(run(cli() + " build " + q(data_path("stanford-bunny.obj")) + " -o " + q(lodh)).exit_code, 0);
+  // A segment (a new upper hierarchy) followed by a move: both replay on the input.
+  std::string s = dir + "/s.json";
+  write_text(s, R"({"edits": [
+    {"op": "segment", "at": {"faces": 8000}, "select": {"sphere": [-0.066, 0.125, 0.01, 0.045], "mode": "patches"}},
+    {"op": "move", "at": {"faces": 3000}, "vertex": 100, "delta": [0, 0.002, 0], "radius": 3}]})");
+  CommandResult r = run(cli() + " edit " + q(lodh) + " --script " + q(s) + " -o " + q(seg) + " --verify");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("verified"), std::string::npos) << r.out;
+  // Continuing that file cannot be verified (its base hierarchy is gone): a clear refusal.
+  std::string m = dir + "/m.json";
+  write_text(m, R"({"edits": [{"op": "refine", "at": {"faces": 2000}, "select": {"vertices": [0, 1, 2]}}]})");
+  r = run(cli() + " edit " + q(seg) + " --script " + q(m) + " -o " + q(moved) + " --verify");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find("cannot verify"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("seg.lodh"), std::string::npos) << r.err;
+  EXPECT_FALSE(file_exists(moved));
+  // Without --verify it continues.
+  r = run(cli() + " edit " + q(seg) + " --script " + q(m) + " -o " + q(moved));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(info(moved)["hierarchy"]["journal_edits"], 3);
+}
+
 TEST(CliEdit, BuildWithPartitions) {
   std::string dir = temp_dir();
   CommandResult r = run(cli() + " build " + q(data_path("spot.obj")) + " -o " + q(dir + "/spot.lodh") +

@@ -1,6 +1,7 @@
 // `semisimp edit IN --script EDITS.json -o OUT.lodh`: applies an edit script
 // (docs/edit-script.md) to a hierarchy and writes it with the extended journal.
 #include <cstdio>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
@@ -21,7 +22,7 @@ void add_edit_command(CLI::App& app, Globals& g, Action& action) {
   sub->add_option("--script", args->script, "Edit script (JSON, docs/edit-script.md)");
   sub->add_option("--journal-out", args->journal_out, "Also write the whole journal as an edit script");
   sub->add_flag("--verify", args->verify,
-                "Check that the journal replayed on the automatic order gives the output order bit for bit");
+                "Check that the journal replayed on the input gives the output hierarchy and order bit for bit");
   sub->add_flag("--flat", args->flat, "Write the exact, uncompressed layout");
   sub->add_flag("--exact", args->exact, "Packed but not quantized");
   sub->add_option("--position-bits", args->position_bits, "Quantization of positions, bits per axis (8..24)");
@@ -40,6 +41,12 @@ void add_edit_command(CLI::App& app, Globals& g, Action& action) {
       }
       Input input = load_input(g, args->in);
       Hierarchy h = hierarchy_of(g, input);
+      // The replay base for --verify: the hierarchy as loaded. With no earlier journal it is
+      // what the whole journal starts from; with one, only order edits can be undone by
+      // resetting the order list (moves, segments and partitions change the hierarchy itself).
+      std::optional<Hierarchy> loaded;
+      if (args->verify) loaded = h;
+      const bool prior = !input.journal.empty();
       EditSession session(std::move(input.mesh), std::move(h), input.journal);
       const size_t before = session.undo_depth();
       if (!script_text.empty()) session.apply_script(script_text, args->script);
@@ -49,15 +56,28 @@ void add_edit_command(CLI::App& app, Globals& g, Action& action) {
                      session.undo_depth() - before, session.position(), session.max_position(),
                      session.face_count());
       if (args->verify) {
-        Hierarchy base = session.hierarchy();
-        base.order = automatic_order(base);
+        const nlohmann::json edits = nlohmann::json::parse(journal)["edits"];
+        bool order_only = true;
+        for (const nlohmann::json& e : nlohmann::json::parse(input.journal.empty() ? "{}" : input.journal)
+                                           .value("edits", nlohmann::json::array())) {
+          const std::string op = e.value("op", "");
+          if (op == "move" || op == "segment" || op == "partition") order_only = false;
+        }
+        if (prior && !order_only)
+          throw Error(ErrorCode::kInvalidArgument,
+                      args->in + ": cannot verify: its earlier journal has move, segment or partition edits, "
+                                 "which replay only on the hierarchy they started from (verify the original file)");
+        Hierarchy base = std::move(*loaded);
+        if (prior) base.order = automatic_order(base);
         EditSession replay(session.mesh(), std::move(base));
         replay.apply_script(journal, args->in + " (journal)");
-        if (replay.hierarchy().order != session.hierarchy().order)
+        const Hierarchy& a = replay.hierarchy();
+        const Hierarchy& b = session.hierarchy();
+        if (a.order != b.order || a.children != b.children || a.position != b.position ||
+            a.face_death != b.face_death)
           throw Error(ErrorCode::kInvalidData,
-                      args->in + ": the journal does not replay to this order list (edited by another tool?)");
-        std::printf("verified: the journal's %zu edits replay to the same order list\n",
-                    nlohmann::json::parse(journal)["edits"].size());
+                      args->in + ": the journal does not replay to this hierarchy (edited by another tool?)");
+        std::printf("verified: the journal's %zu edits replay to the same hierarchy and order list\n", edits.size());
       }
       if (!args->journal_out.empty()) {
         std::string pretty = nlohmann::json::parse(journal).dump(1) + "\n";

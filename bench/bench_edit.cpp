@@ -13,7 +13,12 @@
 //    propagation (neighbours within 3 edges, ancestors to the root, descendants direct or
 //    attenuated; issue 7 item 6). The session's one-off vertex-face lists are built before;
 //  * segment: the cut nodes in a sphere of 15% of the diagonal, at 10% of the faces, made a
-//    patch and the hierarchy above the cut rebuilt (issue 8 item 5).
+//    patch and the hierarchy above the cut rebuilt (issue 8 item 5);
+//  * segment-10k: a patch of about 10k cut faces (the issue's "10k-face patch"): at the
+//    position of max(30% of the faces, 20k faces), the cut nodes in the smallest sphere
+//    around a fixed vertex (grown by 10% steps) whose cut faces number at least 10k.
+//  Both segment cases report build_ms, the CPU time of the model's full build_hierarchy in
+//  the same run, for the issue's "no more than its full build time".
 // Meshes: the cow, the Stanford bunny and bunny-loop2 (the bunny Loop-subdivided twice,
 // 1.1M triangles; left out with --quick).
 //
@@ -28,6 +33,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -49,6 +55,7 @@ struct Model {
   Hierarchy h;
   std::unique_ptr<EditSession> session;
   float diagonal = 1;
+  double build_cpu_ms = 0;  // the full build_hierarchy, process CPU time (for the segment cases)
 };
 
 Model& model(const std::string& name) {
@@ -57,7 +64,9 @@ Model& model(const std::string& name) {
   if (!slot) {
     slot = std::make_unique<Model>();
     slot->mesh = bench_mesh(name).mesh;
+    const std::clock_t t0 = std::clock();
     slot->h = build_hierarchy(slot->mesh);
+    slot->build_cpu_ms = 1000.0 * double(std::clock() - t0) / CLOCKS_PER_SEC;
     slot->diagonal = compute_stats(slot->mesh).diagonal();
     slot->session = std::make_unique<EditSession>(slot->mesh, slot->h);
   }
@@ -140,6 +149,7 @@ void BM_Edit(benchmark::State& state, std::string name, Op op) {
     state.ResumeTiming();
   }
   state.counters["selected"] = iterations ? selected / iterations : 0;
+  if (op == Op::kSegment) state.counters["build_ms"] = m.build_cpu_ms;
 }
 
 // ---- the paper's cases ------------------------------------------------------------------
@@ -214,6 +224,40 @@ void report_case(const std::string& model_file, const std::string& script_file) 
 
 }  // namespace
 
+// Segment of a patch of ~10k cut faces; the counters give the cut's and the patch's faces.
+void BM_Segment10k(benchmark::State& state, std::string name) {
+  Model& m = model(name);
+  EditSession& s = *m.session;
+  const uint32_t F = m.mesh.face_count();
+  s.set_position(s.resolve(LodTarget::faces(std::min(F, std::max(F * 3 / 10, 20000u)))));
+  const float* c = &m.mesh.positions[3 * size_t(m.mesh.vertex_count() / 3)];
+  std::vector<NodeId> sel;
+  uint32_t patch_faces = 0;
+  CutMapping map;
+  Mesh cut = extract_cut_at_position(s.hierarchy(), m.mesh, s.position(), &map);
+  for (float r = 0.05f * m.diagonal; patch_faces < 10000 && r < 2 * m.diagonal; r *= 1.1f) {
+    sel = s.select_sphere(c, r, SelectMode::kPatches);
+    std::vector<uint8_t> in(s.hierarchy().node_count(), 0);
+    for (NodeId n : sel) in[n.value] = 1;
+    patch_faces = 0;
+    for (uint32_t f = 0; f < cut.face_count(); ++f) {
+      uint32_t k = 0;
+      for (int j = 0; j < 3; ++j) k += in[map.vertex_node[cut.corner_vertex(FaceId(f), j).value].value];
+      patch_faces += k == 3;
+    }
+  }
+  for (auto _ : state) {
+    s.segment(sel);
+    state.PauseTiming();
+    s.undo();
+    state.ResumeTiming();
+  }
+  state.counters["cut_faces"] = double(cut.face_count());
+  state.counters["patch_faces"] = double(patch_faces);
+  state.counters["patch_nodes"] = double(sel.size());
+  state.counters["build_ms"] = m.build_cpu_ms;
+}
+
 int main(int argc, char** argv) {
   bool report_only = false, no_report = false;
   std::vector<char*> args;
@@ -241,6 +285,10 @@ int main(int argc, char** argv) {
       benchmark::RegisterBenchmark(("segment/" + s).c_str(), BM_Edit, name, Op::kSegment)
           ->Unit(benchmark::kMillisecond)
           ->Iterations(name == "bunny-loop2" ? 3 : 10);
+      if (name != "cow.obj")
+        benchmark::RegisterBenchmark(("segment-10k/" + s).c_str(), BM_Segment10k, name)
+            ->Unit(benchmark::kMillisecond)
+            ->Iterations(name == "bunny-loop2" ? 3 : 10);
       benchmark::RegisterBenchmark(("move-direct/" + s).c_str(), BM_Edit, name, Op::kMove)
           ->Unit(benchmark::kMillisecond);
       benchmark::RegisterBenchmark(("move-attenuated/" + s).c_str(), BM_Edit, name, Op::kMoveAttenuated)

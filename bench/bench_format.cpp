@@ -19,9 +19,15 @@
 //     Speed: thread CPU time, the best of repeated runs (median beside it). Peers: the original mesh
 //     exported as .glb, run through both tools at their default and at 16-bit positions.
 //     Sizes are the same on every run; times vary with the machine.
+//  3. Entropy estimates (also alone with --estimates-only): what an entropy coder with
+//     static per-context tables would make of the 2.0 position residuals, split order and
+//     error bounds, computed from the values themselves (no file is written), and the core
+//     file at 4 mantissa bits.
 //
 // Flags (besides Google Benchmark's own): --report-only skips part 1; --no-report skips
-// part 2; --quick leaves the 1M-triangle mesh out; --no-peers skips the npm tools.
+// part 2; --quick leaves the 1M-triangle mesh out; --no-peers skips the npm tools;
+// --estimates-only prints only part 3 (entropy estimates: what an entropy coder with
+// contexts would make of the 2.0 position residuals and error bounds).
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -29,6 +35,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -265,6 +272,8 @@ PeerSizes run_peers(const FormatCase& c) {
 
 std::string met(bool yes) { return yes ? "met" : "NOT met"; }
 
+void entropy_estimates(const FormatCase& c);
+
 void run_report() {
   std::printf("\n== .lodh size and speed report (bits/V = 8 * bytes / input vertices) ==\n");
   struct Summary {
@@ -366,6 +375,7 @@ void run_report() {
     streams("core q16 renumbered", core16r);
     streams("full q16", c.packed16);
     streams("full q16 renumbered", c.packed16r);
+    entropy_estimates(c);
 
     // Speed.
     const int runs = in.mesh.face_count() > 500000 ? 7 : 21;
@@ -459,10 +469,267 @@ void run_report() {
               " View::open is faster still)\n");
 }
 
+// ---- part 3: what entropy coding would give (estimates from the data, not a file) --------
+
+/// Costs of values coded as (bit length, then the bits below the leading one raw), the bit
+/// length with a static per-context frequency table: the practical form of an adaptive or
+/// static rANS coder over Elias-gamma-like buckets. Reports the ideal cost of the bucket
+/// symbols (their empirical entropy per context) plus the raw bits, plus 8 bits per table
+/// entry used.
+class BucketCost {
+ public:
+  explicit BucketCost(size_t contexts) : counts_(contexts, std::vector<uint64_t>(65, 0)) {}
+  void add(size_t context, uint64_t value) {
+    const int len = value == 0 ? 0 : 64 - __builtin_clzll(value);
+    ++counts_[context][size_t(len)];
+    raw_bits_ += len > 1 ? uint64_t(len - 1) : 0;
+  }
+  double bits() const {
+    double b = double(raw_bits_);
+    for (const std::vector<uint64_t>& h : counts_) {
+      uint64_t total = 0;
+      for (uint64_t c : h) total += c;
+      for (uint64_t c : h)
+        if (c) b += double(c) * std::log2(double(total) / double(c)) + 8;
+    }
+    return b;
+  }
+
+ private:
+  std::vector<std::vector<uint64_t>> counts_;
+  uint64_t raw_bits_ = 0;
+};
+
+uint64_t zigzag(int64_t v) { return (uint64_t(v) << 1) ^ uint64_t(v >> 63); }
+
+void entropy_estimates(const FormatCase& c) {
+  format::Asset r;
+  if (!format::renumber_for_streaming(c.core, &r).ok()) return;
+  const format::Hierarchy& h = r.hierarchy;
+  const uint32_t N = h.node_count, L = h.leaf_count;
+  // The encoder's 16-bit grid (make_grid): box of positions (core spheres are centred on them).
+  std::vector<int64_t> q(3 * size_t(N));
+  double steps[3];
+  for (int k = 0; k < 3; ++k) {
+    float lo = INFINITY, hi = -INFINITY;
+    for (uint32_t n = 0; n < N; ++n) {
+      lo = std::min(lo, h.positions[3 * size_t(n) + size_t(k)]);
+      hi = std::max(hi, h.positions[3 * size_t(n) + size_t(k)]);
+    }
+    float step = float((double(hi) - double(lo)) / 65535.0);
+    while (double(step) * 65535.0 < double(hi) - double(lo)) step = std::nextafter(step, INFINITY);
+    steps[k] = step > 0 ? double(step) : 1.0;
+    for (uint32_t n = 0; n < N; ++n)
+      q[3 * size_t(n) + size_t(k)] = int64_t(std::floor((double(h.positions[3 * size_t(n) + size_t(k)]) - double(lo)) / steps[k] + 0.5));
+  }
+  // Depth from the roots (children-first ids: parents have greater ids).
+  std::vector<uint32_t> depth(N, 0);
+  for (uint32_t n = N; n-- > L;)
+    for (int j = 0; j < 2; ++j) depth[h.children[2 * size_t(n) + size_t(j)]] = depth[n] + 1;
+  auto log_bucket = [](double v) { return v < 1 ? 0u : std::min(15u, uint32_t(std::log2(v)) + 1); };
+  // Position residuals of the file's prediction (first child: parent; second: mirror).
+  BucketCost none(1), kind(4), kind_depth(4 * 32), kind_error(4 * 16), kind_sibling(4 * 16);
+  uint64_t root_bits = 0;
+  for (uint32_t n = 0; n < N; ++n)
+    if (h.parent[n] == format::kNone) root_bits += 3 * 16;
+  for (uint32_t x = L; x < N; ++x) {
+    const uint32_t a = h.children[2 * size_t(x)], b = h.children[2 * size_t(x) + 1];
+    int64_t ra_mag = 0;
+    for (int k = 0; k < 3; ++k) {
+      const int64_t qx = q[3 * size_t(x) + size_t(k)], qa = q[3 * size_t(a) + size_t(k)], qb = q[3 * size_t(b) + size_t(k)];
+      const uint64_t za = zigzag(qa - qx), zb = zigzag(qb - (2 * qx - qa));
+      ra_mag = std::max<int64_t>(ra_mag, std::llabs(qa - qx));
+      const uint32_t eb = log_bucket(double(h.error_bound[x]) / steps[k]);
+      for (int j = 0; j < 2; ++j) {
+        const uint32_t child = j ? b : a;
+        const uint64_t z = j ? zb : za;
+        const size_t ctx = size_t(j) * 2 + (child < L ? 1 : 0);
+        none.add(0, z);
+        kind.add(ctx, z);
+        kind_depth.add(ctx * 32 + std::min<uint32_t>(depth[x], 31), z);
+        kind_error.add(ctx * 16 + eb, z);
+        // The second child's residual, given the first child's (already decoded) offset.
+        kind_sibling.add(ctx * 16 + (j ? log_bucket(double(std::llabs(qa - qx))) : eb), z);
+      }
+    }
+  }
+  // A predictor that knows the cut: the two wing vertices of the split (the third corners
+  // of the faces it adds, at their ancestors in the cut before the split, which a decoder
+  // that keeps the cut's adjacency has) give a local frame — the child sits off the parent
+  // across the wing axis e, in the surface (normal n = (w1 − x) × (w2 − x)), so along
+  // t = n × e — and the scale (|e| is about an edge). The first child's offset is costed
+  // in that frame (components rounded to grid units, context: component × |e| bucket);
+  // the second child keeps the mirror rule. An estimate of what such a layout would pay.
+  BucketCost framed(3 * 16), second(2 * 16), fallback(4), ratio_symbols(1), along(2 * 16);
+  uint64_t framed_count = 0;
+  {
+    const uint32_t I = N - L;
+    auto step_of = [&](uint32_t n) { return int64_t(I) - 1 - int64_t(n - L); };  // children-first ids
+    auto intro_step = [&](uint32_t y) { return h.parent[y] == format::kNone ? int64_t(-1) : step_of(h.parent[y]); };
+    std::vector<std::vector<uint32_t>> faces_of(N);
+    for (uint32_t f = 0; f < r.mesh.face_count(); ++f)
+      if (h.face_death[f] != format::kNone) faces_of[h.face_death[f]].push_back(f);
+    auto below = [&](uint32_t leaf, uint32_t n) {
+      for (uint32_t y = leaf; y != format::kNone; y = h.parent[y])
+        if (y == n) return true;
+      return false;
+    };
+    for (uint32_t x = L; x < N; ++x) {
+      const uint32_t a = h.children[2 * size_t(x)], b = h.children[2 * size_t(x) + 1];
+      const int64_t s = step_of(x);
+      std::vector<uint32_t> wings;
+      for (uint32_t f : faces_of[x])
+        for (int k = 0; k < 3; ++k) {
+          uint32_t y = r.mesh.wedge_vertex[r.mesh.corners[3 * size_t(f) + size_t(k)]];
+          if (below(y, a) || below(y, b)) continue;
+          while (intro_step(y) >= s) y = h.parent[y];
+          wings.push_back(y);
+        }
+      const bool leaf_a = a < L, leaf_b = b < L;
+      double d[3], e[3], u[3], v[3];
+      for (int k = 0; k < 3; ++k) d[k] = double(q[3 * size_t(a) + size_t(k)] - q[3 * size_t(x) + size_t(k)]) * steps[k];
+      uint32_t scale = 0;
+      if (wings.size() == 2 && wings[0] != wings[1]) {
+        for (int k = 0; k < 3; ++k) {
+          const double px = double(q[3 * size_t(x) + size_t(k)]) * steps[k];
+          u[k] = double(q[3 * size_t(wings[0]) + size_t(k)]) * steps[k] - px;
+          v[k] = double(q[3 * size_t(wings[1]) + size_t(k)]) * steps[k] - px;
+          e[k] = u[k] - v[k];
+        }
+        double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+        double t[3] = {n[1] * e[2] - n[2] * e[1], n[2] * e[0] - n[0] * e[2], n[0] * e[1] - n[1] * e[0]};
+        auto len = [](const double* w) { return std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]); };
+        const double ln = len(n), lt = len(t), le = len(e);
+        if (ln > 0 && lt > 0 && le > 0) {
+          const double step = std::min({steps[0], steps[1], steps[2]});
+          scale = log_bucket(le / step);
+          const double* frame[3] = {t, e, n};
+          const double lens[3] = {lt, le, ln};
+          for (int j = 0; j < 3; ++j) {
+            const double comp = (d[0] * frame[j][0] + d[1] * frame[j][1] + d[2] * frame[j][2]) / lens[j] / step;
+            framed.add(size_t(j) * 16 + scale, zigzag(int64_t(std::llround(comp))));
+          }
+          ++framed_count;
+        } else {
+          wings.clear();
+        }
+      }
+      if (!(wings.size() == 2 && wings[0] != wings[1]))
+        for (int k = 0; k < 3; ++k)
+          fallback.add(leaf_a ? 1 : 0, zigzag(q[3 * size_t(a) + size_t(k)] - q[3 * size_t(x) + size_t(k)]));
+      for (int k = 0; k < 3; ++k) {
+        const int64_t qx = q[3 * size_t(x) + size_t(k)], qa = q[3 * size_t(a) + size_t(k)], qb = q[3 * size_t(b) + size_t(k)];
+        second.add((leaf_b ? 1 : 0) * 16 + log_bucket(double(std::llabs(qa - qx))), zigzag(qb - (2 * qx - qa)));
+      }
+      // The second child along the line through the first child and the parent, at a
+      // coded ratio k (b − x ≈ −k (a − x), log2 k in quarter steps, clamped to ±4): the
+      // quadric optimum is on or near the collapsed edge but rarely at its middle.
+      {
+        int64_t va[3], vb[3];
+        double dot = 0, aa = 0;
+        for (int k = 0; k < 3; ++k) {
+          va[k] = q[3 * size_t(a) + size_t(k)] - q[3 * size_t(x) + size_t(k)];
+          vb[k] = q[3 * size_t(b) + size_t(k)] - q[3 * size_t(x) + size_t(k)];
+          dot += double(va[k]) * double(vb[k]);
+          aa += double(va[k]) * double(va[k]);
+        }
+        const double ratio = aa > 0 ? std::max(1.0 / 16, -dot / aa) : 1.0;
+        const int64_t level = std::clamp<int64_t>(std::llround(4 * std::log2(ratio)), -16, 16);
+        const double kq = std::exp2(double(level) / 4);
+        ratio_symbols.add(0, zigzag(level));
+        for (int k = 0; k < 3; ++k)
+          along.add((leaf_b ? 1 : 0) * 16 + log_bucket(double(std::llabs(va[k]))),
+                    zigzag(vb[k] + std::llround(kq * double(va[k]))));
+      }
+    }
+  }
+  const double V = double(c.vertices());
+  std::printf("  positions with the cut's wing frame for the first child (%.1f %% of splits have 2 wings): "
+              "first %.2f + fallback %.2f + second %.2f = %.2f\n",
+              100.0 * double(framed_count) / double(std::max<uint32_t>(1, N - L)), framed.bits() / V,
+              fallback.bits() / V, second.bits() / V, (framed.bits() + fallback.bits() + second.bits()) / V);
+  std::printf("  second child along the first child's line at a coded ratio: ratio %.2f + residual %.2f = %.2f "
+              "(mirror rule %.2f)\n",
+              ratio_symbols.bits() / V, along.bits() / V, (ratio_symbols.bits() + along.bits()) / V, second.bits() / V);
+  // The one lever the format already has: error bounds with 4 mantissa bits (bounds up to
+  // 6.25 % looser instead of 0.4 %, still conservative: rounded up).
+  {
+    format::EncodeOptions m4 = renumbered(packed());
+    m4.scalar_mantissa_bits = 4;
+    const std::vector<uint8_t> file = encode_or_die(c.core, m4);
+    std::printf("core, packed q16, renumbered (2.0), 4 mantissa bits: %zu bytes, %.2f bits/V\n", file.size(),
+                c.bpv(file.size()));
+  }
+  std::printf("entropy estimates, core q16, 2.0 numbering (bits/V; bucket + raw bits, static tables per context):\n");
+  std::printf("  positions: one context %.2f; child kind (first/second x leaf/interior) %.2f; kind x depth %.2f;\n"
+              "             kind x parent error / step %.2f; kind x (first: error, second: first's offset) %.2f;\n"
+              "             roots raw %.2f\n",
+              none.bits() / V, kind.bits() / V, kind_depth.bits() / V, kind_error.bits() / V, kind_sibling.bits() / V,
+              double(root_bits) / V);
+  // Split order: the rank of each step's split node among the splittable nodes (the
+  // front), sorted by error bound, largest first — what a coder that read the error bounds
+  // of the front before each split would pay (a greedy builder collapses by cost, so the
+  // coarse-first order is close to "largest error first").
+  {
+    const uint32_t I = N - L;
+    std::vector<uint32_t> by_error(I);
+    for (uint32_t i = 0; i < I; ++i) by_error[i] = L + i;
+    std::stable_sort(by_error.begin(), by_error.end(),
+                     [&](uint32_t x, uint32_t y) { return h.error_bound[x] > h.error_bound[y]; });
+    std::vector<uint32_t> place(N, 0);
+    for (uint32_t i = 0; i < I; ++i) place[by_error[i]] = i;
+    std::vector<uint32_t> fenwick(size_t(I) + 1, 0);
+    auto add = [&](uint32_t i, int d) {
+      for (++i; i <= I; i += i & (~i + 1)) fenwick[i] = uint32_t(int(fenwick[i]) + d);
+    };
+    auto before = [&](uint32_t i) {  // front nodes with a larger error (an earlier place)
+      uint32_t c = 0;
+      for (; i > 0; i -= i & (~i + 1)) c += fenwick[i];
+      return c;
+    };
+    for (uint32_t n = L; n < N; ++n)
+      if (h.parent[n] == format::kNone) add(place[n], 1);
+    BucketCost rank(1);
+    uint64_t front_log = 0;
+    uint32_t front = 0;
+    for (uint32_t n = L; n < N; ++n) front += h.parent[n] == format::kNone ? 1 : 0;
+    for (uint32_t s = 0; s < I; ++s) {
+      const uint32_t x = L + I - 1 - s;
+      rank.add(0, before(place[x]));
+      front_log += front > 1 ? uint64_t(std::ceil(std::log2(double(front)))) : 0;
+      add(place[x], -1);
+      --front;
+      for (int j = 0; j < 2; ++j)
+        if (const uint32_t ch = h.children[2 * size_t(x) + size_t(j)]; ch >= L) {
+          add(place[ch], 1);
+          ++front;
+        }
+    }
+    std::printf("  split order: rank in the front by error bound %.2f; log2(front size) per split %.2f\n",
+                rank.bits() / double(c.vertices()), double(front_log) / double(c.vertices()));
+  }
+  // Error bounds: interior children as a delta of codes from the parent's, leaves raw.
+  for (uint32_t mb : {8u, 4u}) {
+    auto code = [&](float v) {
+      const uint32_t bits = std::bit_cast<uint32_t>(v) & 0x7FFFFFFFu, shift = 23 - mb;
+      return int64_t(((uint64_t(bits) + ((uint64_t(1) << shift) - 1)) >> shift) << 1);
+    };
+    BucketCost e_none(2), e_depth(2 * 32);
+    for (uint32_t n = 0; n < N; ++n) {
+      const uint32_t p = h.parent[n];
+      const bool leaf = n < L;
+      const uint64_t z = p == format::kNone || leaf ? uint64_t(code(h.error_bound[n])) : zigzag(code(h.error_bound[n]) - code(h.error_bound[p]));
+      e_none.add(leaf ? 1 : 0, z);
+      e_depth.add((leaf ? 1 : 0) * 32 + std::min<uint32_t>(depth[n], 31), z);
+    }
+    std::printf("  error bounds, %u mantissa bits: leaf/interior %.2f; x depth %.2f\n", mb, e_none.bits() / V, e_depth.bits() / V);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool report = true, timing = true;
+  bool report = true, timing = true, estimates = false;
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--report-only") == 0) {
@@ -473,6 +740,8 @@ int main(int argc, char** argv) {
       g_quick = true;
     } else if (std::strcmp(argv[i], "--no-peers") == 0) {
       g_peers = false;
+    } else if (std::strcmp(argv[i], "--estimates-only") == 0) {
+      estimates = true;
     } else {
       argv[kept++] = argv[i];
     }
@@ -482,6 +751,13 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   try {
+    if (estimates) {
+      for (const std::string& mesh : meshes()) {
+        std::printf("-- %s --\n", short_name(mesh).c_str());
+        entropy_estimates(format_case(mesh));
+      }
+      return 0;
+    }
     if (timing) benchmark::RunSpecifiedBenchmarks();
     if (report) run_report();
   } catch (const std::exception& e) {

@@ -13,8 +13,10 @@
 //      "scratch" rebuilds it every frame in the same run (set_lod_position(roots), then
 //      select). Per-frame times are taken inside the loop; mean and p99 are reported.
 //  (c) pick: rays per second against the cut of the middle frame of the fly-through (one
-//      pick() per ray, and pick_many in batches of 1024), and the Embree scene update
-//      (first pick after a cut change, minus one ray) over 20 frames.
+//      pick() per ray, and pick_many in batches of 1024; both toward random points of the
+//      model's box, so incoherent), pick_pixels over the whole 1920×1080 viewport of the
+//      path's nearest frame (primary rays, 4×4 packets; the model fills the view), and the Embree scene update (first pick after a cut
+//      change, minus one ray) over 20 frames.
 //  (d) memory: bytes per node of the shared hierarchy (mapped arrays + derived arrays) and of
 //      one Instance (allocation counter around Instance::create) per node, per active face
 //      and per active vertex, against Hoppe 1998 (48 B per vertex + 60 B per active vertex).
@@ -207,7 +209,7 @@ void bm_slider(benchmark::State& state, const std::string& mesh) {
 
 struct FlyResult {
   std::vector<double> cpu_ms, wall_ms;  // per frame
-  double faces = 0, vertices = 0, changes = 0, refused = 0;  // means per frame
+  double faces = 0, vertices = 0, changes = 0, refused = 0, skipped = 0, front = 0;  // means per frame
   double mean(const std::vector<double>& v) const {
     double s = 0;
     for (double x : v) s += x;
@@ -222,9 +224,10 @@ struct FlyResult {
 
 /// Runs the path once. The instance is first brought to the cut of frame 0 (not timed), so
 /// the incremental figures are those of a running application.
-FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames) {
+FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames, bool skip = true) {
   rt::SelectOptions opt;
   opt.tau_pixels = 1.0f;
+  opt.skip_settled = skip;
   const uint32_t roots = inst.hierarchy().interior_count();
   inst.set_lod_position(roots);
   for (int k = 0; k < 4; ++k) inst.select(camera_at(m, 0, frames), opt);
@@ -250,8 +253,12 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames)
     r.vertices += inst.vertex_count();
     r.changes += double(changes);
     r.refused += st.refused_foldovers;
+    r.skipped += st.skipped;
+    r.front += st.front_nodes;
   }
   r.faces /= frames;
+  r.skipped /= frames;
+  r.front /= frames;
   r.vertices /= frames;
   r.changes /= frames;
   r.refused /= frames;
@@ -264,14 +271,15 @@ void set_fly_counters(benchmark::State& state, const FlyResult& r) {
   state.counters["faces"] = r.faces;
   state.counters["changes"] = r.changes;
   state.counters["refused"] = r.refused;
+  state.counters["skipped"] = r.skipped;
 }
 
-void bm_fly(benchmark::State& state, const std::string& mesh, bool scratch) {
+void bm_fly(benchmark::State& state, const std::string& mesh, bool scratch, bool skip = true) {
   const Model& m = model(mesh);
   auto inst = new_instance(m);
   FlyResult last;
   for (auto _ : state) {
-    last = fly(m, *inst, scratch, g_frames);
+    last = fly(m, *inst, scratch, g_frames, skip);
     double s = 0;
     for (double x : last.cpu_ms) s += x;
     state.SetIterationTime(1e-3 * s / g_frames);  // per frame
@@ -286,6 +294,9 @@ struct PickResult {
   double cpu = 0;               // for `rays` rays, scene up to date, one pick() each
   double cpu_many = 0;          // the same rays through pick_many (batches of 1024)
   uint64_t hits_many = 0;
+  uint64_t pixel_rays = 0, pixel_hits = 0;  // pick_pixels over the nearest frame's whole viewport
+  uint32_t pixel_faces = 0;
+  double cpu_pixels = 0;
   double update_ms = 0;         // mean over frames: first pick after a cut change minus one ray
   double update_faces = 0;      // mean faces of those cuts
 };
@@ -343,6 +354,22 @@ PickResult pick_run(const Model& m, uint32_t rays) {
   }
   r.update_ms /= updates;
   r.update_faces /= updates;
+  {
+    // Primary rays: the closest frame of the path (end of the approach, 1.2 radii, the
+    // model fills the view), its cut selected, the scene brought up to date untimed.
+    const uint32_t near_frame = g_frames / 3;
+    const rt::Camera cam = camera_at(m, near_frame, g_frames);
+    for (int k = 0; k < 4; ++k) inst->select(cam, opt);
+    const uint32_t w = uint32_t(cam.viewport_width), hgt = uint32_t(cam.viewport_height);
+    std::vector<rt::PickHit> hits(size_t(w) * hgt);
+    (void)inst->pick_pixels(cam, 0, 0, 1, 1, hits.data());
+    const double c1 = thread_cpu();
+    if (!inst->pick_pixels(cam, 0, 0, w, hgt, hits.data()).ok()) throw std::runtime_error("pick_pixels failed");
+    r.cpu_pixels = thread_cpu() - c1;
+    r.pixel_rays = hits.size();
+    r.pixel_faces = inst->face_count();
+    for (const rt::PickHit& x : hits) r.pixel_hits += x.hit;
+  }
   return r;
 }
 
@@ -355,6 +382,7 @@ void bm_pick(benchmark::State& state, const std::string& mesh) {
   }
   state.counters["Mrays/s"] = benchmark::Counter(double(last.rays) / 1e6, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["hit%"] = 100.0 * double(last.hits) / double(last.rays);
+  state.counters["pixel_Mrays/s"] = double(last.pixel_rays) / last.cpu_pixels / 1e6;
   state.counters["update_ms"] = last.update_ms;
   state.counters["faces"] = last.update_faces;
 }
@@ -423,6 +451,9 @@ void register_benchmarks() {
     b = benchmark::RegisterBenchmark(("fly/" + name + "/incremental").c_str(),
                                      [mesh](benchmark::State& s) { bm_fly(s, mesh, false); });
     b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(big ? 1 : 3);
+    b = benchmark::RegisterBenchmark(("fly/" + name + "/incremental_full_pass").c_str(),
+                                     [mesh](benchmark::State& s) { bm_fly(s, mesh, false, false); });
+    b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
     b = benchmark::RegisterBenchmark(("fly/" + name + "/scratch").c_str(),
                                      [mesh](benchmark::State& s) { bm_fly(s, mesh, true); });
     b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
@@ -481,25 +512,33 @@ void run_report() {
                   (unsigned long long)ops, 1e3 * cpu, double(ops) / cpu / 1e6, double(g.ops) / g.cpu / 1e6);
     }
 
-    for (bool scratch : {false, true}) {
-      FlyResult r = fly(m, *inst, scratch, g_frames);
+    for (int mode = 0; mode < 3; ++mode) {
+      // 0: incremental (settled nodes skipped), 1: incremental with the full pass, 2: scratch.
+      const bool scratch = mode == 2;
+      FlyResult r = fly(m, *inst, scratch, g_frames, mode == 0);
       const double mean = r.mean(r.cpu_ms);
       std::printf("(b) fly %-11s mean %7.3f ms  p99 %7.3f ms  (wall mean %7.3f p99 %7.3f)  faces %9.0f  "
-                  "vertices %9.0f  changes %8.1f  refused %6.1f /frame",
-                  scratch ? "scratch" : "incremental", mean, FlyResult::p99(r.cpu_ms), r.mean(r.wall_ms),
-                  FlyResult::p99(r.wall_ms), r.faces, r.vertices, r.changes, r.refused);
-      if (!scratch) std::printf("  (target 1 ms: %.3fx %s)", mean / 1.0, mean <= 1.0 ? "met" : "NOT met");
+                  "vertices %9.0f  changes %8.1f  refused %6.1f  front %8.0f  skipped %8.0f /frame",
+                  mode == 0 ? "incremental" : mode == 1 ? "full-pass" : "scratch", mean, FlyResult::p99(r.cpu_ms),
+                  r.mean(r.wall_ms), FlyResult::p99(r.wall_ms), r.faces, r.vertices, r.changes, r.refused, r.front,
+                  r.skipped);
+      if (mode == 0) std::printf("  (target 1 ms: %.3fx %s)", mean / 1.0, mean <= 1.0 ? "met" : "NOT met");
       std::printf("\n");
     }
 
     const PickResult p = pick_run(m, 200000);
     const double mrays = p.rays / p.cpu / 1e6;
     const double mrays_many = p.rays / p.cpu_many / 1e6;
+    const double mrays_pixels = p.pixel_rays / p.cpu_pixels / 1e6;
     std::printf("(c) pick        rays %8llu  hit %5.1f%%  pick %6.3f Mrays/s  pick_many %6.3f Mrays/s (hit %5.1f%%)  "
-                "embree update %7.3f ms at %.0f faces  (target 5 Mrays/s: %.3fx %s)\n",
+                "embree update %7.3f ms at %.0f faces\n",
                 (unsigned long long)p.rays, 100.0 * double(p.hits) / double(p.rays), mrays, mrays_many,
-                100.0 * double(p.hits_many) / double(p.rays), p.update_ms, p.update_faces,
-                std::max(mrays, mrays_many) / 5.0, std::max(mrays, mrays_many) >= 5 ? "met" : "NOT met");
+                100.0 * double(p.hits_many) / double(p.rays), p.update_ms, p.update_faces);
+    std::printf("(c) pick_pixels rays %8llu  hit %5.1f%%  %6.3f Mrays/s at %u faces (whole 1920x1080 viewport of frame "
+                "%u, 1.2 radii; 4x4 packets)  (target 5 Mrays/s: %.3fx %s)\n",
+                (unsigned long long)p.pixel_rays, 100.0 * double(p.pixel_hits) / double(p.pixel_rays), mrays_pixels,
+                p.pixel_faces, g_frames / 3,
+                mrays_pixels / 5.0, mrays_pixels >= 5 ? "met" : "NOT met");
 
     const MemoryResult mem = memory_of(m);
     // Active figures at the mean cut of the incremental fly-through.

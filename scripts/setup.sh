@@ -10,6 +10,8 @@ PACKAGES=(
   libmeshoptimizer-dev libzstd-dev libcli11-dev libtbb-dev
   clang libclang-rt-dev   # the .lodh decoder fuzzer (libFuzzer + ASan/UBSan)
   bsdutils                # `script`, for the CLI's progress-bar test on a pseudo-terminal
+  libglfw3-dev libimgui-dev libgl-dev libgl1-mesa-dri  # semisimp-editor (GLFW, Dear ImGui, Mesa GL)
+  xvfb xauth              # the editor's headless test (xvfb-run)
 )
 # Node.js and npm come from Debian only when the machine has none: some images ship a
 # newer Node.js whose package conflicts with Debian's npm.

@@ -37,3 +37,6 @@ foreach(suite format runtime authoring cli)
   endif()
   gtest_discover_tests(semisimp_${suite}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+
+# The editor's headless test (tests/editor/CMakeLists.txt: only when the editor is built and xvfb-run exists).
+add_subdirectory(editor)

@@ -25,8 +25,17 @@ struct EditChange {
   std::vector<uint32_t> pos_nodes, quadric_nodes;
   std::vector<float> pos_before, pos_after;
   std::vector<double> quadric_before, quadric_after;
-  // Hierarchy edits (segment): the whole hierarchy before and after.
-  std::shared_ptr<const Hierarchy> hierarchy_before, hierarchy_after;
+  // Hierarchy edits (segment, partition): the hierarchy not in effect — the one before
+  // while the edit is applied, the one after while it is undone; undo and redo swap it
+  // with the session's, so a hierarchy edit costs one stored hierarchy and no copy. And the
+  // edits of the undo history it made obsolete (their indices there, and why).
+  std::shared_ptr<Hierarchy> hierarchy;
+  std::vector<uint32_t> obsoleted;
+  std::vector<std::string> obsoleted_why;
+  // Set while a later segment (undo-history index obsolete_by) has made this edit
+  // obsolete: it is then listed in the journal's "obsolete" list, not in its edits.
+  std::string obsolete_reason;
+  uint32_t obsolete_by = ~0u;
   nlohmann::json record;
 };
 
@@ -38,6 +47,7 @@ struct EditSession::Impl {
   uint32_t position = 0;
   std::vector<EditChange> undo, redo;
   nlohmann::json prior = nlohmann::json::array();  // edits of the prior journal
+  nlohmann::json prior_obsolete = nlohmann::json::array();  // its "obsolete" list
   bool bounds_dirty = false;     // positions moved since compute_bounds last ran
   double grid = 0;               // placement rounding step of ancestor re-minimization
   // Vertex -> original faces (CSR), built by the first geometric edit.
@@ -82,11 +92,28 @@ struct EditSession::Impl {
   /// Applies the position and quadric values of a geometric change (after or before).
   void apply_geometry(const EditChange& c, bool after);
   void ensure_adjacency();
-  /// Replaces the hierarchy (a segment or its undo): indices, face counts, scratch.
-  void replace_hierarchy(const Hierarchy& h);
+  /// Swaps the session's hierarchy with `other` (a segment, its undo or redo) and rebuilds
+  /// indices, face counts and scratch.
+  void swap_hierarchy(Hierarchy& other);
+  /// The undo-history edits (indices, newest first) a rebuild above the cut at position P
+  /// makes obsolete, with why (edit_hierarchy.cpp).
+  void find_obsolete(uint32_t P, std::vector<uint32_t>& out, std::vector<std::string>& why) const;
+  /// Rebuilds the hierarchy above the cut at `position` with one partition label per node
+  /// (segment, partition), records the change and the edits it makes obsolete.
+  std::vector<ObsoleteEdit> rebuild_with_labels(std::vector<uint32_t> label, nlohmann::json record);
+  /// Marks (obsolete = true) or clears the obsolete edits a segment change lists.
+  void mark_obsolete(const EditChange& segment, uint32_t segment_index, bool obsolete);
   void ensure_quadrics();
 };
 
 std::string check_session(const EditSession::Impl& s);
+
+namespace detail {
+/// rebuild_above_cut for a hierarchy known to be valid (a session's): neither the input
+/// nor the result is run through check_hierarchy in release builds (O(model) each; debug
+/// builds assert the result). hierarchy_graft.cpp.
+Hierarchy rebuild_above_valid_cut(const Hierarchy& h, const Mesh& mesh, uint32_t position, const BuildOptions& options,
+                                  std::vector<NodeId>* node_map = nullptr);
+}  // namespace detail
 
 }  // namespace semisimp

@@ -163,6 +163,12 @@ void EditSession::apply_script(const std::string& text, const std::string& what)
           eliminate(sel, position(), to);
       } else if (op == "segment") {
         segment(resolve_selection(*this, e));
+      } else if (op == "partition") {
+        const json& by = member(e, "by");
+        if (by == "material") partition(PartitionBy::kMaterial);
+        else if (by == "uv-chart") partition(PartitionBy::kUVChart);
+        else if (by == "skin") partition(PartitionBy::kSkin);
+        else fail("by must be \"material\", \"uv-chart\" or \"skin\"");
       } else if (op == "move") {
         NodeId node;
         if (e.contains("node"))
@@ -193,7 +199,7 @@ void EditSession::apply_script(const std::string& text, const std::string& what)
         move(node, delta, mo);
       } else {
         fail("unknown op \"" + op + "\" (this version knows position, reorder, refine, simplify, preserve, "
-             "eliminate, move, segment)");
+             "eliminate, move, segment, partition)");
       }
       if (undo_depth() > depth) {  // keep the script's own description beside the resolved nodes
         json& rec = impl_->undo.back().record;
@@ -212,10 +218,33 @@ void EditSession::apply_script(const std::string& text, const std::string& what)
 }
 
 std::string EditSession::journal_json() const {
-  json edits = impl_->prior;
-  for (const EditChange& c : impl_->undo) edits.push_back(c.record);
+  const Impl& s = *impl_;
+  json edits = s.prior, obsolete = s.prior_obsolete;
+  std::vector<uint32_t> journal_index(s.undo.size(), ~0u);
+  for (size_t i = 0; i < s.undo.size(); ++i)
+    if (s.undo[i].obsolete_reason.empty()) {
+      journal_index[i] = uint32_t(edits.size());
+      edits.push_back(s.undo[i].record);
+    }
+  for (const EditChange& c : s.undo)
+    if (!c.obsolete_reason.empty())
+      obsolete.push_back({{"edit", c.record}, {"reason", c.obsolete_reason}, {"by", journal_index[c.obsolete_by]}});
   json j = {{"format", kFormat}, {"version", 1}, {"edits", std::move(edits)}};
+  if (!obsolete.empty()) j["obsolete"] = std::move(obsolete);
   return j.dump();
+}
+
+std::vector<ObsoleteEdit> EditSession::obsolete_edits() const {
+  const Impl& s = *impl_;
+  std::vector<ObsoleteEdit> out;
+  for (const json& o : s.prior_obsolete) {
+    const bool ok = o.is_object() && o.contains("edit");
+    out.push_back({ok ? o["edit"].dump() : o.dump(),
+                   ok && o.contains("reason") && o["reason"].is_string() ? o["reason"].get<std::string>() : ""});
+  }
+  for (const EditChange& c : s.undo)
+    if (!c.obsolete_reason.empty()) out.push_back({c.record.dump(), c.obsolete_reason});
+  return out;
 }
 
 }  // namespace semisimp

@@ -47,6 +47,11 @@ EditSession::EditSession(Mesh mesh, Hierarchy hierarchy, const std::string& prio
     if (j.is_discarded() || !j.is_object() || !j.contains("edits") || !j["edits"].is_array())
       throw Error(ErrorCode::kInvalidData, "edit session: the prior journal is not an edit script");
     s.prior = j["edits"];
+    if (j.contains("obsolete")) {
+      if (!j["obsolete"].is_array())
+        throw Error(ErrorCode::kInvalidData, "edit session: the prior journal's \"obsolete\" is not an array");
+      s.prior_obsolete = j["obsolete"];
+    }
   }
 }
 
@@ -133,15 +138,18 @@ void EditSession::Impl::require_cut_nodes(const std::vector<NodeId>& nodes, uint
   }
 }
 
-void EditSession::Impl::replace_hierarchy(const Hierarchy& nh) {
-  h = nh;
+void EditSession::Impl::swap_hierarchy(Hierarchy& other) {
+  if (bounds_dirty) {  // the hierarchy put aside must not carry stale bounds
+    compute_bounds(h, mesh);
+    bounds_dirty = false;
+  }
+  std::swap(h, other);
   const uint32_t N = h.node_count();
   index.assign(N, ~0u);
   for (uint32_t i = 0; i < size(); ++i) index[h.order[i].value] = i;
   counts = face_counts(h, h.order);
   stamp.assign(N, 0u);
   epoch = 0;
-  bounds_dirty = false;
 }
 
 void EditSession::Impl::write_window(uint32_t start, const std::vector<NodeId>& window) {
@@ -184,13 +192,23 @@ bool EditSession::Impl::step(std::vector<EditChange>& from, std::vector<EditChan
   if (from.empty()) return false;
   EditChange c = std::move(from.back());
   from.pop_back();
-  if (const auto& hh = forward ? c.hierarchy_after : c.hierarchy_before) replace_hierarchy(*hh);
+  if (c.hierarchy) swap_hierarchy(*c.hierarchy);
+  // A segment sits on top of the edits it made obsolete: its index is the undo depth below it.
+  if (!c.obsoleted.empty()) mark_obsolete(c, uint32_t(forward ? to.size() : from.size()), forward);
   write_window(c.start, forward ? c.after : c.before);
   apply_geometry(c, forward);
   position = forward ? c.position_after : c.position_before;
   to.push_back(std::move(c));
   debug_check();
   return true;
+}
+
+void EditSession::Impl::mark_obsolete(const EditChange& seg, uint32_t segment_index, bool obsolete) {
+  for (size_t i = 0; i < seg.obsoleted.size(); ++i) {
+    EditChange& e = undo[seg.obsoleted[i]];
+    e.obsolete_reason = obsolete ? seg.obsoleted_why[i] : std::string();
+    e.obsolete_by = obsolete ? segment_index : ~0u;
+  }
 }
 
 bool EditSession::undo() { return impl_->step(impl_->undo, impl_->redo, false); }

@@ -20,6 +20,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "semisimp/authoring.h"
 #include "simplify_memory.h"
 
@@ -89,6 +92,15 @@ float up(double x) {
   return double(f) < x ? std::nextafter(f, INFINITY) : f;
 }
 
+// f(i) for i in [lo, hi), in parallel when TBB allows: only for loops whose iterations
+// write disjoint elements, so the result is the same with any thread count.
+template <class F>
+void for_each_index(uint32_t lo, uint32_t hi, F&& f) {
+  tbb::parallel_for(tbb::blocked_range<uint32_t>(lo, hi, 16384), [&](const tbb::blocked_range<uint32_t>& r) {
+    for (uint32_t i = r.begin(); i < r.end(); ++i) f(i);
+  });
+}
+
 }  // namespace
 
 void compute_bounds(Hierarchy& h, const Mesh& mesh) {
@@ -126,7 +138,7 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
       for (int k = 0; k < 3; ++k) sum[3 * c[j] + k] += fn[3 * f + k];
     }
   }
-  for (uint32_t v = 0; v < L; ++v) {
+  for_each_index(0, L, [&](uint32_t v) {
     Cone& c = nb[v].cone;
     double l = std::sqrt(sum[3 * v] * sum[3 * v] + sum[3 * v + 1] * sum[3 * v + 1] + sum[3 * v + 2] * sum[3 * v + 2]);
     c.axis[0] = 0, c.axis[1] = 0, c.axis[2] = 1;
@@ -135,7 +147,7 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
       for (int k = 0; k < 3; ++k) c.axis[k] = sum[3 * v + k] / l;
     else if (has[v])
       c.angle = kPi;
-  }
+  });
   // Widest normal from each leaf's axis, as the smallest cosine (one acos per leaf after).
   std::vector<double> min_dot(L, 1.0);
   for (uint32_t f = 0; f < h.face_count; ++f) {
@@ -147,10 +159,10 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
       min_dot[v] = std::min(min_dot[v], c.axis[0] * n[0] + c.axis[1] * n[1] + c.axis[2] * n[2]);
     }
   }
-  for (uint32_t v = 0; v < L; ++v) {
+  for_each_index(0, L, [&](uint32_t v) {
     Cone& c = nb[v].cone;
     if (c.angle >= 0 && c.angle < kPi) c.angle = std::acos(std::clamp(min_dot[v], -1.0, 1.0)) + 1e-6;
-  }
+  });
 
   for (uint32_t n = 0; n < N; ++n) {
     double p[3];
@@ -186,7 +198,7 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
   h.error_bound.resize(N);
   h.sphere.resize(4 * size_t(N));
   h.cone.resize(4 * size_t(N));
-  for (uint32_t n = 0; n < N; ++n) {
+  for_each_index(0, N, [&](uint32_t n) {
     // Leaves have bound 0 exactly; interior bounds get a relative margin for the float
     // rounding of the positions they were computed from.
     h.error_bound[n] = n < L ? 0.0f : up(nb[n].E * (1 + 1e-6) + 1e-30);
@@ -197,7 +209,7 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
     const Cone& c = nb[n].cone;
     for (int k = 0; k < 3; ++k) h.cone[4 * size_t(n) + k] = float(c.axis[k]);
     h.cone[4 * size_t(n) + 3] = c.angle < 0 ? 1.0f : c.angle >= kPi ? -1.0f : float(std::cos(std::min(c.angle, kPi)));
-  }
+  });
 }
 
 }  // namespace semisimp

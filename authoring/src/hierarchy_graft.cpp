@@ -2,24 +2,121 @@
 // manipulation): the paper restarts simplification from the state it had at the cut, "one
 // primitive simplification entry for each edge in the current cut, sorted by the current
 // simplification error measure". Here that state is the cut's mesh (extract_cut: one vertex
-// per cut node, one wedge per cut wedge, the live faces), simplified to completion by the
-// same builder, and the new forest is grafted onto the applied part of the old one.
+// per cut node, one wedge per cut wedge, the live faces) with each vertex seeded with its
+// cut node's geometric quadric (BuildOptions::vertex_quadrics), so the builder's queue holds
+// one entry per cut edge at the cost the original build would give it and placements
+// continue that build; it is simplified to completion and the new forest is grafted onto
+// the applied part of the old one. (Attribute quadrics restart from the cut's faces.)
 //
 // Grafting renumbers so that every parent keeps an id greater than its children's: leaves
 // keep their ids, the applied interior nodes are compacted in id order, the new nodes
 // follow in creation order; wedges likewise. Faces dead below the cut keep their death
 // node; live faces take the death the builder gave their copy in the cut mesh. Geometric
-// quadrics of the new nodes are the sums of their children's (quadrics are additive); the
-// bounds are recomputed. O(nodes + wedges + faces) plus the build of the cut.
+// quadrics of the new nodes are the sums of their children's (quadrics are additive). Kept
+// nodes keep their bounds (their subtrees are unchanged); the new nodes' are computed
+// bottom-up from their children's stored ones by the recurrences of hierarchy_bounds.cpp
+// (see there), with a child's stored error_bound standing in for its R: conservative and
+// monotone like compute_bounds', at most slightly looser, and O(new nodes) instead of
+// O(model). O(nodes + wedges + faces) copying plus the build of the cut.
 #include <algorithm>
+#include <cassert>
+#include <cmath>
 
-#include "semisimp/authoring.h"
+#include "edit_internal.h"
 
 namespace semisimp {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double dist(const double a[3], const double b[3]) {
+  double d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
+  return std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+}
+
+float up(double x) {
+  float f = float(x);
+  return double(f) < x ? std::nextafter(f, INFINITY) : f;
+}
+
+// Smallest sphere holding spheres a and b (centre c, radius r), rounding-guarded.
+void merge_spheres(const double a[4], const double b[4], double out[4]) {
+  double d = dist(a, b);
+  if (d + b[3] <= a[3]) return void(std::copy_n(a, 4, out));
+  if (d + a[3] <= b[3]) return void(std::copy_n(b, 4, out));
+  double r = 0.5 * (d + a[3] + b[3]), t = d > 0 ? (r - a[3]) / d : 0.0;
+  for (int k = 0; k < 3; ++k) out[k] = a[k] + t * (b[k] - a[k]);
+  out[3] = std::max({r, dist(out, a) + a[3], dist(out, b) + b[3]});
+}
+
+// Smallest cone (unit axis, half-angle; < 0 empty, >= pi everything) holding cones a and b.
+void merge_cones(const double a[4], const double b[4], double out[4]) {
+  if (a[3] < 0) return void(std::copy_n(b, 4, out));
+  if (b[3] < 0) return void(std::copy_n(a, 4, out));
+  const double all[4] = {0, 0, 1, kPi};
+  if (a[3] >= kPi || b[3] >= kPi) return void(std::copy_n(all, 4, out));
+  double phi = std::acos(std::clamp(a[0] * b[0] + a[1] * b[1] + a[2] * b[2], -1.0, 1.0));
+  if (phi + b[3] <= a[3]) return void(std::copy_n(a, 4, out));
+  if (phi + a[3] <= b[3]) return void(std::copy_n(b, 4, out));
+  double theta = 0.5 * (phi + a[3] + b[3]);
+  if (theta >= kPi * 0.75 || std::sin(phi) < 1e-9) return void(std::copy_n(all, 4, out));
+  double t = theta - a[3], sp = std::sin(phi), wa = std::sin(phi - t) / sp, wb = std::sin(t) / sp, l = 0;
+  for (int k = 0; k < 3; ++k) out[k] = wa * a[k] + wb * b[k], l += out[k] * out[k];
+  l = std::sqrt(l);
+  for (int k = 0; k < 3; ++k) out[k] /= l;
+  out[3] = theta + 1e-6;
+}
+
+// Bounds of nodes [first, node_count) from their children's stored bounds.
+void bound_new_nodes(Hierarchy& r, uint32_t first) {
+  const uint32_t N = r.node_count();
+  r.error_bound.resize(N);
+  r.sphere.resize(4 * size_t(N));
+  r.cone.resize(4 * size_t(N));
+  auto stored_cone = [&](uint32_t n, double c[4]) {
+    for (int k = 0; k < 3; ++k) c[k] = r.cone[4 * size_t(n) + k];
+    float cs = r.cone[4 * size_t(n) + 3];
+    c[3] = cs <= -1.0f ? kPi : std::acos(std::min(1.0, double(cs))) + 1e-6;  // float cos: add a margin
+  };
+  for (uint32_t n = first; n < N; ++n) {
+    const double p[3] = {r.position[3 * size_t(n)], r.position[3 * size_t(n) + 1], r.position[3 * size_t(n) + 2]};
+    double sc[2][4], cc[2][4], R = 0, E = 0;
+    for (int k = 0; k < 2; ++k) {
+      const uint32_t c = r.children[2 * size_t(n) + k].value;
+      for (int j = 0; j < 4; ++j) sc[k][j] = r.sphere[4 * size_t(c) + j];
+      const double pc[3] = {r.position[3 * size_t(c)], r.position[3 * size_t(c) + 1], r.position[3 * size_t(c) + 2]};
+      R = std::max(R, std::min(double(r.error_bound[c]) + dist(p, pc), dist(p, sc[k]) + sc[k][3]));
+      E = std::max(E, double(r.error_bound[c]));
+      stored_cone(c, cc[k]);
+    }
+    E = std::max(E, R);
+    double both[4], sph[4], cone[4];
+    const double point[4] = {p[0], p[1], p[2], 0};
+    merge_spheres(sc[0], sc[1], both);  // in compute_bounds' order
+    merge_spheres(both, point, sph);
+    merge_cones(cc[0], cc[1], cone);
+    r.error_bound[n] = up(E * (1 + 1e-6) + 1e-30);
+    double cf[3];
+    for (int k = 0; k < 3; ++k) cf[k] = r.sphere[4 * size_t(n) + k] = float(sph[k]);
+    r.sphere[4 * size_t(n) + 3] = up((sph[3] + dist(cf, sph)) * (1 + 1e-6) + 1e-30);
+    for (int k = 0; k < 3; ++k) r.cone[4 * size_t(n) + k] = float(cone[k]);
+    r.cone[4 * size_t(n) + 3] = cone[3] < 0 ? 1.0f : cone[3] >= kPi ? -1.0f : float(std::cos(cone[3]));
+  }
+}
+
+}  // namespace
 
 Hierarchy rebuild_above_cut(const Hierarchy& h, const Mesh& mesh, uint32_t position, const BuildOptions& options,
                             std::vector<NodeId>* node_map) {
   if (std::string e = check_hierarchy(h); !e.empty()) throw Error(ErrorCode::kInvalidArgument, "rebuild: " + e);
+  Hierarchy r = detail::rebuild_above_valid_cut(h, mesh, position, options, node_map);
+  if (std::string e = check_hierarchy(r); !e.empty())
+    throw Error(ErrorCode::kInvalidData, "rebuild: the grafted hierarchy is broken: " + e);
+  return r;
+}
+
+Hierarchy detail::rebuild_above_valid_cut(const Hierarchy& h, const Mesh& mesh, uint32_t position,
+                                          const BuildOptions& options, std::vector<NodeId>* node_map) {
   position = std::min<uint32_t>(position, uint32_t(h.order.size()));
   const uint32_t L = h.leaf_count, N = h.node_count(), W = h.wedge_count(), F = h.face_count;
   AppliedSet applied = applied_at_position(h, h.order, position);
@@ -34,6 +131,12 @@ Hierarchy rebuild_above_cut(const Hierarchy& h, const Mesh& mesh, uint32_t posit
     if (!options.partition.empty()) {  // per node of h -> per vertex of the cut mesh
       o.partition.resize(map.vertex_node.size());
       for (size_t i = 0; i < map.vertex_node.size(); ++i) o.partition[i] = options.partition[map.vertex_node[i].value];
+    }
+    o.vertex_quadrics.clear();
+    if (!h.quadric.empty()) {  // continue the build from the cut's state
+      o.vertex_quadrics.resize(10 * map.vertex_node.size());
+      for (size_t i = 0; i < map.vertex_node.size(); ++i)
+        std::copy_n(&h.quadric[10 * size_t(map.vertex_node[i].value)], 10, &o.vertex_quadrics[10 * i]);
     }
     hs = build_hierarchy(cut, o);
   }
@@ -147,9 +250,19 @@ Hierarchy rebuild_above_cut(const Hierarchy& h, const Mesh& mesh, uint32_t posit
   for (uint32_t k = 0; k < position; ++k) r.order.push_back(NodeId(nid[h.order[k].value]));
   for (NodeId s : hs.order) r.order.push_back(snode(s));
 
-  compute_bounds(r, mesh);
-  if (std::string e = check_hierarchy(r); !e.empty())
-    throw Error(ErrorCode::kInvalidData, "rebuild: the grafted hierarchy is broken: " + e);
+  // Kept nodes keep their bounds; the new ones follow from them.
+  r.error_bound.assign(NN, 0.0f);
+  r.sphere.assign(4 * size_t(NN), 0.0f);
+  r.cone.assign(4 * size_t(NN), 0.0f);
+  for (uint32_t n = 0; n < N; ++n) {
+    if (nid[n] == ~0u) continue;
+    const uint32_t m = nid[n];
+    r.error_bound[m] = h.error_bound[n];
+    std::copy_n(&h.sphere[4 * size_t(n)], 4, &r.sphere[4 * size_t(m)]);
+    std::copy_n(&h.cone[4 * size_t(n)], 4, &r.cone[4 * size_t(m)]);
+  }
+  bound_new_nodes(r, K);
+  assert(check_hierarchy(r).empty());
   if (node_map) {
     node_map->assign(N, NodeId());
     for (uint32_t n = 0; n < N; ++n)

@@ -85,6 +85,26 @@ struct Quadric {
   }
 };
 
+/// x[k] = nearbyint(x[k] / grid) * grid for k < 3, bit for bit, without the three divisions
+/// and library calls: grid is a power of two, so dividing by it is exactly multiplying by
+/// its reciprocal (when that is a normal number), and adding and subtracting 2^52 rounds a
+/// magnitude below 2^52 to an integer in the current rounding mode, as nearbyint does
+/// (larger magnitudes are integers already; copysign keeps the sign of -0 results).
+inline void round_to_grid(double x[3], double grid) {
+  const double inv = 1.0 / grid;
+  if (!(std::isnormal(grid) && std::isnormal(inv))) {
+    for (int k = 0; k < 3; ++k) x[k] = std::nearbyint(x[k] / grid) * grid;
+    return;
+  }
+  constexpr double kTwo52 = 4503599627370496.0;
+  for (int k = 0; k < 3; ++k) {
+    double y = x[k] * inv;
+    double a = std::fabs(y);
+    if (a < kTwo52) y = std::copysign((a + kTwo52) - kTwo52, y);
+    x[k] = y * grid;
+  }
+}
+
 /// Where to put the node of a collapse of the edge (u, v) with quadric q, and its error.
 /// Candidates: the minimiser of q when it is well conditioned and not absurdly far from
 /// the edge, else the minimiser along the segment uv; and both endpoints. An endpoint wins
@@ -125,7 +145,7 @@ inline double place(const Quadric& q, const double u[3], const double v[3], doub
     double t = dad > 0 ? std::clamp(-lin / dad, 0.0, 1.0) : 0.5;
     x[0] = u[0] + t * d[0], x[1] = u[1] + t * d[1], x[2] = u[2] + t * d[2];
   }
-  for (int k = 0; k < 3; ++k) x[k] = std::nearbyint(x[k] / grid) * grid;
+  round_to_grid(x, grid);
   double ex = q.eval(x);
   if (ex < ebest_end - tol) {
     best[0] = x[0], best[1] = x[1], best[2] = x[2];

@@ -47,13 +47,20 @@
 // heap (no stale entries to sift through) with its grandchildren prefetched, prefetches
 // issued as soon as the addresses are known, and huge pages for the big arrays
 // (simplify_memory.h). The working arrays are freed before the output's quadrics and
-// bounds are made, which lowers the peak.
+// bounds are made, which lowers the peak. When TBB allows more than one thread, the work
+// outside the loop that splits into independent pieces runs in parallel (the initial costs
+// of positions-only meshes, the per-node output, most of compute_bounds); the loop itself
+// is sequential, and the hierarchy is bit-identical for every thread count.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <numeric>
 #include <string>
 
+
+#include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
 #include "quadric.h"
 #include "simplify_memory.h"
@@ -629,6 +636,18 @@ void Builder::setup() {
 
   add_face_quadrics();
   add_edge_constraints_and_neighbours();
+  if (!opt_.vertex_quadrics.empty()) {  // seeded (rebuild_above_cut): continue an earlier build
+    if (opt_.vertex_quadrics.size() != 10 * size_t(V_))
+      throw Error(ErrorCode::kInvalidArgument, "build options: vertex_quadrics must hold 10 values per vertex");
+    const double to_centered[3] = {-center_[0], -center_[1], -center_[2]};
+    for (uint32_t v = 0; v < V_; ++v) {
+      const double* d = &opt_.vertex_quadrics[10 * size_t(v)];
+      Quadric q;
+      q.a00 = d[0], q.a01 = d[1], q.a02 = d[2], q.a11 = d[3], q.a12 = d[4], q.a22 = d[5];
+      q.b0 = d[6], q.b1 = d[7], q.b2 = d[8], q.c = d[9];
+      qg_[v] = q.translated(to_centered);
+    }
+  }
 
   if (comps_ > 0) {
     assign_huge(qc_, max_nodes, Quadric{});
@@ -1279,9 +1298,10 @@ Hierarchy Builder::run() {
     std::copy(opt_.partition.begin(), opt_.partition.end(), label_.begin());
   }
 
-  // Expected collapses = vertices - components, for progress only.
+  // Expected collapses = vertices - components, for progress only: without a callback the
+  // union-find over every face (a random access per corner) is skipped.
   uint64_t expected = 0;
-  {
+  if (opt_.progress) {
     std::vector<uint32_t> dsu(V_);
     std::iota(dsu.begin(), dsu.end(), 0u);
     auto root = [&](uint32_t x) {
@@ -1306,8 +1326,47 @@ Hierarchy Builder::run() {
   ef_.reserve(8);
   // Initial costs, vertex by vertex. Each reads the far endpoint's quadric and hot fields,
   // scattered over the mesh: request those of a vertex a few ahead while costing this one.
+  //
+  // With more than one thread allowed (TBB's max_allowed_parallelism), the costs of the
+  // edges that take estimate()'s scratch-free path (one wedge at each end, no attribute
+  // channels) are computed in parallel first, as the float the heap keys on; the loop then
+  // takes them instead of computing them, in the same order, so the heap and the hierarchy
+  // are the same as single-threaded. kPending marks the edges left to the loop (place()
+  // never returns a negative cost).
+  constexpr float kPending = -1.0f;
+  std::vector<float> pre;
+  const bool prefill = comps_ == 0 && V_ >= 4096 &&
+                       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) > 1;
+  if (prefill) {
+    reserve_huge(pre, live_edges_);
+    pre.resize(live_edges_);
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(0, V_, 2048), [&](const tbb::blocked_range<uint32_t>& r) {
+      for (uint32_t v = r.begin(); v < r.end(); ++v) {
+        const Nbr* l = nbrs_.at(v);
+        for (uint32_t i = 0, n = nbrs_.cnt(v); i < n; ++i) {
+          uint32_t x = l[i].node;
+          if (x <= v) continue;
+          float& c = pre[l[i].edge];
+          c = kPending;
+          if (node_[v].wcnt != 1 || node_[x].wcnt != 1) continue;
+          double p[3];
+          c = float(detail::place(qcost_[v] + qcost_[x], pos(v), pos(x), p, grid_));
+        }
+      }
+    });
+    for (uint32_t v = 0; v < V_; ++v) {
+      const Nbr* l = nbrs_.at(v);
+      for (uint32_t i = 0; i < nbrs_.cnt(v); ++i) {
+        uint32_t x = l[i].node;
+        if (x <= v) continue;
+        float c = pre[l[i].edge];
+        heap_.append(l[i].edge, c == kPending ? estimate(v, x) : double(c), v, x);
+      }
+    }
+    std::vector<float>().swap(pre);
+  }
   constexpr uint32_t kAhead = 4;
-  for (uint32_t v = 0; v < V_; ++v) {
+  for (uint32_t v = 0; v < V_ && !prefill; ++v) {
     if (v + kAhead < V_) {
       const Nbr* ahead = nbrs_.at(v + kAhead);
       for (uint32_t i = 0, n = nbrs_.cnt(v + kAhead); i < n; ++i) {
@@ -1336,6 +1395,15 @@ Hierarchy Builder::run() {
     uint32_t u, v;
     bool from_forced = false;
     if (!heap_.empty()) {
+      // The endpoints are known before the pop's sift-down, which misses the cache on the
+      // heap's lower levels: request their hot fields and quadrics first, so that those
+      // misses overlap the sift's instead of following them.
+      heap_.peek(&u, &v);
+      for (uint32_t n : {u, v}) {
+        __builtin_prefetch(&node_[n]);
+        __builtin_prefetch(&qcost_[n]);
+        __builtin_prefetch(reinterpret_cast<const char*>(&qcost_[n]) + 72);
+      }
       heap_.pop(&u, &v);
     } else if (!forced_.empty()) {
       forced_.pop(&u, &v);
@@ -1405,8 +1473,15 @@ void Builder::finish() {
   h_.position.resize(3 * size_t(N));
   for (uint32_t v = 0; v < V_; ++v)
     for (int k = 0; k < 3; ++k) h_.position[3 * v + k] = m_.positions[3 * v + k];
-  for (uint32_t n = V_; n < N; ++n)
+  // Per node and independent: in parallel when TBB allows (the same values either way).
+  const auto nodes = [&](uint32_t lo, auto&& f) {
+    tbb::parallel_for(tbb::blocked_range<uint32_t>(lo, N, 16384), [&](const tbb::blocked_range<uint32_t>& r) {
+      for (uint32_t n = r.begin(); n < r.end(); ++n) f(n);
+    });
+  };
+  nodes(V_, [&](uint32_t n) {
     for (int k = 0; k < 3; ++k) h_.position[3 * n + k] = float(pos(n)[k] + center_[k]);
+  });
   // The working state is done with: free it before the output's largest arrays (quadrics,
   // bounds) are made, so the peak is the larger of the loop's and the output's, not both.
   auto release = [](auto& v) { std::remove_reference_t<decltype(v)>().swap(v); };
@@ -1418,12 +1493,12 @@ void Builder::finish() {
   qcost_ = nullptr;
   reserve_huge(h_.quadric, 10 * size_t(N));
   h_.quadric.resize(10 * size_t(N));
-  for (uint32_t n = 0; n < N; ++n) {
+  nodes(0, [&](uint32_t n) {
     Quadric q = qg_[n].translated(center_);
     double* d = &h_.quadric[10 * size_t(n)];
     d[0] = q.a00, d[1] = q.a01, d[2] = q.a02, d[3] = q.a11, d[4] = q.a12, d[5] = q.a22;
     d[6] = q.b0, d[7] = q.b1, d[8] = q.b2, d[9] = q.c;
-  }
+  });
   release(qg_);
   h_.order.resize(N - V_);
   for (uint32_t i = 0; i < N - V_; ++i) h_.order[i] = NodeId(V_ + i);

@@ -42,9 +42,12 @@ Status encode(const Asset& asset, const EncodeOptions& options, std::vector<uint
     if (!valid.ok()) return Status(StatusCode::kInvalidArgument, "encode: invalid asset: " + valid.message());
     out->clear();
     if (options.renumber) {
-      // The packed writer then relies on the ids being in streaming order (it stores none).
+      // The packed writer relies on the ids being in streaming order (it stores none), the
+      // file's numbering; its decoder gives back renumber_for_streaming's. A flat file
+      // stores every id, so it gets the caller's numbering directly.
       Asset renumbered;
-      Status r = renumber_for_streaming(asset, &renumbered);
+      Status r = options.layout == Layout::kFlat ? renumber_for_streaming(asset, &renumbered)
+                                                 : detail::renumber_intro(asset, &renumbered, nullptr);
       if (!r.ok()) return Status(r.code(), "encode: " + r.message());
       if (options.layout == Layout::kFlat) return detail::encode_flat(renumbered, out);
       return detail::encode_packed(renumbered, options, out);

@@ -326,6 +326,17 @@ struct Grid {
   float dequantize(uint32_t q) const { return float(double(min) + double(q) * double(step)); }
 };
 Grid make_grid(float lo, float hi, uint32_t bits);
+/// Values of one grid axis: count values at data[0], data[stride], ...
+struct StridedValues {
+  const float* data = nullptr;
+  size_t count = 0, stride = 1;
+};
+/// make_grid(lo, hi, bits), unless every value already lies exactly on a grid with min
+/// `lo` and a step within a few ulps of make_grid's (the values of a decoded quantized
+/// file, whose box top moved by the rounding of dequantize): then that grid, so that
+/// re-quantizing decoded values gives them back bit for bit (quantize ∘ dequantize ∘
+/// quantize = quantize). Costs one comparison per candidate step on values not on a grid.
+Grid fit_grid(float lo, float hi, uint32_t bits, std::span<const StridedValues> values);
 
 /// Rounds |v| up to `mantissa_bits` mantissa bits, returns the shortened bit pattern
 /// (sign kept). decode_scalar(encode_scalar(v)) has the same sign and |.| >= |v|.
@@ -351,5 +362,8 @@ uint32_t encode_cone_cos(double c);
 float decode_cone_cos(uint32_t q);
 /// The widened cosine that covers the original cone around the decoded axis.
 double widen_cone(const float axis[3], float cos_half, const float decoded_axis[3]);
+/// The code c with decode_cone_cos(c) == cos_half exactly, if there is one (a cone read
+/// from a quantized file), else kConeCodeMax + 1.
+uint32_t exact_cone_cos_code(float cos_half);
 
 }  // namespace semisimp::format::detail

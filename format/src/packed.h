@@ -56,6 +56,9 @@ struct Skeleton {
   std::vector<uint32_t> wedge_first;  ///< node_count + 1 offsets into wedge_list
   std::vector<uint32_t> wedge_list;   ///< wedges grouped by node, ascending within a node
   std::vector<uint32_t> wedge_rank;   ///< per wedge: its index within its node's group
+  /// The leaves' groups in depth-first order: leaf dfs_leaf[d] has the wedges
+  /// dfs_wedge_list[dfs_wedge_first[d], dfs_wedge_first[d + 1]).
+  std::vector<uint32_t> dfs_wedge_first, dfs_wedge_list;
 
   /// Nodes introduced by the first `steps` collapses (plus the roots).
   uint32_t intro_end(uint32_t steps) const { return root_count + 2 * steps; }
@@ -70,6 +73,16 @@ void build_skeleton(uint32_t leaf_count, uint32_t node_count, uint32_t mesh_wedg
 /// The steps of each chunk: [0, ends[0]), [ends[0], ends[1]), ...; always at least one
 /// chunk (the first also carries the roots and the faces no collapse removes).
 std::vector<uint32_t> chunk_ends(uint32_t interior_count, uint32_t first_chunk_collapses);
+
+/// The numbering a streaming-ids file is written in (renumber.cpp): leaves and interior
+/// nodes each in streaming order (coarse first), wedges by node, faces by streaming group.
+/// `in` must pass validate() and have no journal. `map` may be null.
+Status renumber_intro(const Asset& in, Asset* out, Renumbering* map);
+/// Renumbers a valid asset's interior nodes to L + their place in the order list (children
+/// before parents) and its interior wedges by their new node, ties by old id; leaves, mesh
+/// wedges and faces keep their ids. What the decoder of a streaming-ids file applies to
+/// the file's numbering. `map` may be null.
+void children_first(Asset* a, Renumbering* map);
 
 Status encode_packed(const Asset& asset, const EncodeOptions& options, std::vector<uint8_t>* out);
 /// With `prefix`, decodes what the first `size` bytes allow and fills it; else the file

@@ -11,7 +11,8 @@
 //
 // 2.0 streaming ids (file flag bit 2): SKEL holds the tree's shape and the split order, from
 // which the ids are rebuilt (read_tree_shape: valid by construction, checked anyway); faces
-// take their ids in stream order; chunks have 20 streams (packed.h).
+// take their ids in stream order; chunks have 20 streams (packed.h). The decoded asset is
+// then renumbered children first (renumber.cpp, children_first), as engines expect.
 //
 // Streaming: chunks decode in file order, each needing only SKEL and earlier chunks (a
 // child is predicted from its parent, introduced earlier). A prefix decode stops at the
@@ -58,6 +59,8 @@ class PackedDecoder {
     if (!prefix_ && !tail_complete)  // cannot happen for a complete file; kept as a guard
       return make_error(StatusCode::kTruncated, "file ends before its last sections");
     SEMISIMP_RETURN_IF_ERROR(read_tail());
+    // The file numbers interior nodes coarse end first; callers get them children first.
+    if (stream_ids_) children_first(a, nullptr);
     if (tail_complete) {
       SEMISIMP_RETURN_IF_ERROR(validate(*a));
     } else {
@@ -615,13 +618,12 @@ class PackedDecoder {
       return make_error(StatusCode::kInvalidData,
                         "section STRM: chunk %u: a face of node %u's group has a corner at leaf index %lld, expected < %u", c,
                         split, (long long)dfs, sk_.leaf_count);
-    const uint32_t leaf = sk_.dfs_leaf[size_t(dfs)];
-    const uint32_t count = sk_.wedge_first[leaf + 1] - sk_.wedge_first[leaf];
+    const uint32_t first = sk_.dfs_wedge_first[size_t(dfs)], count = sk_.dfs_wedge_first[size_t(dfs) + 1] - first;
     if (rank >= count)
       return make_error(StatusCode::kInvalidData,
                         "section STRM: chunk %u: a face of node %u's group has corner wedge rank %llu, vertex %u has %u wedges",
-                        c, split, (unsigned long long)rank, leaf, count);
-    *out = sk_.wedge_list[sk_.wedge_first[leaf] + uint32_t(rank)];
+                        c, split, (unsigned long long)rank, sk_.dfs_leaf[size_t(dfs)], count);
+    *out = sk_.dfs_wedge_list[first + uint32_t(rank)];
     return Status::Ok();
   }
 

@@ -97,7 +97,8 @@ class PackedEncoder {
           lo = std::min(lo, v);
           hi = std::max(hi, v);
         }
-      q_.pos[k] = N ? make_grid(lo, hi, o_.position_bits) : make_grid(0, 0, o_.position_bits);
+      const StridedValues values[2] = {{h_.positions.data() + k, N, 3}, {h_.spheres.data() + k, N, 4}};
+      q_.pos[k] = N ? fit_grid(lo, hi, o_.position_bits, values) : make_grid(0, 0, o_.position_bits);
     }
     for (int k = 0; k < 3; ++k)
       if (!std::isfinite(q_.pos[k].dequantize(q_.pos[k].max_q)))
@@ -115,7 +116,8 @@ class PackedEncoder {
             lo = std::min(lo, (*arr)[i]);
             hi = std::max(hi, (*arr)[i]);
           }
-        grids[k] = W ? make_grid(lo, hi, o_.uv_bits) : make_grid(0, 0, o_.uv_bits);
+        const StridedValues values[2] = {{mesh_uv.data() + k, mesh_uv.size() / 2, 2}, {int_uv.data() + k, int_uv.size() / 2, 2}};
+        grids[k] = W ? fit_grid(lo, hi, o_.uv_bits, values) : make_grid(0, 0, o_.uv_bits);
       }
       codes->resize(2 * size_t(W));
       for (uint32_t w = 0; w < W; ++w)
@@ -313,6 +315,15 @@ class PackedEncoder {
       d2 += e * e;
     }
     centre_slack_ = std::sqrt(d2);
+    // Centres that are all on the grid already (a decoded file being written again) have no
+    // error: no slack, so that re-writing a decoded file gives back the same radii.
+    bool centres_on_grid = true;
+    for (uint32_t n = 0; n < h_.node_count && centres_on_grid; ++n)
+      for (int k = 0; k < 3; ++k) {
+        const float c = h_.spheres[4 * size_t(n) + size_t(k)];
+        centres_on_grid = centres_on_grid && q_.pos[k].dequantize(q_.pos[k].quantize(c)) == c;
+      }
+    if (centres_on_grid) centre_slack_ = 0;
     codes_.resize(h_.node_count);
     for (uint32_t n = 0; n < h_.node_count; ++n) {
       const size_t xi = n;
@@ -329,7 +340,11 @@ class PackedEncoder {
       oct_encode(axis, q_.cone_bits, &c.cone_u, &c.cone_v);
       float decoded[3];
       oct_decode(c.cone_u, c.cone_v, q_.cone_bits, decoded);
-      c.cone_cos = encode_cone_cos(widen_cone(axis, h_.cones[4 * xi + 3], decoded));
+      // A cone that is exactly a decodable one (read from a quantized file) is kept as it
+      // is: it already holds the widening of its first encoding.
+      const uint32_t exact = exact_cone_cos_code(h_.cones[4 * xi + 3]);
+      const bool same_axis = decoded[0] == axis[0] && decoded[1] == axis[1] && decoded[2] == axis[2];
+      c.cone_cos = same_axis && exact <= kConeCodeMax ? exact : encode_cone_cos(widen_cone(axis, h_.cones[4 * xi + 3], decoded));
     }
   }
 

@@ -90,6 +90,20 @@ void build_skeleton(uint32_t L, uint32_t N, uint32_t Wm, std::span<const uint32_
     sk->wedge_rank[w] = fill[n] - sk->wedge_first[n];
     sk->wedge_list[fill[n]++] = w;
   }
+  // The leaves' wedge groups again, in depth-first leaf order: a face's corners are near
+  // each other in that order, so the decoder reads one array near where it read last
+  // instead of three arrays indexed by leaf id per corner.
+  sk->dfs_wedge_first.assign(size_t(L) + 1, 0);
+  for (uint32_t d = 0; d < L; ++d) {
+    const uint32_t leaf = sk->dfs_leaf[d];
+    sk->dfs_wedge_first[d + 1] = sk->dfs_wedge_first[d] + (sk->wedge_first[leaf + 1] - sk->wedge_first[leaf]);
+  }
+  sk->dfs_wedge_list.resize(sk->dfs_wedge_first[L]);
+  for (uint32_t d = 0; d < L; ++d) {
+    const uint32_t leaf = sk->dfs_leaf[d];
+    std::copy(sk->wedge_list.begin() + sk->wedge_first[leaf], sk->wedge_list.begin() + sk->wedge_first[leaf + 1],
+              sk->dfs_wedge_list.begin() + sk->dfs_wedge_first[d]);
+  }
 }
 
 std::vector<uint32_t> chunk_ends(uint32_t interior_count, uint32_t first_chunk_collapses) {

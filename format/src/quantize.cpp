@@ -12,6 +12,7 @@
 // Decoders use only IEEE arithmetic on the stored codes, never libm.
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <numbers>
 
 #include "internal.h"
@@ -28,6 +29,34 @@ Grid make_grid(float lo, float hi, uint32_t bits) {
   while (double(step) * g.max_q < extent) step = std::nextafter(step, INFINITY);
   g.step = step;
   return g;
+}
+
+Grid fit_grid(float lo, float hi, uint32_t bits, std::span<const StridedValues> values) {
+  const Grid base = make_grid(lo, hi, bits);
+  if (base.step == 0) return base;
+  auto holds_all = [&](const Grid& g) {
+    for (const StridedValues& v : values)
+      for (size_t i = 0; i < v.count; ++i) {
+        const float x = v.data[i * v.stride];
+        if (g.dequantize(g.quantize(x)) != x) return false;
+      }
+    return true;
+  };
+  // The decoded box top is min + max_q·step rounded to float, so the step recomputed from
+  // it lands within a few ulps of the one that produced the values (more when the box is
+  // far from the origin relative to its size): try those, nearest first.
+  float down = base.step, up = base.step;
+  if (holds_all(base)) return base;
+  for (int k = 1; k <= 8; ++k) {
+    down = std::nextafter(down, 0.0f);
+    up = std::nextafter(up, INFINITY);
+    for (float step : {down, up}) {
+      Grid g = base;
+      g.step = step;
+      if (step > 0 && holds_all(g)) return g;
+    }
+  }
+  return base;
 }
 
 uint32_t Grid::quantize(float v) const {
@@ -63,7 +92,38 @@ void oct_decode(uint32_t u, uint32_t v, uint32_t bits, float n[3]) {
   n[2] = z * inv;
 }
 
+namespace {
+
+void oct_encode_nearest(const float n[3], uint32_t bits, uint32_t* u, uint32_t* v);
+
+}  // namespace
+
 void oct_encode(const float n[3], uint32_t bits, uint32_t* u, uint32_t* v) {
+  oct_encode_nearest(n, bits, u, v);
+  // A vector that is exactly some code's decode (from a quantized file) must get that code
+  // back, so that writing a decoded file again changes nothing.
+  auto same_bits = [&](const float d[3]) { return std::memcmp(d, n, 3 * sizeof(float)) == 0; };
+  float d[3];
+  oct_decode(*u, *v, bits, d);
+  if (same_bits(d)) return;
+  // On the fold edges (a zero component, z < 0) a point has two codes, mirror images
+  // across the middle of the code square, which decode to vectors an ulp apart: the search
+  // above may land on the one that is not this vector's code.
+  const uint32_t max = (1u << bits) - 1;
+  const uint32_t mirrors[3][2] = {{*u, max - *v}, {max - *u, *v}, {max - *u, max - *v}};
+  for (const auto& m : mirrors) {
+    oct_decode(m[0], m[1], bits, d);
+    if (same_bits(d)) {
+      *u = m[0];
+      *v = m[1];
+      return;
+    }
+  }
+}
+
+namespace {
+
+void oct_encode_nearest(const float n[3], uint32_t bits, uint32_t* u, uint32_t* v) {
   const double s = std::fabs(double(n[0])) + std::fabs(double(n[1])) + std::fabs(double(n[2]));
   double px = 0, py = 0;
   if (s > 0) {
@@ -98,6 +158,8 @@ void oct_encode(const float n[3], uint32_t bits, uint32_t* u, uint32_t* v) {
     }
 }
 
+}  // namespace
+
 uint32_t encode_cone_cos(double c) {
   // cos θ = 1 − 2 sin²(θ/2): code sin(θ/2) linearly, rounded up (a wider cone), so small
   // cones keep fine angular resolution (a linear cosine code would not: near cos = 1 its
@@ -107,6 +169,14 @@ uint32_t encode_cone_cos(double c) {
   uint32_t q = uint32_t(std::min(double(kConeCodeMax), std::ceil(s * kConeCodeMax)));
   while (q < kConeCodeMax && double(decode_cone_cos(q)) > c) ++q;
   return q;
+}
+
+uint32_t exact_cone_cos_code(float cos_half) {
+  if (!(cos_half >= -1 && cos_half <= 1)) return kConeCodeMax + 1;
+  const uint32_t q = encode_cone_cos(double(cos_half));
+  for (uint32_t c : {q, q > 0 ? q - 1 : q, q < kConeCodeMax ? q + 1 : q})
+    if (decode_cone_cos(c) == cos_half) return c;
+  return kConeCodeMax + 1;
 }
 
 float decode_cone_cos(uint32_t q) {

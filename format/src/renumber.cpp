@@ -10,14 +10,26 @@
 // id at all. Like Draco and gltfpack reordering a mesh, this gives the same content up to
 // a permutation: a vertex keeps its position and wedges, a face its corners (renamed, and
 // rotated without changing the orientation) and material, the order list the same
-// collapses. The map is a fixed point: renumbering a
-// renumbered asset changes nothing (the traversal visits the new ids in ascending order),
-// which is what lets the decoder's result compare equal to this function's.
+// collapses.
+//
+// Two numberings, one for the file and one for the caller. The file's ("intro" ids,
+// renumber_intro) numbers interior nodes coarse end first, which is what lets SKEL omit
+// them. Engines and the authoring library want parents after children (a bottom-up sweep
+// is one pass in id order), so what renumber_for_streaming returns and what the decoder of
+// a streaming-ids file produces is the intro numbering followed by children_first():
+// interior node n gets id L + its place in the order list (a valid order lists children
+// first), interior wedges follow their new nodes, leaves, mesh wedges and faces keep their
+// ids. Both maps are fixed points (the traversal visits the new ids in ascending order, and
+// children_first depends only on the order list), so renumbering a renumbered asset
+// changes nothing, which is what lets the decoder's result compare equal to this
+// function's.
 #include <new>
 
 #include "packed.h"
 
 namespace semisimp::format {
+
+namespace detail {
 
 namespace {
 
@@ -60,8 +72,110 @@ void permute_attributes(const WedgeAttributes& mesh_in, const WedgeAttributes& i
     }
 }
 
-Status renumber(const Asset& in, Asset* out, Renumbering* map) {
-  using detail::make_error;
+/// Moves rows first + r of `v` (comps values each) to rows first + to[r], r < count, through
+/// a scratch copy. Other rows stay.
+template <class T>
+void permute_rows(std::vector<T>* v, size_t comps, uint32_t first, const uint32_t* to, size_t count) {
+  if (v->empty() || count == 0) return;
+  const std::vector<T> old(v->begin() + ptrdiff_t(first * comps), v->begin() + ptrdiff_t((first + count) * comps));
+  for (size_t r = 0; r < count; ++r)
+    for (size_t k = 0; k < comps; ++k) (*v)[(first + to[r]) * comps + k] = old[r * comps + k];
+}
+
+}  // namespace
+
+void children_first(Asset* a, Renumbering* map) {
+  Hierarchy& h = a->hierarchy;
+  const uint32_t L = h.leaf_count, N = h.node_count, I = N - L, Wm = a->mesh.wedge_count(), W = h.wedge_count();
+  // Old id -> new id, for every node (leaves keep theirs).
+  std::vector<uint32_t> nid(N);
+  bool same = true;
+  for (uint32_t n = 0; n < L; ++n) nid[n] = n;
+  for (uint32_t i = 0; i < I; ++i) {
+    nid[h.order[i]] = L + i;
+    same = same && h.order[i] == L + i;
+  }
+  // Interior wedges by new node, ties by old id (counting sort); mesh wedges keep theirs.
+  std::vector<uint32_t> wid(W);
+  for (uint32_t w = 0; w < Wm; ++w) wid[w] = w;
+  {
+    std::vector<uint32_t> first(size_t(I) + 1, 0);
+    for (uint32_t w = Wm; w < W; ++w) ++first[nid[h.wedge_node[w]] - L + 1];
+    for (uint32_t i = 0; i < I; ++i) first[i + 1] += first[i];
+    for (uint32_t w = Wm; w < W; ++w) {
+      wid[w] = Wm + first[nid[h.wedge_node[w]] - L]++;
+      same = same && wid[w] == w;
+    }
+  }
+  if (map) {
+    const uint32_t F = a->mesh.face_count();
+    map->face.resize(F);
+    for (uint32_t f = 0; f < F; ++f) map->face[f] = f;
+    map->face_rotation.assign(F, 0);
+  }
+  if (same) {
+    if (map) {
+      map->node = std::move(nid);
+      map->wedge = std::move(wid);
+    }
+    return;
+  }
+  const uint32_t* to = nid.data() + L;  // new ids of the interior nodes L, L + 1, ...
+  std::vector<uint32_t> rows(I);       // the same, as rows from L
+  for (uint32_t i = 0; i < I; ++i) rows[i] = to[i] - L;
+  permute_rows(&h.positions, 3, L, rows.data(), I);
+  permute_rows(&h.error_bound, 1, L, rows.data(), I);
+  permute_rows(&h.qslim_error, 1, L, rows.data(), I);
+  permute_rows(&h.spheres, 4, L, rows.data(), I);
+  permute_rows(&h.cones, 4, L, rows.data(), I);
+  permute_rows(&h.quadrics, 10, L, rows.data(), I);
+  auto id = [&](uint32_t n) { return n == kNone ? kNone : nid[n]; };
+  {
+    std::vector<uint32_t> old(h.children.begin() + ptrdiff_t(2 * size_t(L)), h.children.end());
+    for (uint32_t i = 0; i < I; ++i) {
+      h.children[2 * size_t(to[i])] = id(old[2 * size_t(i)]);
+      h.children[2 * size_t(to[i]) + 1] = id(old[2 * size_t(i) + 1]);
+    }
+  }
+  {
+    std::vector<uint32_t> old(h.parent.begin() + ptrdiff_t(L), h.parent.end());
+    for (uint32_t n = 0; n < L; ++n) h.parent[n] = id(h.parent[n]);
+    for (uint32_t i = 0; i < I; ++i) h.parent[to[i]] = id(old[i]);
+  }
+  for (uint32_t i = 0; i < I; ++i) h.order[i] = L + i;
+  for (uint32_t& d : h.face_death) d = id(d);
+  {
+    std::vector<uint32_t> node(h.wedge_node.begin() + ptrdiff_t(Wm), h.wedge_node.end());
+    std::vector<uint32_t> parent(h.wedge_parent.begin() + ptrdiff_t(Wm), h.wedge_parent.end());
+    auto wp = [&](uint32_t p) { return p == kNone ? kNone : wid[p]; };
+    for (uint32_t w = 0; w < Wm; ++w) h.wedge_parent[w] = wp(h.wedge_parent[w]);
+    for (uint32_t w = Wm; w < W; ++w) {
+      h.wedge_node[wid[w]] = nid[node[w - Wm]];
+      h.wedge_parent[wid[w]] = wp(parent[w - Wm]);
+    }
+  }
+  {
+    std::vector<uint32_t> wrows(W - Wm);
+    for (uint32_t w = Wm; w < W; ++w) wrows[w - Wm] = wid[w] - Wm;
+    WedgeAttributes& iw = h.interior_wedges;
+    permute_rows(&iw.normals, 3, 0, wrows.data(), wrows.size());
+    permute_rows(&iw.uv0, 2, 0, wrows.data(), wrows.size());
+    permute_rows(&iw.uv1, 2, 0, wrows.data(), wrows.size());
+    permute_rows(&iw.colors, 4, 0, wrows.data(), wrows.size());
+    permute_rows(&iw.joints, 4, 0, wrows.data(), wrows.size());
+    permute_rows(&iw.weights, 4, 0, wrows.data(), wrows.size());
+  }
+  for (Partition& p : a->partitions)
+    if (p.kind == kPartitionNodes)
+      for (uint32_t& n : p.ids)
+        if (n < N) n = nid[n];
+  if (map) {
+    map->node = std::move(nid);
+    map->wedge = std::move(wid);
+  }
+}
+
+Status renumber_intro(const Asset& in, Asset* out, Renumbering* map) {
   Status valid = validate(in);
   if (!valid.ok()) return Status(StatusCode::kInvalidArgument, "renumber_for_streaming: invalid asset: " + valid.message());
   if (!in.journal.empty())
@@ -182,12 +296,20 @@ Status renumber(const Asset& in, Asset* out, Renumbering* map) {
   return Status::Ok();
 }
 
-}  // namespace
+}  // namespace detail
 
 Status renumber_for_streaming(const Asset& in, Asset* out, Renumbering* map) {
   if (!out) return detail::make_error(StatusCode::kInvalidArgument, "renumber_for_streaming: out is null");
   try {
-    return renumber(in, out, map);
+    Renumbering intro, second;
+    SEMISIMP_RETURN_IF_ERROR(detail::renumber_intro(in, out, map ? &intro : nullptr));
+    detail::children_first(out, map ? &second : nullptr);
+    if (map) {
+      for (uint32_t& n : intro.node) n = second.node[n];
+      for (uint32_t& w : intro.wedge) w = second.wedge[w];
+      *map = std::move(intro);
+    }
+    return Status::Ok();
   } catch (const std::bad_alloc&) {
     return detail::make_error(StatusCode::kLimitExceeded, "renumber_for_streaming: out of memory");
   }

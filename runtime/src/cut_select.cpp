@@ -27,6 +27,19 @@
 // operation has changed a face around the node (InstanceData::nbr_stamp): the check would
 // read the same faces at the same positions, so the refusal still holds.
 //
+// Settled nodes (SelectOptions::skip_settled). A node whose split test and whose parent's
+// collapse test both fail is given a margin: how far its eye-space sphere centre q may move
+// before either answer can change (the error bound re-evaluated at the worst q + Δq, the
+// plane distances, and the cone test's distance, which for a similarity view depends on
+// the eye position only). Between calls, q of a model-space centre c moves by at most
+// ‖ΔL‖_F·|c − c0| + |ΔL·c0 + Δt| (L, t the linear part and translation of view·model, c0
+// the roots' centre) and the eye by |Δeye|; their sums since the node's test are kept per
+// instance, so a settled node costs one multiply-add and a compare until its margin is
+// used up. Skipped visits are visits the full pass would have ended without an operation,
+// so the cut, the order of operations and every counter are unchanged (tested against
+// the full pass along camera paths). A changed projection, viewport, transform or option,
+// or a view that is not a similarity, restarts (or disables) the bound.
+//
 // Budget (select_budget). Greedy best-first with two lazy heaps (splittable front nodes by
 // largest error, collapsible parents by smallest): split the largest while its faces fit,
 // collapse a smaller parent when that makes room, then fill with smaller splits that fit.
@@ -35,6 +48,7 @@
 // projected error among cuts within the budget (up to fold-over refusals).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "internal.h"
@@ -145,6 +159,60 @@ struct Eval {
     return false;
   }
 
+  // Margins for SelectOptions::skip_settled: how far the eye-space centre may move
+  // (|Δq| ≤ δ) before a test can change its answer, each by bounding the test's quantity
+  // at the worst q + Δq.
+  //
+  // error_of(bound, q') ≤ limit for all |q' − q| ≤ δ. Without the tangent clamps (which
+  // only lower it) the error is eK·|(D', X', Y')|/D'², D' = −q'_z − r, X' = |q'_x| + r,
+  // Y' = |q'_y| + r; D' ≥ D − δ and |(D', X', Y')| ≤ ℓ + δ, ℓ = |(D, X, Y)|, so it holds
+  // while limit·(D − δ)² ≥ eK(ℓ + δ): up to the smaller root of that quadratic.
+  float margin_below(float bound, const Sphere& q, float limit) const {
+    const double e = double(bound) * scale;
+    if (!(e > 0)) return kInf;
+    const double D = -double(q.c[2]) - q.r;
+    if (D <= 0) return 0;
+    const double X = std::fabs(q.c[0]) + q.r, Y = std::fabs(q.c[1]) + q.r;
+    const double l = std::sqrt(D * D + X * X + Y * Y), ek = e * K, a = limit;
+    const double c = a * D * D - ek * l;
+    if (c <= 0) return 0;
+    const double p = 2 * a * D + ek;
+    return float(2 * c / (p + std::sqrt(p * p - 4 * a * c)));
+  }
+  // error_of(bound, q') ≥ limit for all |q' − q| ≤ δ ≤ D/2: D' ≤ D + δ and the tangents
+  // are at least those of X − D/2 over D + D/2, so eK·S/(D + δ) ≥ limit suffices.
+  float margin_above(float bound, const Sphere& q, float limit) const {
+    const double e = double(bound) * scale;
+    const double D = -double(q.c[2]) - q.r;
+    if (!(e > 0) || D <= 0) return 0;
+    const double cap = 0.5 * D;
+    const double tx = std::min<double>(tan_x, std::max(0.0, std::fabs(q.c[0]) + q.r - cap) / (D + cap));
+    const double ty = std::min<double>(tan_y, std::max(0.0, std::fabs(q.c[1]) + q.r - cap) / (D + cap));
+    const double S = std::sqrt(1 + tx * tx + ty * ty);
+    return float(std::clamp(e * K * S / limit - D, 0.0, cap));
+  }
+  // The smallest signed distance of the grown sphere inside the frustum planes: outside()
+  // is true exactly when it is negative, and a plane's distance moves by at most |Δq|.
+  float plane_distance(const Sphere& q, float grow) const {
+    if (!frustum) return kInf;
+    const float rg = q.r * (1 + grow);
+    float m = kInf;
+    for (const auto& p : planes) m = std::min(m, p[0] * q.c[0] + p[1] * q.c[1] + p[2] * q.c[2] + p[3] + rg);
+    return m;
+  }
+  // cone_away's (a·c)/|a| − sn·|c| − rg(1 + sn), over (1 + sn): ≥ 0 exactly when the cone
+  // faces away. For a similarity view it depends only on u = c − eye (scaled), and moves
+  // by at most |Δu| (the motion_e part of the bound). NaN when the test cannot be true.
+  float cone_distance(const float* axis, float cs, float sn, const float* c, float rg) const {
+    if (!(cs > 1e-6f)) return std::numeric_limits<float>::quiet_NaN();
+    float a[3];
+    for (int i = 0; i < 3; ++i) a[i] = mv[i] * axis[0] + mv[4 + i] * axis[1] + mv[8 + i] * axis[2];
+    const float al = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+    if (!(al > 0)) return std::numeric_limits<float>::quiet_NaN();
+    const float dist = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    return ((a[0] * c[0] + a[1] * c[1] + a[2] * c[2]) / al - (sn * dist + rg * (1 + sn))) / (1 + sn);
+  }
+
   NodeView node(uint32_t n, float grow) const {
     NodeView v;
     const Sphere q = sphere(n);
@@ -161,6 +229,66 @@ void finish_stats(const InstanceData& s, SelectStats& st, uint64_t refused_befor
   st.refused_foldovers = uint32_t(s.counters.refused_foldovers - refused_before);
   st.front_nodes = uint32_t(s.front.size());
   st.faces = s.face_count;
+}
+
+// Accumulates the camera motion since the previous select() (InstanceData::motion_*);
+// false when skipping cannot be used this call. A changed key (projection, viewport,
+// transform, options) restarts the accumulation and forgets every settled node.
+bool update_motion(InstanceData& s, const Eval& ev, const Camera& cam, const SelectOptions& o) {
+  float key[40] = {};
+  std::memcpy(key, cam.projection, sizeof cam.projection);
+  std::memcpy(key + 16, s.model, sizeof s.model);
+  key[32] = cam.viewport_width;
+  key[33] = cam.viewport_height;
+  key[34] = o.tau_pixels;
+  key[35] = o.hysteresis;
+  key[36] = float(int(o.frustum_cull) | int(o.backface_cull) << 1 | int(o.prevent_foldovers) << 2);
+  // The bound needs L (view·model, 3×3) to be a similarity: s·R, R orthogonal.
+  const float* m = ev.mv;
+  double col[3][3], s2 = 0;
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) col[c][r] = m[4 * c + r];
+  auto dot = [&](int i, int j) { return col[i][0] * col[j][0] + col[i][1] * col[j][1] + col[i][2] * col[j][2]; };
+  s2 = dot(0, 0);
+  const double tol = 1e-5 * s2;
+  const bool similar = s2 > 0 && std::fabs(dot(1, 1) - s2) <= tol && std::fabs(dot(2, 2) - s2) <= tol &&
+                       std::fabs(dot(0, 1)) <= tol && std::fabs(dot(0, 2)) <= tol && std::fabs(dot(1, 2)) <= tol &&
+                       m[3] == 0 && m[7] == 0 && m[11] == 0 && m[15] == 1;
+  if (!similar) {
+    s.motion_valid = false;
+    return false;
+  }
+  if (!s.motion_valid || std::memcmp(key, s.motion_key, sizeof key) != 0) {
+    std::memcpy(s.motion_key, key, sizeof key);
+    std::memcpy(s.motion_mv, m, sizeof s.motion_mv);
+    s.motion_a = s.motion_b = s.motion_e = 0;
+    for (auto& k : s.skip) k.until = -std::numeric_limits<double>::infinity();
+    s.motion_valid = true;
+    return true;
+  }
+  const float* p = s.motion_mv;
+  const float* c0 = s.motion_c0;
+  double dl2 = 0, db[3], eye_now[3], eye_then[3];
+  for (int r = 0; r < 3; ++r) {
+    db[r] = double(m[12 + r]) - p[12 + r];
+    for (int c = 0; c < 3; ++c) {
+      const double d = double(m[4 * c + r]) - p[4 * c + r];
+      dl2 += d * d;
+      db[r] += d * c0[c];
+    }
+  }
+  // Eye in model space: −L⁻¹t = −Lᵀt / s².
+  for (int c = 0; c < 3; ++c) {
+    eye_now[c] = -(double(m[4 * c]) * m[12] + double(m[4 * c + 1]) * m[13] + double(m[4 * c + 2]) * m[14]) / s2;
+    eye_then[c] = -(double(p[4 * c]) * p[12] + double(p[4 * c + 1]) * p[13] + double(p[4 * c + 2]) * p[14]) /
+                  (double(p[0]) * p[0] + double(p[1]) * p[1] + double(p[2]) * p[2]);
+  }
+  const double de[3] = {eye_now[0] - eye_then[0], eye_now[1] - eye_then[1], eye_now[2] - eye_then[2]};
+  s.motion_a += std::sqrt(dl2);
+  s.motion_b += std::sqrt(db[0] * db[0] + db[1] * db[1] + db[2] * db[2]);
+  s.motion_e += std::sqrt(s2) * std::sqrt(de[0] * de[0] + de[1] * de[1] + de[2] * de[2]);
+  std::memcpy(s.motion_mv, m, sizeof s.motion_mv);
+  return true;
 }
 
 }  // namespace
@@ -184,16 +312,38 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
     for (uint32_t i = 0; i < s.front.size(); ++i) fill_front_info(s, i);
   }
   const bool backface = o.backface_cull;
+  // Skipping settled nodes: a node is settled when its split test and its parent's
+  // collapse test both fail with margins; it is tested again once the motion bound
+  // accumulated since then reaches the smaller margin (less a relative allowance for
+  // rounding), so every test it skips would have failed too and the pass is unchanged.
+  const bool track = o.skip_settled && update_motion(s, ev, camera, o);
+  const double ma = s.motion_a, mb = s.motion_b, me = s.motion_e;
+  const float tau_in = tau * (1 - 1e-4f), low_in = low * (1 + 1e-4f);
+  const float rounding = 2e-5f * (std::fabs(ev.mv[12]) + std::fabs(ev.mv[13]) + std::fabs(ev.mv[14]) +
+                                  ev.scale * (std::fabs(s.motion_c0[0]) + std::fabs(s.motion_c0[1]) +
+                                              std::fabs(s.motion_c0[2])));
+  constexpr double kNever = -std::numeric_limits<double>::infinity();
   size_t i = 0;
   while (i < s.front.size() && budget > 0) {
+    if (track) {
+      const InstanceData::Settled& k = s.skip[i];
+      if (k.until > ma * k.rho + mb + me) {
+        st.skipped++;
+        ++i;
+        continue;
+      }
+    }
     // Everything but the operations reads s.finfo[i] (the node's and its parent's sphere,
     // error and cone) in sequence; the hierarchy is read only to operate.
     const uint32_t n = s.front[i];
     const InstanceData::FrontInfo& f = s.finfo[i];
+    bool settled = true;
+    float margin = kInf;
     if (n >= h.L) {
       const Eval::Sphere q = ev.sphere_of(f.sphere);
-      if (ev.error_of(f.error, q) > tau && !ev.outside(q, 0) &&
-          !(backface && ev.cone_away(f.axis, f.cos, f.sin, q.c, q.r))) {
+      const bool big = ev.error_of(f.error, q) > tau;
+      if (big && !ev.outside(q, 0) && !(backface && ev.cone_away(f.axis, f.cos, f.sin, q.c, q.r))) {
+        settled = false;
         if (o.prevent_foldovers && s.refused_key[n] == s.nbr_stamp[n]) {
           s.counters.refused_foldovers++;  // refused before, and nothing around it changed since
         } else {
@@ -205,17 +355,45 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
           }
           if (s.counters.refused_foldovers != refused_before) s.refused_key[n] = s.nbr_stamp[n];
         }
+      } else if (track) {
+        // Not split: small enough, or culled (then any one culling test that holds).
+        if (!big) {
+          margin = ev.margin_below(f.error, q, tau_in);
+        } else {
+          margin = std::max(0.0f, -ev.plane_distance(q, 0));
+          if (backface) {
+            const float c = ev.cone_distance(f.axis, f.cos, f.sin, q.c, q.r);
+            if (c > margin) margin = c;
+          }
+        }
       }
     }
     if (f.parent != kNone) {
       const Eval::Sphere q = ev.sphere_of(f.psphere);
       const bool coarsen = ev.error_of(f.perror, q) < low || ev.outside(q, grow) ||
                            (backface && ev.cone_away(f.paxis, f.pcos, f.psin, q.c, q.r * (1 + grow)));
-      if (coarsen && in_front(s, f.sibling) && op_collapse(s, f.parent, o.prevent_foldovers)) {
-        st.collapses++;
-        --budget;
-        continue;
+      if (coarsen) {
+        settled = false;
+        if (in_front(s, f.sibling) && op_collapse(s, f.parent, o.prevent_foldovers)) {
+          st.collapses++;
+          --budget;
+          continue;
+        }
+      } else if (track && settled && margin > 0) {
+        // Not collapsed: every coarsening test fails, each with its margin.
+        margin = std::min(margin, ev.margin_above(f.perror, q, low_in));
+        margin = std::min(margin, ev.plane_distance(q, grow));
+        if (backface) {
+          const float c = ev.cone_distance(f.paxis, f.pcos, f.psin, q.c, q.r * (1 + grow));
+          if (c == c) margin = std::min(margin, -c);
+        }
       }
+    }
+    if (track) {
+      InstanceData::Settled& k = s.skip[i];
+      const float allowance = rounding + 2e-5f * ev.scale * k.rho;
+      const float m = 0.99f * margin - allowance;
+      k.until = settled && m > 0 ? ma * k.rho + mb + me + double(m) : kNever;
     }
     ++i;
   }

@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <new>
 
 #include "internal.h"
@@ -204,9 +205,11 @@ void front_remove(InstanceData& s, uint32_t n) {
   const uint32_t i = s.front_pos[n], last = s.front.back();
   s.front[i] = last;
   s.finfo[i] = s.finfo.back();
+  s.skip[i] = s.skip.back();
   s.front_pos[last] = i;
   s.front.pop_back();
   s.finfo.pop_back();
+  s.skip.pop_back();
   s.front_pos[n] = kNone;
 }
 
@@ -292,7 +295,15 @@ void fill_front_info(InstanceData& s, uint32_t i) noexcept {
   const HierarchyData& h = *s.h;
   const uint32_t n = s.front[i], p = h.parent[n];
   InstanceData::FrontInfo& f = s.finfo[i];
+  if (s.skip.size() != s.finfo.size()) s.skip.resize(s.finfo.size());  // within the capacity reserved at create
   std::memcpy(f.sphere, &h.spheres[4 * size_t(n)], sizeof f.sphere);
+  auto from_c0 = [&](const float* c) {
+    const float x = c[0] - s.motion_c0[0], y = c[1] - s.motion_c0[1], z = c[2] - s.motion_c0[2];
+    return std::sqrt(x * x + y * y + z * z);
+  };
+  s.skip[i] = InstanceData::Settled{-std::numeric_limits<double>::infinity(),
+                                    std::max(from_c0(f.sphere), p == kNone ? 0.0f : from_c0(&h.spheres[4 * size_t(p)])),
+                                    0};
   f.error = h.error_bound[n];
   const float* own = &h.cones[4 * size_t(n)];
   std::memcpy(f.axis, own, sizeof f.axis);
@@ -412,6 +423,7 @@ void init_roots(InstanceData& s) {
   std::fill(s.applied.begin(), s.applied.end(), uint8_t(1));
   s.front.clear();
   s.finfo.clear();
+  s.skip.clear();
   for (uint32_t n = 0; n < h.N; ++n)
     if (h.parent[n] == kNone) front_add(s, n);
   for (uint32_t f = 0; f < h.F; ++f)
@@ -441,6 +453,7 @@ Status Instance::create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_
     d->applied.assign(N, 1);
     d->front.reserve(std::max<size_t>(h.L, 1));
     d->finfo.reserve(std::max<size_t>(h.L, 1));
+    d->skip.reserve(std::max<size_t>(h.L, 1));
     d->nbr_stamp.assign(N, 1);
     d->refused_key.assign(N, 0);
     d->front_pos.assign(N, kNone);
@@ -469,6 +482,16 @@ Status Instance::create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_
     d->heap_a.reserve(2 * N + 16);
     d->heap_b.reserve(2 * N + 16);
     d->morph.assign(4 * LW, 0.0f);
+    {  // the roots' centre: the reference point of select()'s motion bound
+      double c[3] = {0, 0, 0};
+      uint32_t roots = 0;
+      for (uint32_t n = 0; n < h.N; ++n)
+        if (h.parent[n] == kNone) {
+          for (int k = 0; k < 3; ++k) c[k] += h.spheres[4 * size_t(n) + k];
+          ++roots;
+        }
+      for (int k = 0; k < 3; ++k) d->motion_c0[k] = roots ? float(c[k] / roots) : 0.0f;
+    }
     init_roots(*d);
     *out = std::make_unique<Instance>(std::move(d));
     return Status();

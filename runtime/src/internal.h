@@ -95,6 +95,23 @@ struct InstanceData {
     float paxis[3], pcos, psin;  // the parent's cone, widened by `finfo_grow` · 0.5 rad
   };
   std::vector<FrontInfo> finfo;
+  // Per front slot (parallel to `front`; cut_select.cpp, SelectOptions::skip_settled): the
+  // node is settled while the camera motion accumulated since its last test, bounded by
+  // motion_a · rho + motion_b + motion_e, stays below `until`. -inf: test it.
+  struct Settled {
+    double until;
+    float rho;  // model-space distance of its (and its parent's) sphere centre from motion_c0
+    float pad;
+  };
+  std::vector<Settled> skip;
+  // Camera motion accumulated over select() calls while the key (projection, viewport,
+  // transform, options) stays the same: a = Σ‖ΔL‖_F (L the 3×3 of view·model), b = Σ|ΔL c0 + Δt|,
+  // e = Σ s·|Δeye| (s the view's scale, eye in model space).
+  double motion_a = 0, motion_b = 0, motion_e = 0;
+  float motion_c0[3] = {0, 0, 0};
+  float motion_mv[16] = {};
+  float motion_key[40] = {};
+  bool motion_valid = false;
   float finfo_grow = 0.25f;  // hysteresis the cached widened cones were computed for
   uint32_t position = 0;             // LOD position when `is_position`
   bool is_position = true;
@@ -159,5 +176,8 @@ void write_vertex_attributes(InstanceData& s, uint32_t slot) noexcept;  // all b
 /// Slider mode (lod_tables.cpp): move to position k; rebuild the general arrays.
 void slider_set_position(InstanceData& s, uint32_t k, SelectStats& st) noexcept;
 void ensure_general(InstanceData& s) noexcept;
+
+/// General 4×4 inverse by cofactors, any layout (render.cpp); false when singular.
+bool invert4x4(const double m[16], double inv[16]);
 
 }  // namespace semisimp::runtime

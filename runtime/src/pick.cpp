@@ -14,6 +14,11 @@
 // an unchanged topology, and every cut change replaces faces (positions never change alone;
 // geomorphs are a separate buffer). The ray is taken to model space with the inverse of the instance's
 // transform, which keeps t.
+//
+// pick_pixels: primary rays of a pixel rectangle, unprojected through the inverse of
+// projection × view, traced in 4×4 pixel tiles as rtcIntersect16 packets with the
+// coherent-rays context flag, so neighbouring rays share the BVH traversal (Wald et al.
+// 2001's packet tracing, as Embree implements it).
 #include <embree3/rtcore.h>
 
 #include <algorithm>
@@ -140,7 +145,102 @@ void to_hit(const InstanceData& s, const RTCRayHit& rh, PickHit* hit) {
   hit->v = rh.hit.v;
 }
 
+// World point of NDC (x, y, z) through the column-major inverse of projection × view.
+bool unproject(const double inv[16], double x, double y, double z, double out[3]) {
+  double p[4];
+  for (int r = 0; r < 4; ++r) p[r] = inv[r] * x + inv[4 + r] * y + inv[8 + r] * z + inv[12 + r];
+  if (!(std::fabs(p[3]) > 0)) return false;
+  for (int r = 0; r < 3; ++r) out[r] = p[r] / p[3];
+  return true;
+}
+
 }  // namespace
+
+Status Instance::pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uint32_t width, uint32_t height,
+                             PickHit* hits) noexcept {
+  const size_t count = size_t(width) * height;
+  if (count == 0) return Status();
+  if (!hits) return Status(ErrorCode::kInvalidArgument, "pick_pixels: null argument");
+  for (size_t i = 0; i < count; ++i) hits[i] = PickHit{};
+  if (!(camera.viewport_width > 0) || !(camera.viewport_height > 0))
+    return Status(ErrorCode::kInvalidArgument, "pick_pixels: the viewport is empty");
+  InstanceData& s = *d_;
+  double inv_model[12], pv[16], inv_pv[16];
+  if (!invert_affine(s.model, inv_model))
+    return Status(ErrorCode::kInvalidArgument, "pick_pixels: the transform is singular");
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) {
+      double v = 0;
+      for (int k = 0; k < 4; ++k) v += double(camera.projection[4 * k + r]) * camera.view[4 * c + k];
+      pv[4 * c + r] = v;
+    }
+  if (!invert4x4(pv, inv_pv)) return Status(ErrorCode::kInvalidArgument, "pick_pixels: the camera is singular");
+  if (s.face_count == 0) return Status();
+  try {
+    Status st;
+    Picker* p = up_to_date(s, &st);
+    if (!p) return st;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    const double sx = 2.0 / camera.viewport_width, sy = 2.0 / camera.viewport_height;
+    alignas(64) RTCRayHit16 packet;
+    alignas(64) int valid[16];
+    RTCRayHit one;
+    for (uint32_t ty = 0; ty < height; ty += 4)
+      for (uint32_t tx = 0; tx < width; tx += 4) {
+        for (int k = 0; k < 16; ++k) {
+          const uint32_t dx = tx + (k & 3), dy = ty + (k >> 2);
+          valid[k] = 0;
+          packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+          packet.ray.tnear[k] = 0;
+          packet.ray.tfar[k] = -1;  // inactive lanes
+          packet.ray.org_x[k] = packet.ray.org_y[k] = packet.ray.org_z[k] = 0;
+          packet.ray.dir_x[k] = packet.ray.dir_y[k] = 0;
+          packet.ray.dir_z[k] = 1;
+          packet.ray.time[k] = 0;
+          packet.ray.mask[k] = ~0u;
+          packet.ray.id[k] = 0;
+          packet.ray.flags[k] = 0;
+          if (dx >= width || dy >= height) continue;
+          const double nx = (double(x0) + dx + 0.5) * sx - 1, ny = 1 - (double(y0) + dy + 0.5) * sy;
+          double a[3], b[3];
+          if (!unproject(inv_pv, nx, ny, -1, a) || !unproject(inv_pv, nx, ny, 1, b)) continue;
+          float o[3], d[3];
+          double len = 0;
+          for (int c = 0; c < 3; ++c) len += (b[c] - a[c]) * (b[c] - a[c]);
+          len = std::sqrt(len);
+          if (!(len > 0)) continue;
+          for (int c = 0; c < 3; ++c) {
+            o[c] = float(a[c]);
+            d[c] = float((b[c] - a[c]) / len);
+          }
+          to_model(inv_model, o, d, float(len), &one);
+          packet.ray.org_x[k] = one.ray.org_x, packet.ray.org_y[k] = one.ray.org_y, packet.ray.org_z[k] = one.ray.org_z;
+          packet.ray.dir_x[k] = one.ray.dir_x, packet.ray.dir_y[k] = one.ray.dir_y, packet.ray.dir_z[k] = one.ray.dir_z;
+          packet.ray.tfar[k] = one.ray.tfar;
+          valid[k] = -1;
+        }
+        rtcIntersect16(valid, p->scene, &ctx, &packet);
+        for (int k = 0; k < 16; ++k) {
+          if (!valid[k] || packet.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) continue;
+          const uint32_t dx = tx + (k & 3), dy = ty + (k >> 2);
+          PickHit& h = hits[size_t(dy) * width + dx];
+          h.hit = true;
+          h.face_slot = packet.hit.primID[k];
+          h.face = s.slot_face[h.face_slot];
+          h.t = packet.ray.tfar[k];
+          h.u = packet.hit.u[k];
+          h.v = packet.hit.v[k];
+        }
+      }
+    return Status();
+  } catch (const std::bad_alloc&) {
+    return Status(ErrorCode::kOutOfMemory, "pick_pixels: out of memory");
+  } catch (...) {
+    return Status(ErrorCode::kInternal, "pick_pixels: unexpected exception");
+  }
+}
 
 // One ray is a stream of one: a single code path keeps the transform, the scene update
 // and the hit conversion in one place.

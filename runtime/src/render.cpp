@@ -19,35 +19,14 @@
 #include <cmath>
 #include <new>
 
+#include "internal.h"
 #include "semisimp/runtime.h"
 
 namespace semisimp::runtime {
-namespace {
 
-constexpr uint32_t kMaxSide = 16384;
-
-struct Embree {
-  RTCDevice device = nullptr;
-  RTCScene scene = nullptr;
-  ~Embree() {
-    if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
-  }
-};
-
-// c = a × b for column-major 4×4 matrices.
-void multiply(const float a[16], const float b[16], double c[16]) {
-  for (int col = 0; col < 4; ++col)
-    for (int row = 0; row < 4; ++row) {
-      double s = 0;
-      for (int k = 0; k < 4; ++k) s += double(a[4 * k + row]) * double(b[4 * col + k]);
-      c[4 * col + row] = s;
-    }
-}
-
-// General 4×4 inverse by cofactors (layout-agnostic: the inverse of the transpose is the
+// General 4×4 inverse by cofactors (also used by pick.cpp) (layout-agnostic: the inverse of the transpose is the
 // transpose of the inverse). False when singular.
-bool invert(const double m[16], double inv[16]) {
+bool invert4x4(const double m[16], double inv[16]) {
   double t[16];
   t[0] = m[5] * m[10] * m[15] - m[5] * m[11] * m[14] - m[9] * m[6] * m[15] + m[9] * m[7] * m[14] +
          m[13] * m[6] * m[11] - m[13] * m[7] * m[10];
@@ -86,6 +65,30 @@ bool invert(const double m[16], double inv[16]) {
   for (int i = 0; i < 16; ++i) inv[i] = t[i] / det;
   return true;
 }
+
+namespace {
+
+constexpr uint32_t kMaxSide = 16384;
+
+struct Embree {
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  ~Embree() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+};
+
+// c = a × b for column-major 4×4 matrices.
+void multiply(const float a[16], const float b[16], double c[16]) {
+  for (int col = 0; col < 4; ++col)
+    for (int row = 0; row < 4; ++row) {
+      double s = 0;
+      for (int k = 0; k < 4; ++k) s += double(a[4 * k + row]) * double(b[4 * col + k]);
+      c[4 * col + row] = s;
+    }
+}
+
 
 // p' = M · (x, y, z, 1), column-major; returns the 4 components.
 void transform(const double m[16], double x, double y, double z, double out[4]) {
@@ -232,7 +235,7 @@ Status render_checked(const RenderMesh& mesh, const Camera& camera, const Render
     return Status(ErrorCode::kInvalidArgument, "render: patches need one vertex_nodes entry per vertex");
   double view_projection[16], inverse[16];
   multiply(camera.projection, camera.view, view_projection);
-  if (!invert(view_projection, inverse))
+  if (!invert4x4(view_projection, inverse))
     return Status(ErrorCode::kInvalidArgument, "render: view x projection is singular");
 
   const uint32_t W = uint32_t(wf), H = uint32_t(hf);

@@ -69,7 +69,17 @@ SelectOptions to_options(const ssr_select_options* o) {
   s.frustum_cull = o->frustum_cull != 0;
   s.backface_cull = o->backface_cull != 0;
   s.prevent_foldovers = o->prevent_foldovers != 0;
+  s.skip_settled = o->skip_settled != 0;
   return s;
+}
+
+LoadOptions to_load_options(const ssr_load_options* o) {
+  LoadOptions l;
+  if (!o) return l;
+  l.verify_checksums = o->verify_checksums != 0;
+  l.max_decoded_bytes = o->max_decoded_bytes;
+  l.lod_position_tables = o->lod_position_tables != 0;
+  return l;
 }
 
 Status check_options(const SelectOptions& o) {
@@ -80,7 +90,7 @@ Status check_options(const SelectOptions& o) {
 }
 
 void to_stats(const SelectStats& s, ssr_select_stats* out) {
-  if (out) *out = ssr_select_stats{s.splits, s.collapses, s.refused_foldovers, s.front_nodes, s.faces};
+  if (out) *out = ssr_select_stats{s.splits, s.collapses, s.refused_foldovers, s.front_nodes, s.faces, s.skipped};
 }
 
 }  // namespace
@@ -90,35 +100,52 @@ extern "C" {
 void ssr_select_options_default(ssr_select_options* o) {
   if (!o) return;
   SelectOptions d;
-  *o = ssr_select_options{d.tau_pixels, d.hysteresis, d.frustum_cull, d.backface_cull, d.prevent_foldovers};
+  *o = ssr_select_options{d.tau_pixels, d.hysteresis, d.frustum_cull, d.backface_cull, d.prevent_foldovers,
+                          d.skip_settled};
 }
 
 const char* ssr_version(void) { return version(); }
 const char* ssr_last_error_message(void) { return g_last_error.c_str(); }
 
-ssr_result ssr_hierarchy_load_file(const char* path, ssr_hierarchy** out) {
+void ssr_load_options_default(ssr_load_options* o) {
+  if (!o) return;
+  LoadOptions d;
+  *o = ssr_load_options{d.verify_checksums, d.max_decoded_bytes, d.lod_position_tables};
+}
+
+ssr_result ssr_hierarchy_load_file_ex(const char* path, const ssr_load_options* o, ssr_hierarchy** out) {
   return guard("ssr_hierarchy_load_file", [&] {
     if (!path || !out) return bad("ssr_hierarchy_load_file");
     std::shared_ptr<const Hierarchy> h;
-    Status s = load_file(path, &h);
+    Status s = load_file(path, &h, to_load_options(o));
     return wrap(std::move(s), std::move(h), out);
   });
 }
-ssr_result ssr_hierarchy_load_memory(const void* data, size_t size, ssr_hierarchy** out) {
+ssr_result ssr_hierarchy_load_memory_ex(const void* data, size_t size, const ssr_load_options* o,
+                                        ssr_hierarchy** out) {
   return guard("ssr_hierarchy_load_memory", [&] {
     if (!out) return bad("ssr_hierarchy_load_memory");
     std::shared_ptr<const Hierarchy> h;
-    Status s = load_memory(static_cast<const uint8_t*>(data), size, &h);
+    Status s = load_memory(static_cast<const uint8_t*>(data), size, &h, to_load_options(o));
     return wrap(std::move(s), std::move(h), out);
   });
 }
-ssr_result ssr_hierarchy_map_file(const char* path, ssr_hierarchy** out) {
+ssr_result ssr_hierarchy_map_file_ex(const char* path, const ssr_load_options* o, ssr_hierarchy** out) {
   return guard("ssr_hierarchy_map_file", [&] {
     if (!path || !out) return bad("ssr_hierarchy_map_file");
     std::shared_ptr<const Hierarchy> h;
-    Status s = map_file(path, &h);
+    Status s = map_file(path, &h, to_load_options(o));
     return wrap(std::move(s), std::move(h), out);
   });
+}
+ssr_result ssr_hierarchy_load_file(const char* path, ssr_hierarchy** out) {
+  return ssr_hierarchy_load_file_ex(path, nullptr, out);
+}
+ssr_result ssr_hierarchy_load_memory(const void* data, size_t size, ssr_hierarchy** out) {
+  return ssr_hierarchy_load_memory_ex(data, size, nullptr, out);
+}
+ssr_result ssr_hierarchy_map_file(const char* path, ssr_hierarchy** out) {
+  return ssr_hierarchy_map_file_ex(path, nullptr, out);
 }
 void ssr_hierarchy_retain(ssr_hierarchy* h) {
   if (h) h->refs.fetch_add(1, std::memory_order_relaxed);
@@ -130,6 +157,7 @@ uint32_t ssr_hierarchy_node_count(const ssr_hierarchy* h) { return h ? h->h->nod
 uint32_t ssr_hierarchy_interior_count(const ssr_hierarchy* h) { return h ? h->h->interior_count() : 0; }
 uint32_t ssr_hierarchy_face_count(const ssr_hierarchy* h) { return h ? h->h->face_count() : 0; }
 uint32_t ssr_hierarchy_vertex_stride(const ssr_hierarchy* h) { return h ? h->h->vertex_stride() : 0; }
+size_t ssr_hierarchy_memory_bytes(const ssr_hierarchy* h) { return h ? h->h->memory_bytes() : 0; }
 
 ssr_result ssr_instance_create(ssr_hierarchy* h, ssr_instance** out) {
   return guard("ssr_instance_create", [&] {

@@ -2,6 +2,8 @@
 // valid, keeps every cut up to the position bit for bit, and runs to one root per component.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "semisimp/authoring.h"
 #include "test_support.h"
 
@@ -39,6 +41,27 @@ void expect_rebuild_keeps_finer_cuts(const Mesh& mesh, const Hierarchy& h, uint3
     for (int k = 0; k < 3; ++k) ASSERT_EQ(r.position[3 * map[n].value + k], h.position[3 * n + k]);
   }
   EXPECT_EQ(kept, h.leaf_count + P);
+  // The new nodes' bounds (computed from their children's stored ones) enclose every leaf
+  // below them and are no tighter than compute_bounds' (nor much looser).
+  Hierarchy exact = r;
+  compute_bounds(exact, mesh);
+  for (uint32_t n = 0; n < r.node_count(); ++n) {
+    ASSERT_GE(r.error_bound[n], exact.error_bound[n] * (1 - 1e-6f)) << "node " << n;
+    ASSERT_LE(r.error_bound[n], 2 * exact.error_bound[n] + 1e-30f) << "node " << n;
+    ASSERT_LE(exact.cone[4 * n + 3] - r.cone[4 * n + 3], 1e-3f) << "node " << n << ": a cone tighter than exact";
+  }
+  for (uint32_t v = 0; v < r.leaf_count; ++v) {
+    const float* l = &mesh.positions[3 * size_t(v)];
+    for (NodeId a = r.parent[v]; a.valid(); a = r.parent[a.value]) {
+      const float* p = &r.position[3 * size_t(a.value)];
+      const float* c = &r.sphere[4 * size_t(a.value)];
+      auto d = [&](const float* x) {
+        return std::sqrt((l[0] - x[0]) * (l[0] - x[0]) + (l[1] - x[1]) * (l[1] - x[1]) + (l[2] - x[2]) * (l[2] - x[2]));
+      };
+      ASSERT_LE(d(p), r.error_bound[a.value] * (1 + 1e-5f)) << "leaf " << v << " under node " << a.value;
+      ASSERT_LE(d(c), c[3] * (1 + 1e-5f)) << "leaf " << v << " outside node " << a.value << "'s sphere";
+    }
+  }
 }
 
 TEST(RebuildAboveCut, CowKeepsFinerCutsAndEndsInOneRoot) {

@@ -4,14 +4,16 @@
 #include <set>
 
 #include "semisimp/authoring.h"
+#include "test_models.h"
 #include "test_support.h"
 
 namespace semisimp::test {
 namespace {
 
 TEST(Segment, TheBunnysHeadSimplifiesOnItsOwnThenMerges) {
-  Mesh mesh = import_mesh(data_path("stanford-bunny.obj"));
-  Hierarchy h = build_hierarchy(mesh);
+  const BuiltModel& m = built_model("stanford-bunny.obj");
+  const Mesh& mesh = m.mesh;
+  const Hierarchy& h = m.h;
   EditSession s(mesh, h);
   s.set_position(s.resolve(LodTarget::faces(20000)));
   const uint32_t P = s.position();
@@ -22,7 +24,7 @@ TEST(Segment, TheBunnysHeadSimplifiesOnItsOwnThenMerges) {
   Mesh cut0 = extract_cut_at_position(s.hierarchy(), s.mesh(), P);
   s.segment(patch);
   ASSERT_EQ(s.check(), "");
-  const Hierarchy& r = s.hierarchy();
+  const Hierarchy r = s.hierarchy();  // a copy: undo and redo below swap the session's
   ASSERT_EQ(check_hierarchy(r), "");
   EXPECT_EQ(s.position(), P);
   // The cut where the edit was made is unchanged.
@@ -93,6 +95,109 @@ TEST(Segment, TheBunnysHeadSimplifiesOnItsOwnThenMerges) {
   // A patch that is all border is refused.
   s.set_position(P);
   EXPECT_THROW(s.segment({s.cut_nodes()[0]}), Error);
+}
+
+// The test, explicitly: after segmenting the bunny's head, at every sampled LOD
+// position from the segment's to the last, no face has a corner whose cut node lies wholly
+// inside the patch and another wholly outside unless it is a border-ring face (its original
+// corners are already on both sides); the patch resolves to one node before any node mixes
+// the two; every component ends as one root.
+TEST(Segment, NoCutCoarserThanTheSegmentMixesThePatchAndItsSurroundOffTheBorderRing) {
+  const BuiltModel& m = built_model("stanford-bunny.obj");
+  EditSession s(m.mesh, m.h);
+  s.set_position(s.resolve(LodTarget::faces(20000)));
+  const uint32_t P = s.position();
+  const float c[3] = {-0.066f, 0.125f, 0.01f};
+  std::vector<NodeId> patch = s.select_sphere(c, 0.036f, SelectMode::kPatches);
+  ASSERT_GT(patch.size(), 100u);
+  // Leaves inside: under a selected node that shares no cut face with an unselected one.
+  std::vector<uint8_t> selected(s.hierarchy().node_count(), 0);
+  for (NodeId n : patch) selected[n.value] = 1;
+  std::vector<uint8_t> on_border(selected.size(), 0);
+  for (uint32_t f = 0; f < m.mesh.face_count(); ++f) {
+    if (s.is_applied(m.h.face_death[f])) continue;
+    NodeId k[3];
+    uint32_t in = 0;
+    for (int j = 0; j < 3; ++j) in += selected[(k[j] = s.cut_node_of(m.mesh.corner_vertex(FaceId(f), j))).value];
+    if (in > 0 && in < 3)
+      for (NodeId x : k) on_border[x.value] = selected[x.value];
+  }
+  const uint32_t L = m.h.leaf_count;
+  std::vector<uint32_t> label(L);  // 1 inside, 0 outside (the border ring included)
+  uint32_t inside_leaves = 0;
+  for (uint32_t v = 0; v < L; ++v) {
+    uint32_t n = s.cut_node_of(VertexId(v)).value;
+    inside_leaves += label[v] = selected[n] && !on_border[n];
+  }
+  ASSERT_GT(inside_leaves, 1000u);
+  std::vector<uint8_t> ring(m.mesh.face_count(), 0);  // original faces with corners on both sides
+  uint32_t ring_faces = 0;
+  for (uint32_t f = 0; f < m.mesh.face_count(); ++f) {
+    uint32_t in = 0;
+    for (int j = 0; j < 3; ++j) in += label[m.mesh.corner_vertex(FaceId(f), j).value];
+    ring_faces += ring[f] = in > 0 && in < 3;
+  }
+  ASSERT_GT(ring_faces, 0u);
+
+  s.segment(patch);
+  ASSERT_EQ(s.check(), "");
+  const Hierarchy& r = s.hierarchy();
+  ASSERT_EQ(check_hierarchy(r), "");
+  const uint32_t N = r.node_count(), end = uint32_t(r.order.size());
+  label.resize(N);  // 2: mixed
+  for (NodeId n : r.order) {
+    uint32_t a = label[r.children[2 * size_t(n.value)].value], b = label[r.children[2 * size_t(n.value) + 1].value];
+    label[n.value] = a == b ? a : 2;
+  }
+  // The patch root: the first node holding every inside leaf.
+  uint32_t patch_root = ~0u, first_mixed = ~0u;
+  std::vector<uint32_t> count(N, 0);
+  for (uint32_t v = 0; v < L; ++v) count[v] = label[v] == 1;
+  for (uint32_t i = 0; i < end; ++i) {
+    uint32_t n = r.order[i].value;
+    count[n] = count[r.children[2 * size_t(n)].value] + count[r.children[2 * size_t(n) + 1].value];
+    if (count[n] == inside_leaves && label[n] == 1 && patch_root == ~0u) patch_root = i;
+    if (label[n] == 2 && first_mixed == ~0u) first_mixed = i;
+  }
+  ASSERT_NE(patch_root, ~0u) << "the patch resolves to one node";
+  ASSERT_NE(first_mixed, ~0u);
+  EXPECT_LT(patch_root, first_mixed) << "the patch is one node before it merges with the surround";
+
+  // Every 64th position from P to the end, and every position around the patch root.
+  std::vector<uint32_t> positions;
+  for (uint32_t k = P; k <= end; k += 64) positions.push_back(k);
+  for (uint32_t k = patch_root; k <= std::min(end, patch_root + 3); ++k) positions.push_back(k);
+  positions.push_back(end);
+  std::vector<uint32_t> cut(N);
+  uint32_t checked_faces = 0, ring_seen = 0;
+  for (uint32_t k : positions) {
+    AppliedSet applied = applied_at_position(r, r.order, k);
+    for (uint32_t n = N; n-- > 0;) {
+      uint32_t p = r.parent[n].value;
+      cut[n] = (p != ~0u && (p < L || applied[p])) ? cut[p] : n;
+    }
+    for (uint32_t f = 0; f < m.mesh.face_count(); ++f) {
+      uint32_t d = r.face_death[f].value;
+      if (d == ~0u || d < L || applied[d]) continue;
+      bool in = false, out = false;
+      for (int j = 0; j < 3; ++j) {
+        uint32_t x = label[cut[m.mesh.corner_vertex(FaceId(f), j).value]];
+        in |= x == 1, out |= x == 0;
+      }
+      ++checked_faces;
+      if (in && out) {
+        ASSERT_TRUE(ring[f]) << "position " << k << ": face " << f << " joins the patch and its surround";
+        ++ring_seen;
+      }
+    }
+  }
+  EXPECT_GT(checked_faces, 100000u);
+  EXPECT_GT(ring_seen, 0u);
+  // The rest is complete: one root per component, as before.
+  uint32_t roots = 0, roots0 = 0;
+  for (NodeId p : r.parent) roots += !p.valid();
+  for (NodeId p : m.h.parent) roots0 += !p.valid();
+  EXPECT_EQ(roots, roots0);
 }
 
 }  // namespace

@@ -9,6 +9,8 @@
 #include <random>
 #include <set>
 
+#include <tbb/global_control.h>
+
 #include "semisimp/authoring.h"
 #include "test_hierarchy_support.h"
 #include "test_support.h"
@@ -495,6 +497,35 @@ TEST(BuildHierarchy, IsDeterministic) {
   EXPECT_EQ(a.wedge_parent, b.wedge_parent);
   EXPECT_EQ(a.normals, b.normals);
   EXPECT_EQ(a.error_bound, b.error_bound);
+}
+
+// Parts of the build run in parallel when TBB allows more than one thread (the initial
+// costs of positions-only meshes of 4096+ vertices, the per-node output, the bounds); the
+// hierarchy must be the same, bit for bit, as single-threaded.
+TEST(BuildHierarchy, SameHierarchyWithOneOrTwoThreads) {
+  for (const char* file : {"stanford-bunny.obj", "spot.obj"}) {
+    SCOPED_TRACE(file);
+    Mesh m = import_mesh(data_path(file));
+    auto build = [&](size_t threads) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+      return build_hierarchy(m);
+    };
+    Hierarchy a = build(1), b = build(2);
+    EXPECT_EQ(a.children, b.children);
+    EXPECT_EQ(a.position, b.position);
+    EXPECT_EQ(a.quadric, b.quadric);
+    EXPECT_EQ(a.qslim_error, b.qslim_error);
+    EXPECT_EQ(a.error_bound, b.error_bound);
+    EXPECT_EQ(a.sphere, b.sphere);
+    EXPECT_EQ(a.cone, b.cone);
+    EXPECT_EQ(a.face_death, b.face_death);
+    EXPECT_EQ(a.wedge_parent, b.wedge_parent);
+    EXPECT_EQ(a.uv0, b.uv0);
+  }
+  // The parallel initial costs apply to the bunny: no attributes, 4096+ vertices.
+  Mesh bunny = import_mesh(data_path("stanford-bunny.obj"));
+  EXPECT_EQ(bunny.attributes, 0u);
+  EXPECT_GE(bunny.vertex_count(), 4096u);
 }
 
 TEST(BuildHierarchy, NormalsStayUnitAndFollowTheSurface) {

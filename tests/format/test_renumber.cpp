@@ -134,6 +134,47 @@ TEST(Renumber, IsAPermutationOfTheSameAsset) {
   }
 }
 
+/// "" if every interior node's children have smaller ids, the order list is L, L+1, ...,
+/// and every wedge's parent has a greater id: what the runtime's single-pass sweeps need.
+std::string children_first_problem(const Asset& a) {
+  const Hierarchy& h = a.hierarchy;
+  const uint32_t L = h.leaf_count;
+  for (uint32_t n = L; n < h.node_count; ++n)
+    for (int k = 0; k < 2; ++k)
+      if (h.children[2 * size_t(n) + size_t(k)] >= n) return "node " + std::to_string(n) + " has a child with a greater id";
+  for (uint32_t i = 0; i < h.order.size(); ++i)
+    if (h.order[i] != L + i) return "order entry " + std::to_string(i) + " is not L + " + std::to_string(i);
+  for (uint32_t w = 0; w < h.wedge_count(); ++w)
+    if (h.wedge_parent[w] != kNone && h.wedge_parent[w] <= w) return "wedge " + std::to_string(w) + " has a smaller parent id";
+  for (uint32_t w = 1; w < h.wedge_count(); ++w)
+    if (h.wedge_node[w] < h.wedge_node[w - 1]) return "wedge " + std::to_string(w) + " is not sorted by node";
+  return "";
+}
+
+TEST(Renumber, IdsAreChildrenFirstInTheAssetAndInDecodedFiles) {
+  for (const SyntheticOptions& so : variety()) {
+    const Asset a = synthetic_without_journal(so);
+    const Asset r = renumbered(a);
+    EXPECT_EQ(children_first_problem(r), "");
+    for (bool quantize : {true, false}) {
+      const std::vector<uint8_t> file = encode_or_die(a, renumbering(quantize));
+      const Asset d = decode_or_die(file);
+      EXPECT_EQ(children_first_problem(d), "");
+      if (!quantize) {
+        EXPECT_EQ(first_difference(r, d), "");
+      }
+      // Writing the caller's (children-first) numbering again gives the same file content.
+      EXPECT_EQ(first_difference(d, decode_or_die(encode_or_die(d, renumbering(quantize)))), "");
+      // Every prefix has the complete id structure in the same numbering.
+      StatusOr<Prefix> p = decode_prefix(file.data(), file.size() * 3 / 4);
+      if (p.ok()) {
+        EXPECT_EQ(p->asset.hierarchy.children, d.hierarchy.children);
+        EXPECT_EQ(p->asset.hierarchy.wedge_parent, d.hierarchy.wedge_parent);
+      }
+    }
+  }
+}
+
 TEST(Renumber, RefusesAJournalAndInvalidAssets) {
   const Asset a = make_synthetic({});
   ASSERT_FALSE(a.journal.empty());

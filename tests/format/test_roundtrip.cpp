@@ -315,6 +315,45 @@ TEST(Validate, NamesEachViolation) {
   }
 }
 
+// Writing a decoded quantized file again (what re-saving a .lodh does) must give back the
+// same values bit for bit: the grids are recognised (their top moved by float rounding),
+// sphere radii are not grown again when their centres are already on the grid, and cones
+// already on the code grid are not widened again. Also for a box far from the origin,
+// where the grid step is close to the float spacing.
+TEST(RoundTrip, RequantizingADecodedFileGivesItBack) {
+  for (float offset : {0.0f, 1000.0f})
+    for (const SyntheticOptions& so : variety()) {
+      Asset a = make_synthetic(so);
+      a.journal.clear();  // renumbering refuses journals
+      Hierarchy& h = a.hierarchy;
+      for (float& v : a.mesh.positions) v += offset;
+      for (float& v : h.positions) v += offset;
+      for (size_t i = 0; i < h.spheres.size(); ++i)
+        if (i % 4 != 3) h.spheres[i] += offset;
+      // Axes and normals next to the octahedron's fold edges (z < 0, a tiny negative
+      // component): their codes decode to a signed zero there, and the same point has a
+      // mirror code that decodes an ulp away, as builders' cones of flat regions do.
+      const float folds[6][3] = {{-0.8f, -1e-6f, -0.6f}, {-0.8f, 1e-6f, -0.6f}, {0.6f, -1e-6f, -0.8f},
+                                 {-1e-6f, 0.6f, -0.8f}, {1e-6f, -0.8f, -0.6f}, {-1e-6f, -1e-6f, -1.0f}};
+      for (uint32_t i = 0; i < 6 && i < h.node_count; ++i) std::memcpy(&h.cones[4 * size_t(i)], folds[i], 12);
+      if (!a.mesh.wedges.normals.empty())
+        for (uint32_t i = 0; i < 6 && i < a.mesh.wedge_count(); ++i) std::memcpy(&a.mesh.wedges.normals[3 * size_t(i)], folds[i], 12);
+      for (uint32_t bits : {8u, 12u, 16u, 24u})
+        for (bool renumber : {false, true}) {
+          SCOPED_TRACE(testing::Message() << "bits " << bits << (renumber ? " renumbered" : "") << " offset " << offset);
+          EncodeOptions o = packed(true);
+          o.position_bits = o.uv_bits = bits;
+          o.renumber = renumber;
+          const Asset once = decode_or_die(encode_or_die(a, o));
+          if (!renumber) {
+            ASSERT_EQ(check_within_bounds(a, once, o), "");
+          }
+          const Asset twice = decode_or_die(encode_or_die(once, o));
+          ASSERT_EQ(first_difference(once, twice), "");
+        }
+    }
+}
+
 TEST(Validate, AcceptsUserPartitionKindsUnchecked) {
   Asset a = make_synthetic({});
   a.partitions.push_back({"anything", 42, {0xFFFFFFF0u}});

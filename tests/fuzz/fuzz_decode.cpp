@@ -5,7 +5,7 @@
 // "resealed" — its header and table checksums recomputed and section checksums ignored —
 // so mutations reach the section decoders instead of stopping at a CRC. Whatever decodes
 // must pass validate() and survive a re-encode/decode in every layout (and in the 2.0
-// streaming-ids coding, as its renumbering); anything else
+// streaming-ids coding, as its renumbering, children first); anything else
 // (crash, sanitizer report, broken invariant) is a bug.
 #include <cstdint>
 #include <cstdlib>
@@ -69,6 +69,10 @@ void exercise(const uint8_t* data, size_t size, const DecodeOptions& o) {
       check(renumber_for_streaming(*asset, &renumbered).ok());
       StatusOr<Asset> back = decode(again.data(), again.size());
       check(back.ok() && *back == renumbered);
+      // ... numbered children first, as engines expect: the order list is L, L + 1, ...
+      const Hierarchy& h = back->hierarchy;
+      for (uint32_t i = 0; i < h.order.size(); ++i) check(h.order[i] == h.leaf_count + i);
+      for (uint32_t w = 0; w < h.wedge_count(); ++w) check(h.wedge_parent[w] == kNone || h.wedge_parent[w] > w);
     }
   } else {
     check(!asset.status().message().empty());

@@ -361,5 +361,59 @@ TEST(RuntimeC, RoundTripMatchesCpp) {
   ssr_instance_release(inst);
 }
 
+// The C entry points with LoadOptions: lod_position_tables builds the slider tables (counted
+// in memory_bytes), the slider gives the C++ cut, and max_decoded_bytes refuses.
+TEST(RuntimeC, LoadOptionsReachTheLoader) {
+  const Built& tb = built("spot.obj", false, true);
+  const Built& pb = built("spot.obj");
+  ssr_load_options lo;
+  ssr_load_options_default(&lo);
+  EXPECT_EQ(lo.verify_checksums, 1);
+  EXPECT_EQ(lo.lod_position_tables, 0);
+  lo.lod_position_tables = 1;
+  for (int how = 0; how < 3; ++how) {
+    ssr_hierarchy* h = nullptr;
+    ssr_result r = SSR_OK;
+    std::vector<uint8_t> bytes;
+    if (how == 0) {
+      r = ssr_hierarchy_load_file_ex(tb.path.c_str(), &lo, &h);
+    } else if (how == 1) {
+      r = ssr_hierarchy_map_file_ex(tb.path.c_str(), &lo, &h);
+    } else {
+      std::ifstream in(tb.path, std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+      r = ssr_hierarchy_load_memory_ex(bytes.data(), bytes.size(), &lo, &h);
+    }
+    ASSERT_EQ(r, SSR_OK) << how << ": " << ssr_last_error_message();
+    ssr_instance* inst = nullptr;
+    ASSERT_EQ(ssr_instance_create(h, &inst), SSR_OK);
+    // The tables are counted in memory_bytes (about 82 B per node).
+    EXPECT_EQ(ssr_hierarchy_memory_bytes(h), tb.rh->memory_bytes()) << how;
+    EXPECT_GT(ssr_hierarchy_memory_bytes(h), pb.rh->memory_bytes() + 60 * size_t(pb.rh->node_count())) << how;
+    std::unique_ptr<rt::Instance> with, without;
+    ASSERT_TRUE(rt::Instance::create(tb.rh, &with).ok());
+    ASSERT_TRUE(rt::Instance::create(pb.rh, &without).ok());
+    const uint32_t k = tb.rh->interior_count() / 3;
+    ssr_select_stats st{};
+    ASSERT_EQ(ssr_instance_set_lod_position(inst, k, &st), SSR_OK);
+    with->set_lod_position(k);
+    without->set_lod_position(k);
+    uint32_t nf = 0;
+    const uint32_t* ids = ssr_instance_face_ids(inst, &nf);
+    ASSERT_EQ(nf, with->face_count());
+    EXPECT_TRUE(std::equal(ids, ids + nf, with->face_ids().begin())) << how;
+    EXPECT_TRUE(std::equal(ids, ids + nf, without->face_ids().begin())) << how;  // the same cut
+    ssr_hierarchy_release(h);
+    ssr_instance_release(inst);
+  }
+  ssr_load_options tight;
+  ssr_load_options_default(&tight);
+  tight.max_decoded_bytes = 64;
+  ssr_hierarchy* h = nullptr;
+  EXPECT_NE(ssr_hierarchy_load_file_ex(pb.path.c_str(), &tight, &h), SSR_OK);
+  EXPECT_EQ(h, nullptr);
+  EXPECT_STRNE(ssr_last_error_message(), "");
+}
+
 }  // namespace
 }  // namespace semisimp::test

@@ -275,6 +275,73 @@ TEST(RuntimePick, ManyEqualsOneAtATime) {
   }
 }
 
+// pick_pixels against brute force: every pixel of a small viewport (and a rectangle that
+// runs past its edge), with the ray of the documented construction (near-plane point,
+// unit direction toward the far plane, t in world units), under a transform.
+TEST(RuntimePick, PixelsMatchBruteForce) {
+  const Built& b = built("spot.obj");
+  auto inst = make(b);
+  inst->set_lod_position(b.rh->interior_count() - 1200);
+  const float move[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 2, -1, 0.5f, 1};
+  inst->set_transform(move);
+  const double shift[3] = {2, -1, 0.5};
+  float eye[3], at[3];
+  for (int k = 0; k < 3; ++k) at[k] = b.center[k] + float(shift[k]);
+  eye[0] = at[0] + 0.7f * b.radius, eye[1] = at[1] + 0.4f * b.radius, eye[2] = at[2] + 1.3f * b.radius;
+  const float near_plane = 0.1f * b.radius, far_plane = 10 * b.radius;
+  rt::Camera c = camera(eye, at, near_plane, far_plane);
+  c.viewport_width = 96;
+  c.viewport_height = 54;
+  // The camera's basis (as look_at builds it) gives each pixel's ray directly.
+  double f[3], s[3], u[3], fl = 0, sl = 0;
+  for (int k = 0; k < 3; ++k) fl += double(at[k] - eye[k]) * (at[k] - eye[k]);
+  for (int k = 0; k < 3; ++k) f[k] = (at[k] - eye[k]) / std::sqrt(fl);
+  s[0] = -f[2], s[1] = 0, s[2] = f[0];  // f × (0, 1, 0)
+  for (double x : s) sl += x * x;
+  for (double& x : s) x /= std::sqrt(sl);
+  u[0] = s[1] * f[2] - s[2] * f[1], u[1] = s[2] * f[0] - s[0] * f[2], u[2] = s[0] * f[1] - s[1] * f[0];
+  const double ty = std::tan(30.0 * 3.14159265358979 / 180), tx = ty * c.viewport_width / c.viewport_height;
+  struct Rect {
+    uint32_t x0, y0, w, h;
+  };
+  uint32_t hits = 0, misses = 0, edge_ties = 0;
+  for (const Rect r : {Rect{0, 0, 96, 54}, Rect{90, 50, 9, 7}}) {
+    std::vector<rt::PickHit> got(size_t(r.w) * r.h);
+    ASSERT_TRUE(inst->pick_pixels(c, r.x0, r.y0, r.w, r.h, got.data()).ok());
+    for (uint32_t y = 0; y < r.h; ++y)
+      for (uint32_t x = 0; x < r.w; ++x) {
+        const double nx = (r.x0 + x + 0.5) * 2 / c.viewport_width - 1, ny = 1 - (r.y0 + y + 0.5) * 2 / c.viewport_height;
+        double d[3], o[3];
+        for (int k = 0; k < 3; ++k) {
+          d[k] = f[k] + nx * tx * s[k] + ny * ty * u[k];
+          o[k] = eye[k] + near_plane * d[k] - shift[k];  // model space
+        }
+        const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        for (double& v : d) v /= len;
+        uint32_t face = rt::kNone;
+        const double t = brute_force_t(*inst, o, d, &face);
+        const rt::PickHit& g = got[size_t(y) * r.w + x];
+        ASSERT_EQ(g.hit, std::isfinite(t) && t <= (far_plane - near_plane) * len) << x << "," << y;
+        if (!g.hit) {
+          ++misses;
+          continue;
+        }
+        ++hits;
+        EXPECT_NEAR(g.t, t, 1e-4 * (b.radius + t)) << x << "," << y;
+        EXPECT_EQ(inst->face_ids()[g.face_slot], g.face);
+        if (face != g.face) ++edge_ties;
+      }
+  }
+  EXPECT_GT(hits, 500u);
+  EXPECT_GT(misses, 500u);
+  EXPECT_LE(edge_ties, hits / 100);
+  rt::Camera empty = c;
+  empty.viewport_width = 0;
+  rt::PickHit one;
+  EXPECT_EQ(inst->pick_pixels(empty, 0, 0, 1, 1, &one).code(), rt::ErrorCode::kInvalidArgument);
+  EXPECT_EQ(inst->pick_pixels(c, 0, 0, 1, 1, nullptr).code(), rt::ErrorCode::kInvalidArgument);
+}
+
 TEST(RuntimeBudget, RespectsTheBudgetAndUsesIt) {
   const Built& b = built("spot.obj");
   auto inst = make(b);

@@ -371,6 +371,12 @@ struct BuildOptions {
   /// simplifies to one node before it merges with its neighbours, and until then no face of
   /// any cut has corners in two partitions unless it had them in the input.
   std::vector<uint32_t> partition;
+  /// Seeded geometric quadrics: empty, or 10 doubles per mesh vertex in the layout of
+  /// Hierarchy::quadric (model coordinates), used as the vertices' geometric quadrics in
+  /// place of their face planes and boundary/seam planes (attribute terms still come from
+  /// the faces). rebuild_above_cut passes the cut nodes' own quadrics, so the costs and
+  /// placements above the cut continue the original build instead of restarting.
+  std::vector<double> vertex_quadrics;
   /// Called with the fraction of collapses done; return false to abort (Error{kAborted}).
   ProgressFn progress;
 };
@@ -548,8 +554,13 @@ Mesh extract_cut_at_position(const Hierarchy& h, const Mesh& source, uint32_t k,
 /// `node_map` (when not null) receives, per node of h, its id in the result, or invalid
 /// for a replaced node. `options.partition`, when not empty, holds one label per node of
 /// h (only the cut nodes' labels matter): the cut is then simplified partition by
-/// partition before the partitions merge (segmented resimplification). The new nodes'
-/// placement uses quadrics of the cut's faces, not the cut nodes' own. O(model).
+/// partition before the partitions merge (segmented resimplification). When h has
+/// quadrics, each cut node's own geometric quadric seeds the sub-build (the queue is that
+/// of the original build at the cut: costs and placements continue it; attribute terms
+/// restart from the cut's faces); without them the cut's face planes are used.
+/// options.vertex_quadrics is ignored. Kept nodes keep their bounds; the new nodes' follow
+/// from their children's stored ones (conservative and monotone, at most slightly looser
+/// than compute_bounds would give). O(model) copying plus the build of the cut.
 Hierarchy rebuild_above_cut(const Hierarchy& h, const Mesh& mesh, uint32_t position, const BuildOptions& options = {},
                             std::vector<NodeId>* node_map = nullptr);
 
@@ -601,6 +612,13 @@ struct MoveOptions {
     kAttenuated,  ///< the direct motion scaled by t = sqrt(ε_c / ε_m); leaves stay
   };
   Descendants descendants = Descendants::kNone;
+};
+
+/// An edit that a later segment made obsolete (EditSession::segment): its effect lay wholly
+/// in the part of the hierarchy the segment rebuilt.
+struct ObsoleteEdit {
+  std::string edit_json;  ///< the edit's journal record (one edit-script entry, JSON)
+  std::string reason;     ///< one line: what the edit changed and which cut replaced it
 };
 
 /// An edit session: order manipulation (§5.2) and geometric manipulation (§5.3) of one
@@ -694,10 +712,29 @@ class EditSession {
   /// patch that is simplified on its own, to one node where the patch is connected, before
   /// it merges with the rest. Patch nodes on the patch's border (sharing a cut face with an
   /// unselected node) go to the surround. The hierarchy above the cut is rebuilt with
-  /// default BuildOptions (rebuild_above_cut) and node ids change (the cut's nodes keep
-  /// their relative order); earlier journal entries keep the ids they had. Undoable.
-  /// Throws Error{kInvalidArgument} when no patch node is left off the border.
-  void segment(const std::vector<NodeId>& patch);
+  /// default BuildOptions (rebuild_above_cut), seeded with the cut nodes' own quadrics (when
+  /// the hierarchy has none, the face planes of their leaves), and node ids change (the
+  /// cut's nodes keep their relative order); earlier journal entries keep the ids they had.
+  /// Undoable. Throws Error{kInvalidArgument} when no patch node is left off the border.
+  ///
+  /// Returns the edits the segment made obsolete: edits since the previous segment (or the
+  /// session's start) that changed only what the rebuild replaced — order edits whose window
+  /// lies wholly above the cut, moves that changed only nodes above it — and whose effect no
+  /// kept later edit read. They leave the journal's edits for its "obsolete" list (with the
+  /// reason); replaying the journal gives the same hierarchy without them. Undoing the
+  /// segment puts them back.
+  std::vector<ObsoleteEdit> segment(const std::vector<NodeId>& patch);
+  /// Partitions beyond the paper (issue 8): the hierarchy above the cut at position() is
+  /// rebuilt as by segment, with every cut node labelled by partition_vertices(mesh(), by)
+  /// (the label most of its leaves carry; the lowest on a tie), so each connected region of
+  /// one label — material, UV chart, dominant skinning joint — simplifies to one node before
+  /// it merges with its neighbours, and until regions merge no cut has a face joining two
+  /// labels unless that face's corners already carried two at position(). Undoable,
+  /// journaled (op "partition"); returns the edits it made obsolete, as segment does.
+  /// Throws Error{kInvalidArgument} for kSkin on a mesh without joints and weights.
+  std::vector<ObsoleteEdit> partition(PartitionBy by);
+  /// The journal's obsolete edits: the prior journal's, then this session's, oldest first.
+  std::vector<ObsoleteEdit> obsolete_edits() const;
 
   // --- History -------------------------------------------------------------------------
   bool undo();  ///< false when nothing to undo; restores order and position exactly

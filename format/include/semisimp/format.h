@@ -265,6 +265,8 @@ enum class Layout : uint32_t {
 struct EncodeOptions {
   Layout layout = Layout::kPacked;
   /// kPacked only: quantize (bounds in docs/format.md). false stores every float exactly.
+  /// Idempotent: writing a decoded quantized file again with the same options gives back
+  /// the same values bit for bit (re-saving does not drift).
   bool quantize = true;
   /// Bits per axis of positions and sphere centres on the bounding box, in [8, 24].
   /// Bound: half a step per axis (step = extent / (2^bits - 1)) plus one float ulp.
@@ -306,16 +308,21 @@ struct Renumbering {
   std::vector<uint8_t> face_rotation;
 };
 
-/// The streaming renumbering EncodeOptions::renumber applies. Leaves are numbered in the
-/// order the streaming order (docs/format.md) introduces them, interior nodes likewise
-/// (a node's children then get the next free ids of their kind when it is split), wedges
-/// by their new node (ties by old id), faces by the collapse
-/// that removes them in streaming order (first those no collapse removes), then by corner
-/// symbol parity (docs/format.md), ties by old id; a face removed by a collapse has its
-/// corners rotated (orientation kept) to start at its corner in the collapse's child0 subtree. Every array of `in` is permuted accordingly; partitions of kind kPartitionFaces and
-/// kPartitionNodes have their ids mapped, other kinds are copied. The result passes
-/// validate(), and renumbering it again changes nothing. `in` must pass validate() and
-/// have no journal (kInvalidArgument otherwise). `map` may be null.
+/// The streaming renumbering EncodeOptions::renumber applies, in the numbering the decoder
+/// of such a file returns. Leaves are numbered in the order the streaming order
+/// (docs/format.md) introduces them; interior nodes **children first**: node n gets id
+/// L + its index in the order list (so the order list becomes L, L + 1, ..., and every
+/// parent's id is above its children's, as engines' bottom-up sweeps expect); wedges by
+/// their new node (ties by old id); faces by the collapse that removes them in streaming
+/// order (first those no collapse removes), then by corner symbol parity
+/// (docs/format.md), ties by old id; a face removed by a collapse has its corners rotated
+/// (orientation kept) to start at its corner in the collapse's child0 subtree. (The file
+/// itself numbers interior nodes coarse end first, which is what lets it store none of
+/// them; the decoder maps them back.) Every array of `in` is permuted accordingly;
+/// partitions of kind kPartitionFaces and kPartitionNodes have their ids mapped, other
+/// kinds are copied. The result passes validate(), and renumbering it again changes
+/// nothing. `in` must pass validate() and have no journal (kInvalidArgument otherwise).
+/// `map` may be null.
 Status renumber_for_streaming(const Asset& in, Asset* out, Renumbering* map = nullptr);
 
 /// Writes `asset` as a .lodh file into *out (replacing its contents). Refuses an asset

@@ -193,6 +193,13 @@ struct SelectOptions {
   /// Refuse a split or collapse that would flip (or flatten) a surviving face's normal.
   /// Refusals are counted in SelectStats::refused_foldovers.
   bool prevent_foldovers = true;
+  /// Skip settled front nodes (select() only): a node whose split and collapse tests both
+  /// failed with a margin is not tested again until the camera has moved (accumulated since
+  /// that test) by as much as the margin allows, which cannot change either answer. The
+  /// selected cut and every counter are those of a full pass; false forces the full pass.
+  /// Used only while the view is a similarity (rotation, translation, uniform scale) and
+  /// projection, viewport, transform and the other options stay the same between calls.
+  bool skip_settled = true;
 };
 
 /// What one selection call did.
@@ -201,6 +208,7 @@ struct SelectStats {
   uint32_t refused_foldovers = 0;  ///< operations refused because a face would fold over
   uint32_t front_nodes = 0;        ///< nodes in the cut afterwards
   uint32_t faces = 0;              ///< faces in the cut afterwards
+  uint32_t skipped = 0;            ///< front visits skipped as settled (SelectOptions::skip_settled)
 };
 
 /// The projected error of a node in pixels and its visibility, as selection sees it
@@ -256,8 +264,8 @@ struct InstanceData;  // internal
 class Instance {
  public:
   /// Creates an instance; allocates every buffer it will ever need (about 53 bytes per
-  /// node, 57 per face, 20 per wedge, 37 + 4 × stride per leaf wedge and 92 per leaf for
-  /// the front and its selection cache).
+  /// node, 57 per face, 20 per wedge, 37 + 4 × stride per leaf wedge and 108 per leaf for
+  /// the front, its selection cache and its settled-node margins).
   static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<Instance>* out);
   ~Instance();
   Instance(const Instance&) = delete;
@@ -276,7 +284,9 @@ class Instance {
   /// over a per-front-slot copy of the spheres, errors and cones it tests, plus the
   /// operations. Afterwards every visible front node has error ≤ τ unless a fold-over
   /// refusal kept it. A refused split is checked again only after an operation changed a
-  /// face around the node (before that the check cannot give another answer).
+  /// face around the node (before that the check cannot give another answer). With
+  /// SelectOptions::skip_settled, a node whose tests failed with a margin is not tested
+  /// again until the camera has moved enough to use up that margin (same cut, fewer tests).
   SelectStats select(const Camera& camera, const SelectOptions& options = {}) noexcept;
 
   /// Triangle-budget selection: the cut with at most `max_faces` faces that minimises the
@@ -349,6 +359,17 @@ class Instance {
   /// receives ray i's result, as pick() would give it. Usually a little cheaper per ray.
   Status pick_many(const float* origins, size_t origin_stride, const float* directions, size_t count,
                    float t_max, PickHit* hits) noexcept;
+
+  /// Picks the pixels of a rectangle of the camera's viewport: one ray per pixel centre
+  /// (pixel (x, y), y down from the top row, at NDC (2(x + ½)/w − 1, 1 − 2(y + ½)/h)),
+  /// from the near plane to the far plane, unprojected through the inverse of
+  /// projection × view (perspective or orthographic). hits[(y − y0)·width + (x − x0)]
+  /// receives pixel (x, y); its t is the world-space distance from the near-plane point.
+  /// Rays are traced as coherent 4×4 packets (rtcIntersect16), several times faster per
+  /// ray than pick() for primary rays. The rectangle may extend past the viewport. Errors:
+  /// kInvalidArgument for a null `hits`, an empty viewport, a singular camera or transform.
+  Status pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uint32_t width, uint32_t height,
+                     PickHit* hits) noexcept;
 
   Counters counters() const noexcept;
 

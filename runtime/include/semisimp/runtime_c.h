@@ -45,18 +45,29 @@ typedef struct ssr_select_options {
   int frustum_cull;       /* bool */
   int backface_cull;      /* bool */
   int prevent_foldovers;  /* bool */
+  int skip_settled;       /* bool: skip settled front nodes (same cut; see SelectOptions::skip_settled) */
 } ssr_select_options;
 
 typedef struct ssr_select_stats {
   uint32_t splits, collapses, refused_foldovers, front_nodes, faces;
+  uint32_t skipped; /* front visits skipped as settled */
 } ssr_select_stats;
+
+/* LoadOptions: see runtime.h. */
+typedef struct ssr_load_options {
+  int verify_checksums;       /* bool: verify every section's CRC-32C (default 1) */
+  uint64_t max_decoded_bytes; /* refuse files that would decode to more (default 4 GiB) */
+  int lod_position_tables;    /* bool: build the LOD-position (slider) tables at load (default 0) */
+} ssr_load_options;
 
 typedef struct ssr_range {
   uint32_t first, count;
 } ssr_range;
 
-/* The defaults of SelectOptions (tau 1 px, hysteresis 0.25, all culling and checks on). */
+/* The defaults of SelectOptions (tau 1 px, hysteresis 0.25, all culling, checks and skipping on). */
 void ssr_select_options_default(ssr_select_options* options);
+/* The defaults of LoadOptions. */
+void ssr_load_options_default(ssr_load_options* options);
 
 const char* ssr_version(void);
 const char* ssr_last_error_message(void);
@@ -64,12 +75,19 @@ const char* ssr_last_error_message(void);
 ssr_result ssr_hierarchy_load_file(const char* path, ssr_hierarchy** out);
 ssr_result ssr_hierarchy_load_memory(const void* data, size_t size, ssr_hierarchy** out);
 ssr_result ssr_hierarchy_map_file(const char* path, ssr_hierarchy** out);
+/* The same with LoadOptions (options may be null: the defaults), e.g. lod_position_tables
+ * for an editor's slider. */
+ssr_result ssr_hierarchy_load_file_ex(const char* path, const ssr_load_options* options, ssr_hierarchy** out);
+ssr_result ssr_hierarchy_load_memory_ex(const void* data, size_t size, const ssr_load_options* options,
+                                        ssr_hierarchy** out);
+ssr_result ssr_hierarchy_map_file_ex(const char* path, const ssr_load_options* options, ssr_hierarchy** out);
 void ssr_hierarchy_retain(ssr_hierarchy* h);
 void ssr_hierarchy_release(ssr_hierarchy* h); /* null is ignored */
 uint32_t ssr_hierarchy_node_count(const ssr_hierarchy* h);
 uint32_t ssr_hierarchy_interior_count(const ssr_hierarchy* h);
 uint32_t ssr_hierarchy_face_count(const ssr_hierarchy* h);
 uint32_t ssr_hierarchy_vertex_stride(const ssr_hierarchy* h); /* floats per vertex */
+size_t ssr_hierarchy_memory_bytes(const ssr_hierarchy* h);   /* Hierarchy::memory_bytes */
 
 ssr_result ssr_instance_create(ssr_hierarchy* h, ssr_instance** out);
 void ssr_instance_release(ssr_instance* instance); /* null is ignored */

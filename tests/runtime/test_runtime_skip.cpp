@@ -1,0 +1,164 @@
+// Runtime: skipping settled front nodes (SelectOptions::skip_settled) must not change what
+// select() does. Two instances follow the same scripted camera path, one skipping and one
+// making the full pass; after every frame their statistics, fronts (in slot order) and
+// buffers must be identical, and the skipping one must actually have skipped.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "runtime_test_support.h"
+
+namespace semisimp::test {
+namespace {
+
+std::unique_ptr<rt::Instance> make(const Built& b) {
+  std::unique_ptr<rt::Instance> inst;
+  EXPECT_TRUE(rt::Instance::create(b.rh, &inst).ok());
+  return inst;
+}
+
+/// Frame i of n: an approach from 4 to 1.2 radii, then an orbit with bobbing elevation
+/// and distance (as the benchmark's fly-through, shorter).
+rt::Camera path_camera(const Built& b, int i, int n) {
+  const float t = float(i) / float(n);
+  float dist, az = 0, el = 0.2f;
+  if (t < 1.0f / 3) {
+    dist = 4.0f - 2.8f * 3 * t;
+  } else {
+    const float u = (t - 1.0f / 3) * 1.5f;
+    az = 6.2831853f * u;
+    dist = 1.2f + 1.0f - std::cos(2 * az);
+    el = 0.2f + 0.3f * std::sin(az);
+  }
+  float eye[3] = {std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
+  for (int k = 0; k < 3; ++k) eye[k] = b.center[k] + dist * b.radius * eye[k];
+  return camera(eye, b.center, 0.01f * b.radius, 100 * b.radius);  // one projection for the path
+}
+
+struct Totals {
+  uint64_t skipped = 0, visits = 0, ops = 0, refused = 0;
+};
+
+/// Runs `frames` frames on both instances and compares them after each; `tweak` may change
+/// the camera or the instances per frame.
+template <class Tweak>
+Totals run_pair(const Built& b, rt::Instance& skip, rt::Instance& full, int frames, const rt::SelectOptions& o,
+                Tweak&& tweak) {
+  Totals t;
+  rt::SelectOptions on = o, off = o;
+  on.skip_settled = true;
+  off.skip_settled = false;
+  for (int i = 0; i < frames; ++i) {
+    rt::Camera c = path_camera(b, i, frames);
+    tweak(i, c);
+    const rt::SelectStats a = skip.select(c, on), f = full.select(c, off);
+    EXPECT_EQ(f.skipped, 0u);
+    EXPECT_EQ(a.splits, f.splits) << "frame " << i;
+    EXPECT_EQ(a.collapses, f.collapses) << "frame " << i;
+    EXPECT_EQ(a.refused_foldovers, f.refused_foldovers) << "frame " << i;
+    EXPECT_EQ(a.front_nodes, f.front_nodes) << "frame " << i;
+    EXPECT_EQ(a.faces, f.faces) << "frame " << i;
+    const bool same_front = std::equal(skip.front().begin(), skip.front().end(), full.front().begin(), full.front().end());
+    const bool same_indices =
+        std::equal(skip.indices().begin(), skip.indices().end(), full.indices().begin(), full.indices().end());
+    const bool same_vertices =
+        std::equal(skip.vertices().begin(), skip.vertices().end(), full.vertices().begin(), full.vertices().end());
+    EXPECT_TRUE(same_front && same_indices && same_vertices) << "frame " << i;
+    if (!(same_front && same_indices && same_vertices)) break;
+    t.skipped += a.skipped;
+    t.visits += f.front_nodes;
+    t.ops += f.splits + f.collapses;
+    t.refused += f.refused_foldovers;
+  }
+  return t;
+}
+
+TEST(RuntimeSkip, SameCutAsTheFullPassAlongAPath) {
+  for (const char* model : {"stanford-bunny.obj", "spot.obj", "cow.obj"}) {
+    SCOPED_TRACE(model);
+    const Built& b = built(model);
+    auto skip = make(b), full = make(b);
+    const Totals t = run_pair(b, *skip, *full, 90, rt::SelectOptions{}, [](int, rt::Camera&) {});
+    EXPECT_GT(t.ops, 100u);      // the path changes the cut
+    EXPECT_GT(t.refused, 0u);    // with fold-over refusals in play
+    EXPECT_GT(t.skipped, t.visits / 4);  // and skipping does happen
+    EXPECT_EQ(check_instance(b, *skip), 0);
+  }
+}
+
+// A standing camera settles everything that is not waiting for an operation: a second
+// select() with the same camera skips all but those nodes and changes nothing.
+TEST(RuntimeSkip, StandingCameraSkipsSettledNodes) {
+  const Built& b = built("spot.obj");
+  auto inst = make(b);
+  rt::SelectOptions o;
+  o.prevent_foldovers = false;
+  const rt::Camera c = camera_at(b, 2.0f);
+  for (int k = 0; k < 3; ++k) inst->select(c, o);
+  const rt::SelectStats st = inst->select(c, o);
+  EXPECT_EQ(st.splits + st.collapses, 0u);
+  EXPECT_GT(st.skipped, st.front_nodes / 2);
+}
+
+// Changes the bound does not cover restart it: a new projection (field of view), a new
+// viewport, a new transform, other options, and a view that is not a similarity (skipping
+// is then off). Each must give the full pass's cut.
+TEST(RuntimeSkip, RestartsOnProjectionTransformAndOptionChanges) {
+  const Built& b = built("stanford-bunny.obj");
+  auto skip = make(b), full = make(b);
+  rt::SelectOptions o;
+  const int frames = 60;
+  const float moved[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.05f * b.radius, 0, 0, 1};
+  const float squash[16] = {1, 0, 0, 0, 0, 0.5f, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  uint64_t skipped_squashed = 0;
+  auto tweak = [&](int i, rt::Camera& c) {
+    if (i >= 10 && i < 20) {  // narrower field of view: a zoom
+      c.projection[0] *= 1.6f;
+      c.projection[5] *= 1.6f;
+    }
+    if (i >= 20 && i < 25) c.viewport_width = 1280, c.viewport_height = 720;
+    if (i == 30 || i == 40 || i == 50) {
+      const float* m = i == 30 ? moved : i == 40 ? squash : identity;
+      skip->set_transform(m);
+      full->set_transform(m);
+    }
+  };
+  // Frames 40-49 have a non-uniform scale: the view is not a similarity.
+  Totals t;
+  rt::SelectOptions on = o, off = o;
+  on.skip_settled = true;
+  off.skip_settled = false;
+  for (int i = 0; i < frames; ++i) {
+    rt::Camera c = path_camera(b, i, frames);
+    tweak(i, c);
+    if (i == 35) on.hysteresis = off.hysteresis = 0.4f;
+    const rt::SelectStats a = skip->select(c, on), f = full->select(c, off);
+    ASSERT_EQ(a.splits, f.splits) << "frame " << i;
+    ASSERT_EQ(a.collapses, f.collapses) << "frame " << i;
+    ASSERT_EQ(a.refused_foldovers, f.refused_foldovers) << "frame " << i;
+    ASSERT_TRUE(std::equal(skip->front().begin(), skip->front().end(), full->front().begin(), full->front().end()))
+        << "frame " << i;
+    if (i >= 40 && i < 50) skipped_squashed += a.skipped;
+    t.skipped += a.skipped;
+    t.ops += f.splits + f.collapses;
+  }
+  EXPECT_EQ(skipped_squashed, 0u);
+  EXPECT_GT(t.skipped, 0u);
+  EXPECT_GT(t.ops, 50u);
+  // Operations made outside select() (split, collapse, the slider) are seen too.
+  const rt::Camera c = path_camera(b, 7, 60);
+  for (rt::Instance* x : {skip.get(), full.get()}) {
+    x->set_transform(identity);
+    x->select(c, on);
+    x->set_lod_position(b.rh->interior_count() / 2);
+  }
+  const rt::SelectStats a = skip->select(c, on), f = full->select(c, off);
+  EXPECT_EQ(a.splits, f.splits);
+  EXPECT_EQ(a.collapses, f.collapses);
+  EXPECT_TRUE(std::equal(skip->front().begin(), skip->front().end(), full->front().begin(), full->front().end()));
+  EXPECT_EQ(check_instance(b, *skip), 0);
+}
+
+}  // namespace
+}  // namespace semisimp::test

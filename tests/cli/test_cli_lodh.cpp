@@ -4,6 +4,27 @@
 namespace semisimp::test {
 namespace {
 
+TEST(CliLodh, StreamingIdsAreSmallerAndLoadEverywhere) {
+  std::string dir = temp_dir();
+  std::string a = dir + "/cow.lodh", b = dir + "/cow2.lodh";
+  ASSERT_EQ(run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(a)).exit_code, 0);
+  CommandResult r = run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(b) + " --streaming-ids");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(info(b)["hierarchy"]["format_version"], "2.0");
+  EXPECT_LT(read_text(b).size(), read_text(a).size());
+  // Authoring (simplify) and the runtime (render) both read it; the cut has the same size.
+  ASSERT_EQ(run(cli() + " simplify " + q(a) + " -o " + q(dir + "/a.obj") + " --faces 588").exit_code, 0);
+  ASSERT_EQ(run(cli() + " simplify " + q(b) + " -o " + q(dir + "/b.obj") + " --faces 588").exit_code, 0);
+  EXPECT_EQ(info(dir + "/a.obj")["faces"], info(dir + "/b.obj")["faces"]);
+  EXPECT_EQ(info(dir + "/a.obj")["vertices"], info(dir + "/b.obj")["vertices"]);
+  r = run(cli() + " render " + q(b) + " --faces 588 --size 64x48 -o " + q(dir + "/b.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(file_exists(dir + "/b.png"));
+  EXPECT_EQ(run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(dir + "/c.lodh") + " --streaming-ids --flat")
+                .exit_code,
+            2);
+}
+
 TEST(CliLodh, BuildThenUseTheStoredHierarchy) {
   std::string dir = temp_dir();
   std::string lodh = dir + "/cow.lodh";

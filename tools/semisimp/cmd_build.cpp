@@ -9,7 +9,7 @@ namespace semisimp::cli {
 void add_build_command(CLI::App& app, Globals& g, Action& action) {
   struct Args {
     std::string in, out;
-    bool flat = false, exact = false, quadrics = false;
+    bool flat = false, exact = false, quadrics = false, streaming = false;
     uint32_t position_bits = 16;
     std::string partition;
   };
@@ -21,12 +21,15 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
   sub->add_flag("--exact", args->exact, "Packed but not quantized: every float stored exactly");
   sub->add_option("--position-bits", args->position_bits, "Quantization of positions, bits per axis (8..24)");
   sub->add_flag("--quadrics", args->quadrics, "Also store per-node quadrics (for geometric editing)");
+  sub->add_flag("--streaming-ids", args->streaming,
+                "Format 2.0: store ids in streaming order (smaller packed file; readers get children-first ids)");
   sub->add_option("--partition", args->partition,
                   "Simplify each partition on its own before they merge: material, uv-chart or skin "
                   "(dominant joint); rebuilds a .lodh input's hierarchy")
       ->check(CLI::IsMember({"material", "uv-chart", "skin"}));
   sub->callback([&g, &action, args] {
     if (!is_lodh_path(args->out)) throw CLI::ValidationError("--output", "must end in .lodh");
+    if (args->streaming && args->flat) throw CLI::ValidationError("--streaming-ids", "applies to packed files, not --flat");
     if (args->position_bits < 8 || args->position_bits > 24)
       throw CLI::ValidationError("--position-bits", "must be in [8, 24]");
     action = [&g, args] {
@@ -47,6 +50,7 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
       options.exact = args->exact;
       options.position_bits = args->position_bits;
       options.store_quadrics = args->quadrics;
+      options.renumber = args->streaming;
       nlohmann::json build = {{"builder", "quadric edge collapse"}, {"defaults", args->partition.empty()}};
       if (!args->partition.empty()) build["partition"] = args->partition;
       options.build_options_json = build.dump();

@@ -389,9 +389,7 @@ void EditorActions::refine_locally() {
   const double ms = ms_since(t0);
   selection_ = unique_sorted(std::move(next));
   selection_position_ = session_.position();
-  undo_geometry_.push_back(false);
-  redo_geometry_.clear();
-  after_order_edit(ms);
+  edited(false, ms);
 }
 
 void EditorActions::simplify_locally() {
@@ -405,9 +403,7 @@ void EditorActions::simplify_locally() {
   const double ms = ms_since(t0);
   selection_ = unique_sorted(std::move(next));
   selection_position_ = session_.position();
-  undo_geometry_.push_back(false);
-  redo_geometry_.clear();
-  after_order_edit(ms);
+  edited(false, ms);
 }
 
 void EditorActions::preserve(LodTarget to) {
@@ -415,9 +411,7 @@ void EditorActions::preserve(LodTarget to) {
   wait_sync();
   const auto t0 = Clock::now();
   session_.preserve(selection_, selection_position_, to);
-  undo_geometry_.push_back(false);
-  redo_geometry_.clear();
-  after_order_edit(ms_since(t0));
+  edited(false, ms_since(t0));
 }
 
 void EditorActions::eliminate(LodTarget to) {
@@ -425,9 +419,7 @@ void EditorActions::eliminate(LodTarget to) {
   wait_sync();
   const auto t0 = Clock::now();
   session_.eliminate(selection_, selection_position_, to);
-  undo_geometry_.push_back(false);
-  redo_geometry_.clear();
-  after_order_edit(ms_since(t0));
+  edited(false, ms_since(t0));
 }
 
 void EditorActions::move(const float delta[3], const MoveOptions& options) {
@@ -442,10 +434,7 @@ void EditorActions::move_node(NodeId node, const float delta[3], const MoveOptio
   wait_sync();
   const auto t0 = Clock::now();
   session_.move(node, delta, options);
-  const double ms = ms_since(t0);
-  undo_geometry_.push_back(true);
-  redo_geometry_.clear();
-  after_geometry_edit(ms);
+  edited(true, ms_since(t0));
 }
 
 void EditorActions::segment() {
@@ -453,10 +442,16 @@ void EditorActions::segment() {
   wait_sync();
   const auto t0 = Clock::now();
   session_.segment(selection_);
-  const double ms = ms_since(t0);
-  undo_geometry_.push_back(true);
+  edited(true, ms_since(t0));
+}
+
+// After a new edit: its kind goes on the undo side (the redo side is gone) and the display
+// follows (order edits incrementally, geometry edits by a reload).
+void EditorActions::edited(bool geometry, double ms) {
+  undo_geometry_.push_back(geometry);
   redo_geometry_.clear();
-  after_geometry_edit(ms);
+  if (geometry) after_geometry_edit(ms);
+  else after_order_edit(ms);
 }
 
 bool EditorActions::undo() { return step(true); }
@@ -495,10 +490,7 @@ void EditorActions::apply_edit_json(const std::string& edit_json, const std::str
     refresh_reference();
     return;
   }
-  undo_geometry_.push_back(is_geometry_op(op));
-  redo_geometry_.clear();
-  if (is_geometry_op(op)) after_geometry_edit(ms);
-  else after_order_edit(ms);
+  edited(is_geometry_op(op), ms);
 }
 
 // --- Files --------------------------------------------------------------------------------

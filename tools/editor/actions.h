@@ -220,6 +220,7 @@ class EditorActions {
   // segment), which needs a display reload when undone or redone.
   std::vector<bool> undo_geometry_, redo_geometry_;
   bool step(bool back);  // undo (back) or redo
+  void edited(bool geometry, double ms);  // bookkeeping after a new edit
 };
 
 }  // namespace semisimp::editor

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "actions.h"
 #include "test_support.h"
 
@@ -103,6 +105,39 @@ TEST(EditorActions, EditsNeedASelectionAtTheSlidersPosition) {
   EXPECT_THROW(a.move(d, {}), Error);  // many nodes selected
   EXPECT_EQ(a.session().undo_depth(), 0u);
   EXPECT_EQ(display_mismatch(a), "");
+}
+
+TEST(EditorActions, ClickAndBrushPickTheCutUnderThePixel) {
+  EditorActions a(load_model(test::data_path("cow.obj")));
+  a.set_target(LodTarget::faces(1800));
+  // Looking at the head from +z, 100 × 100 pixels; the head fills the middle of the view.
+  ScreenView v;
+  v.view = glm::lookAt(glm::vec3(kHead[0], kHead[1], 20.0f), glm::vec3(kHead[0], kHead[1], 0.0f), glm::vec3(0, 1, 0));
+  v.projection = glm::perspective(glm::radians(45.0f), 1.0f, 0.1f, 100.0f);
+  v.width = v.height = 100;
+  auto in_head = [&](NodeId n) {
+    const float* p = &a.session().hierarchy().position[3 * size_t(n.value)];
+    const float dx = p[0] - kHead[0], dy = p[1] - kHead[1], dz = p[2] - kHead[2];
+    return dx * dx + dy * dy + dz * dz < kHead[3] * kHead[3];
+  };
+  a.select_mode = SelectMode::kVertices;
+  ASSERT_TRUE(a.select_click(v, 50, 50, 5, SelectOp::kReplace));
+  ASSERT_EQ(a.selection().size(), 1u);
+  EXPECT_TRUE(a.session().is_cut_node(a.selection()[0]));
+  EXPECT_TRUE(in_head(a.selection()[0]));
+  a.select_mode = SelectMode::kEdges;
+  ASSERT_TRUE(a.select_click(v, 50, 50, 5, SelectOp::kReplace));
+  ASSERT_EQ(a.selection().size(), 2u);  // the two ends of the nearest cut edge
+  for (NodeId n : a.selection()) EXPECT_TRUE(a.session().is_cut_node(n) && in_head(n));
+  // The brush takes every cut node within its radius of the hit point.
+  a.select_mode = SelectMode::kVertices;
+  ASSERT_TRUE(a.select_brush(v, 50, 50, 0.6f, SelectOp::kReplace));
+  EXPECT_GT(a.selection().size(), 2u);
+  for (NodeId n : a.selection()) EXPECT_TRUE(in_head(n));
+  // Above the cow: no hit, the selection is kept.
+  const std::vector<NodeId> kept = a.selection();
+  EXPECT_FALSE(a.select_click(v, 50, 1, 5, SelectOp::kReplace));
+  EXPECT_EQ(a.selection(), kept);
 }
 
 TEST(EditorActions, SelectionCombines) {

@@ -172,13 +172,19 @@ uint32_t EditorActions::nearest_corner_node(const rt::PickHit& hit, const glm::v
   return inst.vertex_nodes()[idx[best]];
 }
 
+// The displayed cut under pixel (px, py): the eye ray (o, d) and what it hits.
+rt::PickHit EditorActions::pick_at(const ScreenView& view, float px, float py, glm::vec3* o, glm::vec3* d) {
+  view.ray(px, py, o, d);
+  rt::PickHit hit;
+  rt::Status st = display_.instance->pick(&o->x, &d->x, 1e30f, &hit);
+  if (!st.ok()) throw Error(ErrorCode::kInvalidData, "pick: " + st.message());
+  return hit;
+}
+
 bool EditorActions::select_click(const ScreenView& view, float px, float py, float radius, SelectOp op) {
   if (select_mode == SelectMode::kPatches) return select_brush(view, px, py, radius, op);
   glm::vec3 o, d;
-  view.ray(px, py, &o, &d);
-  rt::PickHit hit;
-  rt::Status st = display_.instance->pick(&o.x, &d.x, 1e30f, &hit);
-  if (!st.ok()) throw Error(ErrorCode::kInvalidData, "pick: " + st.message());
+  const rt::PickHit hit = pick_at(view, px, py, &o, &d);
   if (!hit.hit) return false;
   std::vector<NodeId> nodes;
   if (select_mode == SelectMode::kEdges) {
@@ -194,10 +200,7 @@ bool EditorActions::select_click(const ScreenView& view, float px, float py, flo
 
 bool EditorActions::select_brush(const ScreenView& view, float px, float py, float radius, SelectOp op) {
   glm::vec3 o, d;
-  view.ray(px, py, &o, &d);
-  rt::PickHit hit;
-  rt::Status st = display_.instance->pick(&o.x, &d.x, 1e30f, &hit);
-  if (!st.ok()) throw Error(ErrorCode::kInvalidData, "pick: " + st.message());
+  const rt::PickHit hit = pick_at(view, px, py, &o, &d);
   if (!hit.hit) return false;
   const glm::vec3 p = o + hit.t * d;
   select_nodes(session_.select_sphere(&p.x, radius, select_mode), op);

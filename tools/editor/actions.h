@@ -220,6 +220,7 @@ class EditorActions {
   // segment), which needs a display reload when undone or redone.
   std::vector<bool> undo_geometry_, redo_geometry_;
   bool step(bool back);  // undo (back) or redo
+  rt::PickHit pick_at(const ScreenView& view, float px, float py, glm::vec3* o, glm::vec3* d);
   void edited(bool geometry, double ms);  // bookkeeping after a new edit
 };
 

@@ -407,6 +407,43 @@ Asset make_synthetic(const SyntheticOptions& o) {
   return a;
 }
 
+// The assets the format tests run over: plain, shuffled order, several components (with
+// builder-like ids too), partial hierarchies, no attributes, many attributes, leaves only.
+std::vector<SyntheticOptions> synthetic_variety() {
+  std::vector<SyntheticOptions> v;
+  v.push_back({});
+  SyntheticOptions s;
+  s.shuffle_order = true;
+  s.seed = 3;
+  v.push_back(s);
+  s = {};
+  s.components = 3;
+  s.nx = 5;
+  s.ny = 4;
+  v.push_back(s);
+  s.greedy_ids = true;  // the same, ids in the order a greedy builder would give them
+  v.push_back(s);
+  s = {};
+  s.max_collapses = 20;  // partial: several roots, faces no collapse removes
+  s.shuffle_order = true;
+  v.push_back(s);
+  s = {};
+  s.attributes = 0;
+  s.seam = false;
+  s.quadrics = false;
+  s.extras = false;
+  v.push_back(s);
+  s = {};
+  s.attributes = kAttrNormal | kAttrUV1 | kAttrJoints;
+  s.nx = 2;
+  s.ny = 2;
+  v.push_back(s);
+  s = {};
+  s.max_collapses = 0;  // leaves only
+  v.push_back(s);
+  return v;
+}
+
 std::vector<uint32_t> cut_faces(const Asset& a, uint32_t lod) {
   const Hierarchy& h = a.hierarchy;
   const uint32_t L = h.leaf_count;

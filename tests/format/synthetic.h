@@ -35,6 +35,9 @@ struct SyntheticOptions {
 
 Asset make_synthetic(const SyntheticOptions& options = {});
 
+/// A spread of SyntheticOptions every codec test runs over (synthetic.cpp lists them).
+std::vector<SyntheticOptions> synthetic_variety();
+
 /// The faces alive at the cut of `asset` after the first `lod_position` collapses, as cut
 /// wedge triples (corners mapped up the wedge hierarchy). Uses only loaded data, so it
 /// also works on a Prefix's asset at its lod_position().

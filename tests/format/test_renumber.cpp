@@ -18,34 +18,6 @@
 namespace semisimp::format::test {
 namespace {
 
-std::vector<SyntheticOptions> variety() {
-  std::vector<SyntheticOptions> v;
-  v.push_back({});
-  SyntheticOptions s;
-  s.shuffle_order = true;
-  s.seed = 3;
-  v.push_back(s);
-  s = {};
-  s.greedy_ids = true;
-  s.components = 3;
-  s.nx = 5;
-  s.ny = 4;
-  v.push_back(s);
-  s = {};
-  s.max_collapses = 20;  // several roots, faces no collapse removes
-  s.shuffle_order = true;
-  v.push_back(s);
-  s = {};
-  s.attributes = kAttrNormal | kAttrUV1 | kAttrJoints;
-  s.nx = 2;
-  s.ny = 2;
-  v.push_back(s);
-  s = {};
-  s.max_collapses = 0;  // leaves only
-  v.push_back(s);
-  return v;
-}
-
 Asset synthetic_without_journal(const SyntheticOptions& so) {
   Asset a = make_synthetic(so);
   a.journal.clear();
@@ -82,7 +54,7 @@ EncodeOptions renumbering(bool quantize, Layout layout = Layout::kPacked) {
 }
 
 TEST(Renumber, IsAPermutationOfTheSameAsset) {
-  for (const SyntheticOptions& so : variety()) {
+  for (const SyntheticOptions& so : synthetic_variety()) {
     const Asset a = synthetic_without_journal(so);
     Renumbering map;
     const Asset r = renumbered(a, &map);
@@ -152,7 +124,7 @@ std::string children_first_problem(const Asset& a) {
 }
 
 TEST(Renumber, IdsAreChildrenFirstInTheAssetAndInDecodedFiles) {
-  for (const SyntheticOptions& so : variety()) {
+  for (const SyntheticOptions& so : synthetic_variety()) {
     const Asset a = synthetic_without_journal(so);
     const Asset r = renumbered(a);
     EXPECT_EQ(children_first_problem(r), "");
@@ -191,7 +163,7 @@ TEST(Renumber, RefusesAJournalAndInvalidAssets) {
 }
 
 TEST(Renumber, PackedExactFilesDecodeToTheRenumberedAssetBitForBit) {
-  for (const SyntheticOptions& so : variety()) {
+  for (const SyntheticOptions& so : synthetic_variety()) {
     const Asset a = synthetic_without_journal(so);
     const std::vector<uint8_t> file = encode_or_die(a, renumbering(false));
     EXPECT_EQ(first_difference(renumbered(a), decode_or_die(file)), "");
@@ -203,7 +175,7 @@ TEST(Renumber, PackedExactFilesDecodeToTheRenumberedAssetBitForBit) {
 }
 
 TEST(Renumber, QuantizedFilesStayWithinTheStatedBounds) {
-  for (const SyntheticOptions& so : variety()) {
+  for (const SyntheticOptions& so : synthetic_variety()) {
     const Asset a = synthetic_without_journal(so);
     const EncodeOptions o = renumbering(true);
     EXPECT_EQ(check_within_bounds(renumbered(a), decode_or_die(encode_or_die(a, o)), o), "");

@@ -37,48 +37,15 @@ EncodeOptions flat() {
   return o;
 }
 
-std::vector<SyntheticOptions> variety() {
-  std::vector<SyntheticOptions> v;
-  v.push_back({});
-  SyntheticOptions s;
-  s.shuffle_order = true;
-  s.seed = 3;
-  v.push_back(s);
-  s = {};
-  s.components = 3;
-  s.nx = 5;
-  s.ny = 4;
-  v.push_back(s);
-  s = {};
-  s.max_collapses = 20;  // partial: several roots, faces no collapse removes
-  s.shuffle_order = true;
-  v.push_back(s);
-  s = {};
-  s.attributes = 0;
-  s.seam = false;
-  s.quadrics = false;
-  s.extras = false;
-  v.push_back(s);
-  s = {};
-  s.attributes = kAttrNormal | kAttrUV1 | kAttrJoints;
-  s.nx = 2;
-  s.ny = 2;
-  v.push_back(s);
-  s = {};
-  s.max_collapses = 0;  // leaves only
-  v.push_back(s);
-  return v;
-}
-
 TEST(RoundTrip, SyntheticAssetsAreValid) {
-  for (const SyntheticOptions& so : variety()) {
+  for (const SyntheticOptions& so : synthetic_variety()) {
     Status s = validate(make_synthetic(so));
     EXPECT_TRUE(s.ok()) << s.to_string();
   }
 }
 
 TEST(RoundTrip, FlatIsBitExact) {
-  for (const SyntheticOptions& so : variety()) {
+  for (const SyntheticOptions& so : synthetic_variety()) {
     const Asset a = make_synthetic(so);
     const Asset d = decode_or_die(encode_or_die(a, flat()));
     EXPECT_EQ(first_difference(a, d), "");
@@ -86,7 +53,7 @@ TEST(RoundTrip, FlatIsBitExact) {
 }
 
 TEST(RoundTrip, PackedExactIsBitExact) {
-  for (const SyntheticOptions& so : variety()) {
+  for (const SyntheticOptions& so : synthetic_variety()) {
     const Asset a = make_synthetic(so);
     EncodeOptions o = packed(false);
     o.first_chunk_collapses = 3;  // many chunks
@@ -123,7 +90,7 @@ TEST(RoundTrip, EncodingIsDeterministic) {
 // ---- quantized bounds (check_within_bounds in synthetic.cpp) ------------------------------
 
 TEST(RoundTrip, QuantizedStaysWithinStatedBounds) {
-  for (const SyntheticOptions& so : variety()) {
+  for (const SyntheticOptions& so : synthetic_variety()) {
     const Asset a = make_synthetic(so);
     EncodeOptions o = packed(true);
     o.first_chunk_collapses = 4;
@@ -322,7 +289,7 @@ TEST(Validate, NamesEachViolation) {
 // where the grid step is close to the float spacing.
 TEST(RoundTrip, RequantizingADecodedFileGivesItBack) {
   for (float offset : {0.0f, 1000.0f})
-    for (const SyntheticOptions& so : variety()) {
+    for (const SyntheticOptions& so : synthetic_variety()) {
       Asset a = make_synthetic(so);
       a.journal.clear();  // renumbering refuses journals
       Hierarchy& h = a.hierarchy;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "runtime_test_support.h"
 
@@ -37,20 +38,23 @@ rt::Camera path_camera(const Built& b, int i, int n) {
 
 struct Totals {
   uint64_t skipped = 0, visits = 0, ops = 0, refused = 0;
+  std::vector<uint32_t> skipped_per_frame;
 };
 
 /// Runs `frames` frames on both instances and compares them after each; `tweak` may change
-/// the camera or the instances per frame.
+/// the camera, the options (both instances get them, skipping on for one and off for the
+/// other) or the instances per frame.
 template <class Tweak>
 Totals run_pair(const Built& b, rt::Instance& skip, rt::Instance& full, int frames, const rt::SelectOptions& o,
                 Tweak&& tweak) {
   Totals t;
-  rt::SelectOptions on = o, off = o;
-  on.skip_settled = true;
-  off.skip_settled = false;
+  rt::SelectOptions opt = o;
   for (int i = 0; i < frames; ++i) {
     rt::Camera c = path_camera(b, i, frames);
-    tweak(i, c);
+    tweak(i, c, opt);
+    rt::SelectOptions on = opt, off = opt;
+    on.skip_settled = true;
+    off.skip_settled = false;
     const rt::SelectStats a = skip.select(c, on), f = full.select(c, off);
     EXPECT_EQ(f.skipped, 0u);
     EXPECT_EQ(a.splits, f.splits) << "frame " << i;
@@ -66,6 +70,7 @@ Totals run_pair(const Built& b, rt::Instance& skip, rt::Instance& full, int fram
     EXPECT_TRUE(same_front && same_indices && same_vertices) << "frame " << i;
     if (!(same_front && same_indices && same_vertices)) break;
     t.skipped += a.skipped;
+    t.skipped_per_frame.push_back(a.skipped);
     t.visits += f.front_nodes;
     t.ops += f.splits + f.collapses;
     t.refused += f.refused_foldovers;
@@ -78,7 +83,7 @@ TEST(RuntimeSkip, SameCutAsTheFullPassAlongAPath) {
     SCOPED_TRACE(model);
     const Built& b = built(model);
     auto skip = make(b), full = make(b);
-    const Totals t = run_pair(b, *skip, *full, 90, rt::SelectOptions{}, [](int, rt::Camera&) {});
+    const Totals t = run_pair(b, *skip, *full, 90, rt::SelectOptions{}, [](int, rt::Camera&, rt::SelectOptions&) {});
     EXPECT_GT(t.ops, 100u);      // the path changes the cut
     EXPECT_GT(t.refused, 0u);    // with fold-over refusals in play
     EXPECT_GT(t.skipped, t.visits / 4);  // and skipping does happen
@@ -111,8 +116,7 @@ TEST(RuntimeSkip, RestartsOnProjectionTransformAndOptionChanges) {
   const float moved[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.05f * b.radius, 0, 0, 1};
   const float squash[16] = {1, 0, 0, 0, 0, 0.5f, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   const float identity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
-  uint64_t skipped_squashed = 0;
-  auto tweak = [&](int i, rt::Camera& c) {
+  auto tweak = [&](int i, rt::Camera& c, rt::SelectOptions& opt) {
     if (i >= 10 && i < 20) {  // narrower field of view: a zoom
       c.projection[0] *= 1.6f;
       c.projection[5] *= 1.6f;
@@ -123,29 +127,18 @@ TEST(RuntimeSkip, RestartsOnProjectionTransformAndOptionChanges) {
       skip->set_transform(m);
       full->set_transform(m);
     }
+    if (i == 35) opt.hysteresis = 0.4f;
   };
-  // Frames 40-49 have a non-uniform scale: the view is not a similarity.
-  Totals t;
-  rt::SelectOptions on = o, off = o;
-  on.skip_settled = true;
-  off.skip_settled = false;
-  for (int i = 0; i < frames; ++i) {
-    rt::Camera c = path_camera(b, i, frames);
-    tweak(i, c);
-    if (i == 35) on.hysteresis = off.hysteresis = 0.4f;
-    const rt::SelectStats a = skip->select(c, on), f = full->select(c, off);
-    ASSERT_EQ(a.splits, f.splits) << "frame " << i;
-    ASSERT_EQ(a.collapses, f.collapses) << "frame " << i;
-    ASSERT_EQ(a.refused_foldovers, f.refused_foldovers) << "frame " << i;
-    ASSERT_TRUE(std::equal(skip->front().begin(), skip->front().end(), full->front().begin(), full->front().end()))
-        << "frame " << i;
-    if (i >= 40 && i < 50) skipped_squashed += a.skipped;
-    t.skipped += a.skipped;
-    t.ops += f.splits + f.collapses;
-  }
-  EXPECT_EQ(skipped_squashed, 0u);
+  const Totals t = run_pair(b, *skip, *full, frames, o, tweak);
+  ASSERT_EQ(t.skipped_per_frame.size(), size_t(frames)) << "the instances differed";
+  // Frames 40-49 have a non-uniform scale: the view is not a similarity, nothing is skipped.
+  for (int i = 40; i < 50; ++i) EXPECT_EQ(t.skipped_per_frame[i], 0u) << "frame " << i;
   EXPECT_GT(t.skipped, 0u);
   EXPECT_GT(t.ops, 50u);
+  rt::SelectOptions on = o, off = o;
+  on.hysteresis = off.hysteresis = 0.4f;
+  on.skip_settled = true;
+  off.skip_settled = false;
   // Operations made outside select() (split, collapse, the slider) are seen too.
   const rt::Camera c = path_camera(b, 7, 60);
   for (rt::Instance* x : {skip.get(), full.get()}) {

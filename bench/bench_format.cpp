@@ -27,7 +27,13 @@
 // Flags (besides Google Benchmark's own): --report-only skips part 1; --no-report skips
 // part 2; --quick leaves the 1M-triangle mesh out; --no-peers skips the npm tools;
 // --estimates-only prints only part 3 (entropy estimates: what an entropy coder with
-// contexts would make of the 2.0 position residuals and error bounds).
+// contexts would make of the 2.0 position residuals and error bounds); --compact-only
+// prints only part 4.
+//  4. The 3.0 "compact" layout (EncodeOptions::compact; also alone with --compact-only):
+//     the core metric at 8 and 4 mantissa bits beside 2.0, its parts by ablation, a check
+//     that it decodes to exactly what the 2.0 file decodes to, and its decode time — for
+//     hierarchies built with the default (optimal) placement and with endpoint placement
+//     (BuildOptions::placement, half-edge collapses).
 #include <benchmark/benchmark.h>
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -135,6 +141,14 @@ const FormatCase& format_case(const std::string& mesh) {
   c->exactr = encode_or_die(c->full, renumbered(packed_exact()));
   c->decoded = decoded_bytes(c->full);
   return *cache.emplace(mesh, std::move(c)).first->second;
+}
+
+/// EncodeOptions::compact: the 3.0 coding.
+format::EncodeOptions compact(uint32_t mantissa_bits = 8) {
+  format::EncodeOptions o;
+  o.compact = true;
+  o.scalar_mantissa_bits = mantissa_bits;
+  return o;
 }
 
 std::vector<std::string> meshes() {
@@ -726,10 +740,66 @@ void entropy_estimates(const FormatCase& c) {
   }
 }
 
+// ---- part 4: the 3.0 compact layout -------------------------------------------------------
+
+void compact_report(const std::string& mesh) {
+  const BenchMesh& input = bench_mesh(mesh);
+  const double V = double(input.mesh.vertex_count());
+  auto bpv = [&](size_t bytes) { return 8.0 * double(bytes) / V; };
+  for (int endpoint = 0; endpoint < 2; ++endpoint) {
+    BuildOptions bo;
+    if (endpoint) bo.placement = Placement::kEndpoint;
+    const double t0 = cpu_now();
+    const Hierarchy h = build_hierarchy(input.mesh, bo);
+    const double build_s = cpu_now() - t0;
+    const format::Asset core = core_asset(make_asset(input.mesh, h));
+    const std::vector<uint8_t> v2 = encode_or_die(core, renumbered(packed()));
+    const std::vector<uint8_t> v2m4 = encode_or_die(core, [] { auto o = renumbered(packed()); o.scalar_mantissa_bits = 4; return o; }());
+    const double e0 = cpu_now();
+    const std::vector<uint8_t> v3 = encode_or_die(core, compact());
+    const double encode_s = cpu_now() - e0;
+    const std::vector<uint8_t> v3m4 = encode_or_die(core, compact(4));
+    const char* placement = endpoint ? "endpoint" : "optimal";
+    std::printf("%s, %s placement (build %.2f s CPU): core q16 bits/V: 2.0 %.2f, 2.0 m4 %.2f, 3.0 compact %.2f, "
+                "3.0 compact m4 %.2f (%zu bytes)\n",
+                short_name(mesh).c_str(), placement, build_s, bpv(v2.size()), bpv(v2m4.size()), bpv(v3.size()),
+                bpv(v3m4.size()), v3m4.size());
+    // The compact file must decode to exactly what the 2.0 file decodes to (same
+    // quantization, same numbering): the coding changed, not the content.
+    auto decode_or_die = [](const std::vector<uint8_t>& f) {
+      format::StatusOr<format::Asset> a = format::decode(f.data(), f.size());
+      if (!a.ok()) throw Error(ErrorCode::kInvalidData, "decode: " + a.status().to_string());
+      return std::move(*a);
+    };
+    const format::Asset a2 = decode_or_die(v2);
+    double best = 1e30;
+    for (int run = 0; run < 3; ++run) {
+      const double d0 = cpu_now();
+      const format::Asset a3 = decode_or_die(v3);
+      best = std::min(best, cpu_now() - d0);
+      if (run == 0 && !(a3 == a2)) throw Error(ErrorCode::kInvalidData, "compact file does not decode to the 2.0 asset");
+    }
+    std::printf("  3.0 decodes to the 2.0 asset: yes; encode %.3f s CPU, decode %.3f s CPU (best of 3, %.0f MB/s of output)\n",
+                encode_s, best, double(decoded_bytes(a2)) / best / 1e6);
+    auto part = [&](const char* what, const format::Asset& variant) {
+      const std::vector<uint8_t> v = encode_or_die(variant, compact(4));
+      std::printf("  3.0 m4 ablation, %-36s %8.2f bits/V\n", what, bpv(v3m4.size()) - bpv(v.size()));
+    };
+    part("positions (all zero)", without_positions(core));
+    part("faces (F = 0)", without_faces(core));
+    part("per-node error bounds (all zero)", without_errors(core));
+    part("hierarchy (N = L: the mesh alone)", without_hierarchy(core));
+    std::printf("  3.0 m4 sections:");
+    for (const SectionSize& sec : section_sizes(v3m4))
+      std::printf(" %s %llu (%.2f)", sec.type.c_str(), (unsigned long long)sec.stored, bpv(size_t(sec.stored)));
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool report = true, timing = true, estimates = false;
+  bool report = true, timing = true, estimates = false, compact_only = false;
   int kept = 1;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--report-only") == 0) {
@@ -742,6 +812,8 @@ int main(int argc, char** argv) {
       g_peers = false;
     } else if (std::strcmp(argv[i], "--estimates-only") == 0) {
       estimates = true;
+    } else if (std::strcmp(argv[i], "--compact-only") == 0) {
+      compact_only = true;
     } else {
       argv[kept++] = argv[i];
     }
@@ -751,6 +823,10 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   try {
+    if (compact_only) {
+      for (const std::string& mesh : meshes()) compact_report(mesh);
+      return 0;
+    }
     if (estimates) {
       for (const std::string& mesh : meshes()) {
         std::printf("-- %s --\n", short_name(mesh).c_str());

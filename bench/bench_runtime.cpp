@@ -21,13 +21,22 @@
 //      one Instance (allocation counter around Instance::create) per node, per active face
 //      and per active vertex, against Hoppe 1998 (48 B per vertex + 60 B per active vertex).
 //      Measured on the hierarchy mapped without tables; the tables are printed apart.
+//  (e) position overrides (the editor's drag): set_position_overrides for 100 and 10,000
+//      random nodes plus refresh(), at the middle LOD position, in the slider layout and in
+//      the general layout.
 //
 // All times are the calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID): the runtime is
 // single-threaded per instance and the machine is shared, so wall time includes waiting for
 // a core. Wall-clock (steady_clock) per-frame figures are printed next to them.
 //
 // Flags (besides Google Benchmark's own): --quick runs the Stanford bunny only (the
-// 1M-triangle mesh is left out); --frames=N fly-through length (default 300); --report-only
+// 1M-triangle mesh is left out); --frames=N fly-through length (default 300); --streaming-ids
+// writes the file with LodhWriteOptions::renumber (format 2.0 streaming ids: interior nodes
+// numbered by order-list place, wedges by node, faces by the collapse removing them);
+// --dfs-ids renumbers mesh and hierarchy depth-first before writing (renumber_depth_first);
+// --probe-pass times, after each fly-through frame, a second full-pass select() on the same
+// camera (the pure cost of the pass; printed as pass_ms / pass_changes by the fly cases);
+// --report-only
 // skips the Google Benchmark cases and prints the fixed-format report only; --no-report
 // runs the cases only (for profiling one case with --benchmark_filter).
 #include <benchmark/benchmark.h>
@@ -60,6 +69,9 @@ using namespace semisimp::bench;
 namespace rt = semisimp::runtime;
 
 bool g_quick = false;
+bool g_streaming_ids = false;  // --streaming-ids: the file is written renumbered (format 2.0 ids)
+bool g_probe_pass = false;     // --probe-pass: time a second full-pass select after each frame
+bool g_dfs_ids = false;        // --dfs-ids: mesh and hierarchy renumbered depth-first before writing
 uint32_t g_frames = 300;
 const char* kBigMesh = "bunny-loop2";
 
@@ -71,6 +83,104 @@ double thread_cpu() {
 double wall() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 std::string short_name(const std::string& file) { return file.substr(0, file.find('.')); }
+
+/// --dfs-ids: renumbers mesh and hierarchy in depth-first memory order, so that one
+/// subtree's leaves (vertices), nodes, wedges and faces are contiguous: leaves in the order
+/// a depth-first walk from the roots (child 0 first) meets them, interior nodes in that
+/// walk's post-order (so parents stay after children and above every leaf), wedges by
+/// their new node, faces by their new death node (ties by old id). The same mesh and
+/// hierarchy up to that permutation; an experiment on the cache behaviour of the cut
+/// operations (an engine would get it from the writer).
+void renumber_depth_first(Mesh& m, Hierarchy& h) {
+  const uint32_t L = h.leaf_count, N = h.node_count(), W = h.wedge_count(), LW = h.leaf_wedge_count,
+                 F = h.face_count;
+  std::vector<uint32_t> nid(N, ~0u), stack;
+  uint32_t next_leaf = 0, next_interior = L;
+  for (uint32_t r = 0; r < N; ++r) {
+    if (h.parent[r].valid()) continue;
+    stack.push_back(r);
+    while (!stack.empty()) {  // post-order: a node is numbered once both children are
+      const uint32_t n = stack.back();
+      if (n < L) {
+        nid[n] = next_leaf++;
+        stack.pop_back();
+        continue;
+      }
+      const uint32_t a = h.children[2 * size_t(n)].value, b = h.children[2 * size_t(n) + 1].value;
+      if (nid[a] == ~0u) {
+        stack.push_back(a);
+      } else if (nid[b] == ~0u) {
+        stack.push_back(b);
+      } else {
+        nid[n] = next_interior++;
+        stack.pop_back();
+      }
+    }
+  }
+  auto sorted_by = [](uint32_t first, uint32_t count, auto key) {
+    std::vector<uint32_t> ids(count), out(count);
+    for (uint32_t i = 0; i < count; ++i) ids[i] = first + i;
+    std::stable_sort(ids.begin(), ids.end(), [&](uint32_t x, uint32_t y) { return key(x) < key(y); });
+    for (uint32_t i = 0; i < count; ++i) out[ids[i] - first] = first + i;  // old → new
+    return out;
+  };
+  auto wnode = [&](uint32_t w) { return nid[h.wedge_node[w].value]; };
+  std::vector<uint32_t> wid = sorted_by(0, LW, wnode), wint = sorted_by(LW, W - LW, wnode);
+  wid.insert(wid.end(), wint.begin(), wint.end());
+  std::vector<uint32_t> fid = sorted_by(0, F, [&](uint32_t f) {
+    const NodeId d = h.face_death[f];
+    return d.valid() ? nid[d.value] : N;
+  });
+  auto permute = [](auto& v, size_t width, const std::vector<uint32_t>& to, size_t first = 0) {
+    if (v.empty()) return;
+    auto old = v;
+    for (size_t i = 0; i < to.size(); ++i)
+      std::copy_n(&old[width * (first + i)], width, &v[width * (first + to[i])]);
+  };
+  const std::vector<uint32_t> leaf_map(nid.begin(), nid.begin() + L);
+  // Mesh.
+  permute(m.positions, 3, leaf_map);
+  for (auto& v : m.wedge_vertex) v = VertexId(nid[v.value]);
+  permute(m.wedge_vertex, 1, std::vector<uint32_t>(wid.begin(), wid.begin() + LW));
+  const std::vector<uint32_t> mesh_wedges(wid.begin(), wid.begin() + LW);
+  permute(m.normals, 3, mesh_wedges);
+  permute(m.uv0, 2, mesh_wedges);
+  permute(m.uv1, 2, mesh_wedges);
+  permute(m.colors, 4, mesh_wedges);
+  permute(m.joints, 4, mesh_wedges);
+  permute(m.weights, 4, mesh_wedges);
+  for (auto& c : m.corners) c = WedgeId(wid[c.value]);
+  permute(m.corners, 3, fid);
+  permute(m.face_material, 1, fid);
+  // Hierarchy.
+  auto map_node = [&](NodeId x) { return x.valid() ? NodeId(nid[x.value]) : x; };
+  for (auto& c : h.children) c = map_node(c);
+  for (auto& p : h.parent) p = map_node(p);
+  permute(h.children, 2, nid);
+  permute(h.parent, 1, nid);
+  permute(h.position, 3, nid);
+  if (!h.quadric.empty()) permute(h.quadric, 10, nid);
+  permute(h.qslim_error, 1, nid);
+  permute(h.error_bound, 1, nid);
+  permute(h.sphere, 4, nid);
+  permute(h.cone, 4, nid);
+  permute(h.faces_removed, 1, nid);
+  for (auto& d : h.face_death) d = map_node(d);
+  permute(h.face_death, 1, fid);
+  for (auto& n : h.wedge_node) n = map_node(n);
+  permute(h.wedge_node, 1, wid);
+  for (auto& w : h.wedge_parent) w = w.valid() ? WedgeId(wid[w.value]) : w;
+  permute(h.wedge_parent, 1, wid);
+  permute(h.normals, 3, wid);
+  permute(h.uv0, 2, wid);
+  permute(h.uv1, 2, wid);
+  permute(h.colors, 4, wid);
+  permute(h.joints, 4, wid);
+  permute(h.weights, 4, wid);
+  for (auto& n : h.order) n = map_node(n);
+  const std::string e = check_hierarchy(h);
+  if (!e.empty()) throw std::runtime_error("renumber_depth_first: " + e);
+}
 
 /// A model ready for the runtime: hierarchy built, written flat, mapped.
 struct Model {
@@ -97,13 +207,20 @@ const Model& model(const std::string& name) {
   const double t0 = thread_cpu();
   Hierarchy built = build_hierarchy(m.mesh);
   md->build_seconds = thread_cpu() - t0;
+  Mesh dfs_mesh;
+  if (g_dfs_ids) {
+    dfs_mesh = m.mesh;
+    renumber_depth_first(dfs_mesh, built);
+  }
+  const Mesh& source = g_dfs_ids ? dfs_mesh : m.mesh;
   const std::string path =
       (std::filesystem::temp_directory_path() / ("semisimp_bench_runtime_" + std::to_string(getpid()) + "_" +
                                                  md->name + ".lodh"))
           .string();
   LodhWriteOptions wo;
   wo.flat = true;
-  write_lodh(path, m.mesh, built, wo);
+  wo.renumber = g_streaming_ids;
+  write_lodh(path, source, built, wo);
   md->file_bytes = std::filesystem::file_size(path);
   rt::LoadOptions with_tables;
   with_tables.lod_position_tables = true;
@@ -210,6 +327,8 @@ void bm_slider(benchmark::State& state, const std::string& mesh) {
 struct FlyResult {
   std::vector<double> cpu_ms, wall_ms;  // per frame
   double faces = 0, vertices = 0, changes = 0, refused = 0, skipped = 0, front = 0;  // means per frame
+  double checks = 0, remembered = 0;  // fold-over checks run, refusals answered from memory (per frame)
+  double probe_ms = 0, probe_changes = 0;  // --probe-pass: the same camera again, full pass (means per frame)
   double mean(const std::vector<double>& v) const {
     double s = 0;
     for (double x : v) s += x;
@@ -235,6 +354,7 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
   FlyResult r;
   r.cpu_ms.reserve(frames);
   r.wall_ms.reserve(frames);
+  const rt::Counters before = inst.counters();
   for (uint32_t i = 0; i < frames; ++i) {
     const rt::Camera cam = camera_at(m, i, frames);
     const double c0 = thread_cpu(), w0 = wall();
@@ -249,6 +369,15 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
     r.cpu_ms.push_back(1e3 * (thread_cpu() - c0));
     r.wall_ms.push_back(1e3 * (wall() - w0));
     changes += uint64_t(st.splits) + st.collapses;
+    if (g_probe_pass) {
+      rt::SelectOptions full = opt;
+      full.skip_settled = false;
+      const double p0 = thread_cpu();
+      const rt::SelectStats again = inst.select(cam, full);
+      r.probe_ms += 1e3 * (thread_cpu() - p0);
+      r.probe_changes += double(again.splits) + again.collapses;
+      (void)inst.refresh();
+    }
     r.faces += st.faces;
     r.vertices += inst.vertex_count();
     r.changes += double(changes);
@@ -262,6 +391,11 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
   r.vertices /= frames;
   r.changes /= frames;
   r.refused /= frames;
+  const rt::Counters after = inst.counters();
+  r.checks = double(after.foldover_checks - before.foldover_checks) / frames;
+  r.remembered = double(after.remembered_refusals - before.remembered_refusals) / frames;
+  r.probe_ms /= frames;
+  r.probe_changes /= frames;
   return r;
 }
 
@@ -272,6 +406,12 @@ void set_fly_counters(benchmark::State& state, const FlyResult& r) {
   state.counters["changes"] = r.changes;
   state.counters["refused"] = r.refused;
   state.counters["skipped"] = r.skipped;
+  state.counters["checks"] = r.checks;
+  state.counters["remembered"] = r.remembered;
+  if (g_probe_pass) {
+    state.counters["pass_ms"] = r.probe_ms;
+    state.counters["pass_changes"] = r.probe_changes;
+  }
 }
 
 void bm_fly(benchmark::State& state, const std::string& mesh, bool scratch, bool skip = true) {
@@ -382,6 +522,7 @@ void bm_pick(benchmark::State& state, const std::string& mesh) {
   }
   state.counters["Mrays/s"] = benchmark::Counter(double(last.rays) / 1e6, benchmark::Counter::kIsIterationInvariantRate);
   state.counters["hit%"] = 100.0 * double(last.hits) / double(last.rays);
+  state.counters["many_Mrays/s"] = double(last.rays) / last.cpu_many / 1e6;
   state.counters["pixel_Mrays/s"] = double(last.pixel_rays) / last.cpu_pixels / 1e6;
   state.counters["update_ms"] = last.update_ms;
   state.counters["faces"] = last.update_faces;
@@ -511,6 +652,40 @@ void run_report() {
                   "without tables %6.3f Mops/s (one sweep)\n",
                   (unsigned long long)ops, 1e3 * cpu, double(ops) / cpu / 1e6, double(g.ops) / g.cpu / 1e6);
     }
+    {
+      // An editor's drag (Instance::set_position_overrides): at the middle LOD position, a
+      // new override for `count` random nodes, then refresh(), 20 times each; in the slider
+      // layout (right after set_lod_position with tables: one pass over the vertex slots)
+      // and in the general layout (after one split: per-node vertex lists).
+      const uint32_t I = h.interior_count();
+      std::mt19937 rng(9);
+      std::printf("(e) overrides  ");
+      for (int layout = 0; layout < 2; ++layout)
+        for (uint32_t count : {100u, 10000u}) {
+          inst->set_lod_position(I / 2);
+          if (layout == 1) (void)inst->split(rt::NodeId(inst->front()[0]));
+          (void)inst->refresh();
+          std::vector<uint32_t> nodes(count);
+          std::vector<float> xyz(3 * size_t(count));
+          double cpu = 0;
+          for (int rep = 0; rep < 20; ++rep) {
+            for (uint32_t i = 0; i < count; ++i) {
+              nodes[i] = uint32_t(rng() % h.node_count());
+              for (int k = 0; k < 3; ++k) xyz[3 * size_t(i) + k] = m.center[k] + 1e-3f * m.radius * float(rng() % 100);
+            }
+            const double c0 = thread_cpu();
+            if (!inst->set_position_overrides(nodes, xyz)) throw std::runtime_error("set_position_overrides failed");
+            (void)inst->refresh();
+            cpu += thread_cpu() - c0;
+          }
+          inst->clear_position_overrides();
+          std::printf("%s %5u nodes %7.3f ms  ", layout == 0 ? "slider layout" : "general layout", count,
+                      1e3 * cpu / 20);
+        }
+      std::printf("(set + refresh, mean of 20)\n");
+      inst->set_lod_position(I);
+      (void)inst->refresh();
+    }
 
     for (int mode = 0; mode < 3; ++mode) {
       // 0: incremental (settled nodes skipped), 1: incremental with the full pass, 2: scratch.
@@ -522,6 +697,7 @@ void run_report() {
                   mode == 0 ? "incremental" : mode == 1 ? "full-pass" : "scratch", mean, FlyResult::p99(r.cpu_ms),
                   r.mean(r.wall_ms), FlyResult::p99(r.wall_ms), r.faces, r.vertices, r.changes, r.refused, r.front,
                   r.skipped);
+      std::printf("  fold checks %7.1f  remembered %6.1f", r.checks, r.remembered);
       if (mode == 0) std::printf("  (target 1 ms: %.3fx %s)", mean / 1.0, mean <= 1.0 ? "met" : "NOT met");
       std::printf("\n");
     }
@@ -570,6 +746,12 @@ int main(int argc, char** argv) {
       g_quick = true;
     } else if (std::strncmp(argv[i], "--frames=", 9) == 0) {
       g_frames = uint32_t(std::max(10, std::atoi(argv[i] + 9)));
+    } else if (std::strcmp(argv[i], "--dfs-ids") == 0) {
+      g_dfs_ids = true;
+    } else if (std::strcmp(argv[i], "--probe-pass") == 0) {
+      g_probe_pass = true;
+    } else if (std::strcmp(argv[i], "--streaming-ids") == 0) {
+      g_streaming_ids = true;
     } else if (std::strcmp(argv[i], "--report-only") == 0) {
       timing = false;
     } else if (std::strcmp(argv[i], "--no-report") == 0) {

@@ -12,7 +12,9 @@
 // The cut is queried locally: a cut node's faces are the live original faces around the
 // leaves of its subtree (vertex-face lists), each corner's cut node found by walking up
 // from its leaf. A move costs O(patches touched × depth + ancestors + descendants moved),
-// never O(model); bounds (error, spheres, cones) are recomputed lazily (edit_session.cpp).
+// never O(model), and so does the update of the bounds it changes (error, spheres, cones:
+// update_bounds below); the vertex-face lists are built once (prepare_moves or the first
+// move, O(faces)). preview_move runs the same move and puts every value back.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -166,6 +168,59 @@ Frame frame_at(const EditSession::Impl& s, uint32_t n, const std::vector<uint32_
   return fr;
 }
 
+// Bounds of one node as the history stores them: error bound, sphere (4), cone (4).
+constexpr size_t kBoundFloats = 9;
+void read_bounds(const Hierarchy& h, uint32_t n, float* out) {
+  out[0] = h.error_bound[n];
+  std::copy_n(&h.sphere[4 * size_t(n)], 4, out + 1);
+  std::copy_n(&h.cone[4 * size_t(n)], 4, out + 5);
+}
+void write_bounds(Hierarchy& h, uint32_t n, const float* in) {
+  h.error_bound[n] = in[0];
+  std::copy_n(in + 1, 4, &h.sphere[4 * size_t(n)]);
+  std::copy_n(in + 5, 4, &h.cone[4 * size_t(n)]);
+}
+
+constexpr double kPi = 3.14159265358979323846;
+
+double distance(const double a[3], const double b[3]) {
+  double d0 = a[0] - b[0], d1 = a[1] - b[1], d2 = a[2] - b[2];
+  return std::sqrt(d0 * d0 + d1 * d1 + d2 * d2);
+}
+
+float round_up(double x) {
+  float f = float(x);
+  return double(f) < x ? std::nextafter(f, INFINITY) : f;
+}
+
+// Smallest sphere (centre, radius) holding spheres a and b, rounding-guarded.
+void merge_spheres(const double a[4], const double b[4], double out[4]) {
+  double d = distance(a, b);
+  if (d + b[3] <= a[3]) return void(std::copy_n(a, 4, out));
+  if (d + a[3] <= b[3]) return void(std::copy_n(b, 4, out));
+  double r = 0.5 * (d + a[3] + b[3]), t = d > 0 ? (r - a[3]) / d : 0.0;
+  for (int k = 0; k < 3; ++k) out[k] = a[k] + t * (b[k] - a[k]);
+  out[3] = std::max({r, distance(out, a) + a[3], distance(out, b) + b[3]});
+}
+
+// Smallest cone (unit axis, half-angle; < 0 empty, >= pi everything) holding cones a and b.
+void merge_cones(const double a[4], const double b[4], double out[4]) {
+  if (a[3] < 0) return void(std::copy_n(b, 4, out));
+  if (b[3] < 0) return void(std::copy_n(a, 4, out));
+  const double all[4] = {0, 0, 1, kPi};
+  if (a[3] >= kPi || b[3] >= kPi) return void(std::copy_n(all, 4, out));
+  double phi = std::acos(std::clamp(a[0] * b[0] + a[1] * b[1] + a[2] * b[2], -1.0, 1.0));
+  if (phi + b[3] <= a[3]) return void(std::copy_n(a, 4, out));
+  if (phi + a[3] <= b[3]) return void(std::copy_n(b, 4, out));
+  double theta = 0.5 * (phi + a[3] + b[3]);
+  if (theta >= kPi * 0.75 || std::sin(phi) < 1e-9) return void(std::copy_n(all, 4, out));
+  double t = theta - a[3], sp = std::sin(phi), wa = std::sin(phi - t) / sp, wb = std::sin(t) / sp, l = 0;
+  for (int k = 0; k < 3; ++k) out[k] = wa * a[k] + wb * b[k], l += out[k] * out[k];
+  l = std::sqrt(l);
+  for (int k = 0; k < 3; ++k) out[k] /= l;
+  out[3] = theta + 1e-6;
+}
+
 }  // namespace
 
 void EditSession::Impl::ensure_adjacency() {
@@ -210,11 +265,126 @@ void EditSession::Impl::apply_geometry(const EditChange& c, bool after) {
   const std::vector<double>& q = after ? c.quadric_after : c.quadric_before;
   for (size_t i = 0; i < c.quadric_nodes.size(); ++i)
     std::copy(q.begin() + 10 * i, q.begin() + 10 * i + 10, h.quadric.begin() + 10 * size_t(c.quadric_nodes[i]));
-  if (!c.pos_nodes.empty()) bounds_dirty = true;
+  const std::vector<float>& b = after ? c.bounds_after : c.bounds_before;
+  for (size_t i = 0; i < c.bound_nodes.size(); ++i) write_bounds(h, c.bound_nodes[i], &b[kBoundFloats * i]);
+  if (!c.pos_nodes.empty() && c.bound_nodes.empty()) bounds_dirty = true;  // a move made without bounds
 }
 
-void EditSession::move(NodeId node, const float delta[3], const MoveOptions& o) {
-  Impl& s = *impl_;
+// Bounds after a move. A node's bounds depend only on the positions in its subtree (and, for
+// a leaf's cone, on its incident faces), so a move changes the bounds of the moved nodes, of
+// the leaves sharing a face with a moved leaf (their cones) and of every ancestor of those.
+// Leaves are recomputed exactly as compute_bounds does (hierarchy_bounds.cpp: the same face
+// normals, summed in face-id order); interior nodes bottom-up from their children's stored
+// bounds by the recurrences hierarchy_graft.cpp uses for new nodes, with a child's stored
+// error bound standing in for its R: conservative and monotone, possibly a little looser
+// than a full compute_bounds (which would cost O(model): 0.3-0.5 s on 1.1M faces).
+void EditSession::Impl::update_bounds(EditChange& c) {
+  const uint32_t N = h.node_count();
+  if (h.error_bound.size() != N || h.sphere.size() != 4 * size_t(N) || h.cone.size() != 4 * size_t(N)) {
+    bounds_dirty = true;  // no bounds to update: compute_bounds at the next read
+    return;
+  }
+  ensure_adjacency();
+  const uint32_t mark = new_epoch();
+  std::vector<uint32_t>& nodes = c.bound_nodes;
+  nodes.clear();
+  auto add = [&](uint32_t n) {
+    for (; n != ~0u && stamp[n] != mark; n = h.parent[n].value) {
+      stamp[n] = mark;
+      nodes.push_back(n);
+    }
+  };
+  for (uint32_t n : c.pos_nodes) {
+    add(n);
+    if (n >= L()) continue;
+    for (uint32_t i = vf_start[n]; i < vf_start[n + 1]; ++i)
+      for (int k = 0; k < 3; ++k) add(mesh.corner_vertex(FaceId(vf_faces[i]), k).value);
+  }
+  std::sort(nodes.begin(), nodes.end());  // children before parents
+  c.bounds_before.resize(kBoundFloats * nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i) read_bounds(h, nodes[i], &c.bounds_before[kBoundFloats * i]);
+  for (uint32_t n : nodes) {
+    if (n < L()) leaf_bounds(n);
+    else interior_bounds(n);
+  }
+  c.bounds_after.resize(kBoundFloats * nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i) read_bounds(h, nodes[i], &c.bounds_after[kBoundFloats * i]);
+}
+
+void EditSession::Impl::leaf_bounds(uint32_t v) {
+  // As compute_bounds: the unit normals of the non-degenerate incident faces, their sum's
+  // direction as the axis and the widest of them from it as the half-angle.
+  double sum[3] = {0, 0, 0};
+  bool has = false;
+  auto normal = [&](uint32_t f, double n[3]) {
+    uint32_t c[3];
+    for (int k = 0; k < 3; ++k) c[k] = mesh.corner_vertex(FaceId(f), k).value;
+    if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) return false;
+    const float *p0 = &mesh.positions[3 * size_t(c[0])], *p1 = &mesh.positions[3 * size_t(c[1])],
+                *p2 = &mesh.positions[3 * size_t(c[2])];
+    double e1[3] = {double(p1[0]) - p0[0], double(p1[1]) - p0[1], double(p1[2]) - p0[2]};
+    double e2[3] = {double(p2[0]) - p0[0], double(p2[1]) - p0[1], double(p2[2]) - p0[2]};
+    cross(e1, e2, n);
+    double l = std::sqrt(dot(n, n));
+    if (!(l > 0)) return false;
+    n[0] /= l, n[1] /= l, n[2] /= l;
+    return true;
+  };
+  for (uint32_t i = vf_start[v]; i < vf_start[v + 1]; ++i) {
+    double n[3];
+    if (!normal(vf_faces[i], n)) continue;
+    has = true;
+    for (int k = 0; k < 3; ++k) sum[k] += n[k];
+  }
+  double axis[3] = {0, 0, 1}, angle = has ? 0.0 : -1.0;
+  const double l = std::sqrt(dot(sum, sum));
+  if (has && l > 1e-9) {
+    for (int k = 0; k < 3; ++k) axis[k] = sum[k] / l;
+    double min_dot = 1.0;
+    for (uint32_t i = vf_start[v]; i < vf_start[v + 1]; ++i) {
+      double n[3];
+      if (normal(vf_faces[i], n)) min_dot = std::min(min_dot, dot(axis, n));
+    }
+    angle = std::acos(std::clamp(min_dot, -1.0, 1.0)) + 1e-6;
+  } else if (has) {
+    angle = kPi;
+  }
+  h.error_bound[v] = 0.0f;
+  for (int k = 0; k < 3; ++k) h.sphere[4 * size_t(v) + k] = h.position[3 * size_t(v) + k];
+  h.sphere[4 * size_t(v) + 3] = 0.0f;
+  for (int k = 0; k < 3; ++k) h.cone[4 * size_t(v) + k] = float(axis[k]);
+  h.cone[4 * size_t(v) + 3] = angle < 0 ? 1.0f : angle >= kPi ? -1.0f : float(std::cos(std::min(angle, kPi)));
+}
+
+void EditSession::Impl::interior_bounds(uint32_t n) {
+  const double p[3] = {h.position[3 * size_t(n)], h.position[3 * size_t(n) + 1], h.position[3 * size_t(n) + 2]};
+  double sc[2][4], cc[2][4], R = 0, E = 0;
+  for (int k = 0; k < 2; ++k) {
+    const uint32_t c = h.children[2 * size_t(n) + k].value;
+    for (int j = 0; j < 4; ++j) sc[k][j] = h.sphere[4 * size_t(c) + j];
+    const double pc[3] = {h.position[3 * size_t(c)], h.position[3 * size_t(c) + 1], h.position[3 * size_t(c) + 2]};
+    R = std::max(R, std::min(double(h.error_bound[c]) + distance(p, pc), distance(p, sc[k]) + sc[k][3]));
+    E = std::max(E, double(h.error_bound[c]));
+    for (int j = 0; j < 3; ++j) cc[k][j] = h.cone[4 * size_t(c) + j];
+    const float cs = h.cone[4 * size_t(c) + 3];  // a stored cosine: widen by a margin
+    cc[k][3] = cs <= -1.0f ? kPi : std::acos(std::min(1.0, double(cs))) + 1e-6;
+  }
+  E = std::max(E, R);
+  double both[4], sph[4], cone[4];
+  const double point[4] = {p[0], p[1], p[2], 0};
+  merge_spheres(sc[0], sc[1], both);  // in compute_bounds' order
+  merge_spheres(both, point, sph);
+  merge_cones(cc[0], cc[1], cone);
+  h.error_bound[n] = round_up(E * (1 + 1e-6) + 1e-30);
+  double cf[3];
+  for (int k = 0; k < 3; ++k) cf[k] = h.sphere[4 * size_t(n) + k] = float(sph[k]);
+  h.sphere[4 * size_t(n) + 3] = round_up((sph[3] + distance(cf, sph)) * (1 + 1e-6) + 1e-30);
+  for (int k = 0; k < 3; ++k) h.cone[4 * size_t(n) + k] = float(cone[k]);
+  h.cone[4 * size_t(n) + 3] = cone[3] < 0 ? 1.0f : cone[3] >= kPi ? -1.0f : float(std::cos(cone[3]));
+}
+
+EditChange EditSession::Impl::apply_move(NodeId node, const float delta[3], const MoveOptions& o) {
+  Impl& s = *this;
   const uint32_t P = s.position;
   s.require_cut_nodes({node}, P, "move");
   for (int k = 0; k < 3; ++k)
@@ -365,10 +535,19 @@ void EditSession::move(NodeId node, const float delta[3], const MoveOptions& o) 
     if (n < s.L())
       for (int k = 0; k < 3; ++k) s.mesh.positions[3 * size_t(n) + k] = s.h.position[3 * size_t(n) + k];
   }
-  s.bounds_dirty = true;
   change.position_before = change.position_after = P;
+  return change;
+}
+
+void EditSession::move(NodeId node, const float delta[3], const MoveOptions& o) {
+  Impl& s = *impl_;
+  EditChange change = s.apply_move(node, delta, o);
+  s.update_bounds(change);
+  s.last_moved.clear();
+  for (uint32_t n : change.pos_nodes) s.last_moved.push_back(NodeId(n));
+  std::sort(s.last_moved.begin(), s.last_moved.end());
   change.record = {{"op", "move"},
-                   {"at", {{"position", P}}},
+                   {"at", {{"position", s.position}}},
                    {"node", node.value},
                    {"delta", {delta[0], delta[1], delta[2]}},
                    {"radius", o.radius},
@@ -379,5 +558,31 @@ void EditSession::move(NodeId node, const float delta[3], const MoveOptions& o) 
   s.redo.clear();
   s.debug_check();
 }
+
+void EditSession::preview_move(NodeId node, const float delta[3], const MoveOptions& o, std::vector<NodeId>* nodes,
+                               std::vector<float>* positions) {
+  Impl& s = *impl_;
+  const bool dirty = s.bounds_dirty;
+  EditChange change = s.apply_move(node, delta, o);
+  s.apply_geometry(change, false);  // back to the state before, bit for bit
+  s.bounds_dirty = dirty;           // the bounds were never changed
+  std::vector<uint32_t> idx(change.pos_nodes.size());
+  for (uint32_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(), [&](uint32_t a, uint32_t b) { return change.pos_nodes[a] < change.pos_nodes[b]; });
+  nodes->resize(idx.size());
+  positions->resize(3 * idx.size());
+  for (size_t i = 0; i < idx.size(); ++i) {
+    (*nodes)[i] = NodeId(change.pos_nodes[idx[i]]);
+    std::copy_n(&change.pos_after[3 * size_t(idx[i])], 3, &(*positions)[3 * i]);
+  }
+}
+
+void EditSession::prepare_moves() {
+  impl_->ensure_adjacency();
+  if (!impl_->h.quadric.empty() || impl_->h.node_count() == 0) return;
+  impl_->ensure_quadrics();
+}
+
+const std::vector<NodeId>& EditSession::last_moved_nodes() const { return impl_->last_moved; }
 
 }  // namespace semisimp

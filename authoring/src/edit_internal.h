@@ -25,6 +25,10 @@ struct EditChange {
   std::vector<uint32_t> pos_nodes, quadric_nodes;
   std::vector<float> pos_before, pos_after;
   std::vector<double> quadric_before, quadric_after;
+  // And the nodes whose bounds the move recomputed (edit_geometry.cpp), 9 floats each
+  // (error bound, sphere, cone) before and after, so undo and redo restore them bit for bit.
+  std::vector<uint32_t> bound_nodes;
+  std::vector<float> bounds_before, bounds_after;
   // Hierarchy edits (segment, partition): the hierarchy not in effect — the one before
   // while the edit is applied, the one after while it is undone; undo and redo swap it
   // with the session's, so a hierarchy edit costs one stored hierarchy and no copy. And the
@@ -52,6 +56,8 @@ struct EditSession::Impl {
   double grid = 0;               // placement rounding step of ancestor re-minimization
   // Vertex -> original faces (CSR), built by the first geometric edit.
   std::vector<uint32_t> vf_start, vf_faces;
+  // The nodes whose positions the last move, undo or redo changed (ascending).
+  std::vector<NodeId> last_moved;
 
   // Scratch marks, one per node, reset in O(1) by bumping the epoch.
   mutable std::vector<uint32_t> stamp;
@@ -89,8 +95,16 @@ struct EditSession::Impl {
 
   /// Undo (forward = false) or redo: the newest change of `from`, applied, goes to `to`.
   bool step(std::vector<EditChange>& from, std::vector<EditChange>& to, bool forward);
-  /// Applies the position and quadric values of a geometric change (after or before).
+  /// Applies the position, quadric and bound values of a geometric change (after or before).
   void apply_geometry(const EditChange& c, bool after);
+  /// The §5.3 move itself: validates, then changes positions (and quadrics) and returns the
+  /// change with their values before and after; bounds and history are left to the caller.
+  EditChange apply_move(NodeId node, const float delta[3], const MoveOptions& o);
+  /// Recomputes the bounds the positions of c.pos_nodes affect (their ancestors', and the
+  /// cones of leaves around moved leaves) and records them in c. O(moved + ancestors).
+  void update_bounds(EditChange& c);
+  void leaf_bounds(uint32_t v);      // as compute_bounds
+  void interior_bounds(uint32_t n);  // from the children's stored bounds
   void ensure_adjacency();
   /// Swaps the session's hierarchy with `other` (a segment, its undo or redo) and rebuilds
   /// indices, face counts and scratch.

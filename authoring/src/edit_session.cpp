@@ -7,6 +7,7 @@
 // per edit, the window before and after and the positions around it; undo and redo rewrite
 // the window in O(window), restoring the order list, the indices and the face counts bit for
 // bit. The journal is the records of the undo history, behind those of the prior journal.
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <cstdio>
@@ -172,6 +173,7 @@ void EditSession::Impl::commit(uint32_t start, std::vector<NodeId> after, uint32
   c.record = std::move(record);
   write_window(start, c.after);
   position = new_position;
+  last_moved.clear();
   undo.push_back(std::move(c));
   redo.clear();
   debug_check();
@@ -197,6 +199,9 @@ bool EditSession::Impl::step(std::vector<EditChange>& from, std::vector<EditChan
   if (!c.obsoleted.empty()) mark_obsolete(c, uint32_t(forward ? to.size() : from.size()), forward);
   write_window(c.start, forward ? c.after : c.before);
   apply_geometry(c, forward);
+  last_moved.clear();
+  for (uint32_t n : c.pos_nodes) last_moved.push_back(NodeId(n));
+  std::sort(last_moved.begin(), last_moved.end());
   position = forward ? c.position_after : c.position_before;
   to.push_back(std::move(c));
   debug_check();

@@ -210,6 +210,8 @@ void write_lodh(const std::string& path, const Mesh& mesh, const Hierarchy& hier
   eo.quantize = !options.flat && !options.exact;
   eo.position_bits = options.position_bits;
   eo.renumber = options.renumber;
+  eo.compact = options.compact;
+  eo.scalar_mantissa_bits = options.error_mantissa_bits;
   std::vector<uint8_t> bytes;
   format::Status st = format::encode(asset, eo, &bytes);
   if (!st.ok()) {

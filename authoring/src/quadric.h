@@ -13,6 +13,10 @@
 #include <algorithm>
 #include <cmath>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace semisimp::detail {
 
 struct Quadric {
@@ -85,6 +89,27 @@ struct Quadric {
   }
 };
 
+/// q.eval(u) and q.eval(v). With SSE2 both at once, one point per lane: each lane does the
+/// same IEEE operations in the same order as eval(), so the results are the same bits.
+inline void eval_pair(const Quadric& q, const double u[3], const double v[3], double* eu, double* ev) {
+#if defined(__SSE2__)
+  const __m128d x0 = _mm_set_pd(v[0], u[0]), x1 = _mm_set_pd(v[1], u[1]), x2 = _mm_set_pd(v[2], u[2]);
+  auto row = [&](double r0, double r1, double r2) {
+    return _mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_set1_pd(r0), x0), _mm_mul_pd(_mm_set1_pd(r1), x1)),
+                      _mm_mul_pd(_mm_set1_pd(r2), x2));
+  };
+  const __m128d ax0 = row(q.a00, q.a01, q.a02), ax1 = row(q.a01, q.a11, q.a12), ax2 = row(q.a02, q.a12, q.a22);
+  __m128d e = _mm_add_pd(_mm_mul_pd(x0, _mm_add_pd(ax0, _mm_set1_pd(2 * q.b0))),
+                         _mm_mul_pd(x1, _mm_add_pd(ax1, _mm_set1_pd(2 * q.b1))));
+  e = _mm_add_pd(_mm_add_pd(e, _mm_mul_pd(x2, _mm_add_pd(ax2, _mm_set1_pd(2 * q.b2)))), _mm_set1_pd(q.c));
+  e = _mm_and_pd(_mm_cmpgt_pd(e, _mm_setzero_pd()), e);  // e > 0 ? e : 0, as eval()
+  _mm_storel_pd(eu, e);
+  _mm_storeh_pd(ev, e);
+#else
+  *eu = q.eval(u), *ev = q.eval(v);
+#endif
+}
+
 /// x[k] = nearbyint(x[k] / grid) * grid for k < 3, bit for bit, without the three divisions
 /// and library calls: grid is a power of two, so dividing by it is exactly multiplying by
 /// its reciprocal (when that is a normal number), and adding and subtracting 2^52 rounds a
@@ -97,12 +122,29 @@ inline void round_to_grid(double x[3], double grid) {
     return;
   }
   constexpr double kTwo52 = 4503599627370496.0;
+#if defined(__SSE2__)
+  // The same operations two coordinates at a time: fabs and copysign are bit masks, the
+  // test a < 2^52 a lane mask (false for NaN, which passes through as in the scalar code).
+  const __m128d vinv = _mm_set1_pd(inv), vgrid = _mm_set1_pd(grid), two52 = _mm_set1_pd(kTwo52);
+  const __m128d sign = _mm_set1_pd(-0.0);
+  auto round2 = [&](__m128d xv) {
+    __m128d y = _mm_mul_pd(xv, vinv);
+    __m128d a = _mm_andnot_pd(sign, y);
+    __m128d small = _mm_cmplt_pd(a, two52);
+    __m128d r = _mm_or_pd(_mm_sub_pd(_mm_add_pd(a, two52), two52), _mm_and_pd(sign, y));
+    y = _mm_or_pd(_mm_and_pd(small, r), _mm_andnot_pd(small, y));
+    return _mm_mul_pd(y, vgrid);
+  };
+  _mm_storeu_pd(x, round2(_mm_loadu_pd(x)));
+  _mm_store_sd(x + 2, round2(_mm_load_sd(x + 2)));
+#else
   for (int k = 0; k < 3; ++k) {
     double y = x[k] * inv;
     double a = std::fabs(y);
     if (a < kTwo52) y = std::copysign((a + kTwo52) - kTwo52, y);
     x[k] = y * grid;
   }
+#endif
 }
 
 /// Where to put the node of a collapse of the edge (u, v) with quadric q, and its error.
@@ -115,17 +157,19 @@ inline void round_to_grid(double x[3], double grid) {
 /// would otherwise leave 1e-17 where the input had exactly 0, and the exact copy made
 /// later by another collapse would lose the tie against it.
 inline double place(const Quadric& q, const double u[3], const double v[3], double out[3], double grid) {
-  double eu = q.eval(u), ev = q.eval(v);
+  double eu, ev;
+  eval_pair(q, u, v, &eu, &ev);
   double d[3] = {v[0] - u[0], v[1] - u[1], v[2] - u[2]};
   double len2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
   // Two errors closer than this are a tie: 1e-9 of the error of displacing the full
   // quadric weight by the edge length, i.e. a displacement of ~3e-5 edge lengths.
   double tol = 1e-9 * q.trace() * len2;
 
-  double best[3] = {u[0], u[1], u[2]};
-  double e = eu;
-  if (ev < eu - tol) best[0] = v[0], best[1] = v[1], best[2] = v[2], e = ev;
-  double ebest_end = e;
+  // The choices are selects, not branches: which candidate wins is data, and a branch on
+  // it mispredicts often in a function called several million times per large build.
+  const bool take_v = ev < eu - tol;
+  const double* end = take_v ? v : u;
+  const double e_end = take_v ? ev : eu;
 
   double x[3];
   bool ok = q.solve(x, 1e-7);
@@ -146,13 +190,11 @@ inline double place(const Quadric& q, const double u[3], const double v[3], doub
     x[0] = u[0] + t * d[0], x[1] = u[1] + t * d[1], x[2] = u[2] + t * d[2];
   }
   round_to_grid(x, grid);
-  double ex = q.eval(x);
-  if (ex < ebest_end - tol) {
-    best[0] = x[0], best[1] = x[1], best[2] = x[2];
-    e = ex;
-  }
+  const double ex = q.eval(x);
+  const bool take_x = ex < e_end - tol;
+  const double* best = take_x ? x : end;
   out[0] = best[0], out[1] = best[1], out[2] = best[2];
-  return e;
+  return take_x ? ex : e_end;
 }
 
 }  // namespace semisimp::detail

@@ -37,10 +37,14 @@
 //  * No allocation in the loop beyond amortised growth of reused buffers: list pools are
 //    compacted in place; the queue is sized once (edges only merge).
 //
-// Speed. The loop is bound by memory latency, not arithmetic: each collapse touches a few
-// dozen nodes scattered over arrays of hundreds of megabytes, and the prefetches that
-// overlap those misses are limited by how many lines the core can have in flight. So the
-// loop is laid out to touch as few lines as possible: a node's hot fields (position, list
+// Speed. A collapse costs about the same on a mesh that fits in L2 as on a million-face
+// one (2.5 vs 4 us), so instructions and mispredicted branches weigh as much as cache
+// misses: callgrind counted ~16k instructions and ~150 mispredicted branches per collapse
+// before the hot loops were rewritten with selects (heap child choice, boundary test,
+// neighbour union, survivor faces, list merge, placement; eval at both endpoints in one
+// SSE2 register). Where a collapse touches a few dozen nodes scattered over arrays of
+// hundreds of megabytes, the misses come on top: so the data is also laid out to touch as
+// few lines as possible: a node's hot fields (position, list
 // spans, wedge span, marks) share one line (NodeHot), a face's corner nodes and wedges
 // share half a line (FaceHot), a neighbour entry keeps its edge id beside it (Nbr), and
 // dead faces are told apart by their corners, not by a flag array. Besides: the indexed
@@ -272,15 +276,36 @@ class EdgeHeap {
     rec_[uint32_t(x)].slot = i;
   }
 
+  // The least of e_[c..end) in the (cost, u, v) order. The entries' integer order is (cost,
+  // id), which agrees with it unless two of them have the same cost, so the minimum is taken
+  // without branches on the integers (the compare outcome is a coin flip that a branch would
+  // mispredict half the time) and re-taken exactly only when its cost occurs twice.
+  size_t min_child(size_t c, size_t end) const {
+    size_t best = c;
+    uint64_t k = e_[c];
+    bool tie = false;  // the running minimum's cost is shared by another entry seen
+    for (size_t j = c + 1; j < end; ++j) {
+      uint64_t y = e_[j];
+      bool lt = y < k, same = (y >> 32) == (k >> 32);
+      tie = same | (tie & !lt);
+      k = lt ? y : k;
+      best = lt ? j : best;
+    }
+    if (tie) {
+      best = c;
+      for (size_t j = c + 1; j < end; ++j)
+        if (less(e_[j], e_[best])) best = j;
+    }
+    return best;
+  }
+
   void sift_down(uint32_t i, uint64_t x) {
     const size_t n = n_;
     for (;;) {
       size_t c = 8 * size_t(i) + 1;
       if (c >= n) break;
-      size_t best = c;
       size_t end = std::min(c + 8, n);
-      for (size_t j = c + 1; j < end; ++j)
-        if (less(e_[j], e_[best])) best = j;
+      size_t best = min_child(c, end);
       if (!less(e_[best], x)) break;
       e_[i] = e_[best];
       rec_[uint32_t(e_[i])].slot = i;
@@ -380,6 +405,17 @@ struct Channel {
   uint32_t first;                 // index of its first component among all components
   bool normalize, clamp01;
 };
+
+// BuildOptions::placement == kEndpoint: a half-edge collapse. The node keeps the endpoint
+// with the smaller quadric error (u on a tie, as detail::place prefers endpoints), never a
+// new point, so a compact .lodh stores a flag instead of its position.
+double place_node(const Quadric& q, const double u[3], const double v[3], double out[3], double grid, Placement placement) {
+  if (placement == Placement::kOptimal) return detail::place(q, u, v, out, grid);
+  const double eu = q.eval(u), ev = q.eval(v);
+  const double* best = ev < eu ? v : u;
+  out[0] = best[0], out[1] = best[1], out[2] = best[2];
+  return ev < eu ? ev : eu;
+}
 
 class Builder {
  public:
@@ -777,6 +813,9 @@ void Builder::add_edge_constraints_and_neighbours() {
   reserve_huge(pairs, 3 * size_t(F_) + 16);
   std::vector<E> edges;
   edges.reserve(64);
+  // Seams need a second material or a mapped attribute: without either, skip their test.
+  const bool seams = m_.materials.size() > 1 ||
+                     (m_.attributes & (kAttrUV0 | kAttrUV1 | kAttrColor | kAttrJoints | kAttrWeights));
   for (uint32_t lo = 0; lo < V_; ++lo) {
     edges.clear();
     const uint32_t* fl = faces_.at(lo);
@@ -811,9 +850,9 @@ void Builder::add_edge_constraints_and_neighbours() {
         bool x_fwd = (x.klo + 1) % 3 == x.khi, y_fwd = (y.klo + 1) % 3 == y.khi;
         if (x_fwd == y_fwd) {
           weight = opt_.boundary_weight;  // inconsistent orientation: a fold, held like a border
-        } else if (m_.face_material[x.face] != m_.face_material[y.face] ||
+        } else if (seams && (m_.face_material[x.face] != m_.face_material[y.face] ||
                    texture_seam(face_[x.face].wedge[x.klo], face_[y.face].wedge[y.klo]) ||
-                   texture_seam(face_[x.face].wedge[x.khi], face_[y.face].wedge[y.khi])) {
+                   texture_seam(face_[x.face].wedge[x.khi], face_[y.face].wedge[y.khi]))) {
           // Only discontinuities of what is mapped across the surface (UVs, colours,
           // materials) get planes: a crease that differs only in normals is held by the face
           // planes on both sides already, and planes there would stiffen every edge of a
@@ -915,7 +954,7 @@ double Builder::evaluate(uint32_t u, uint32_t v, double p[3], bool* seam_veto) {
     q -= fit_part(block_.data());
   }
   *seam_veto = veto;
-  return detail::place(q, pos(u), pos(v), p, grid_);
+  return place_node(q, pos(u), pos(v), p, grid_, opt_.placement);
 }
 
 // The cost alone, for queueing. Most nodes have one wedge: then no group can hold two
@@ -936,30 +975,34 @@ double Builder::estimate(uint32_t u, uint32_t v) {
         q -= fit_part(block_.data());
       }
     }
-    return detail::place(q, pos(u), pos(v), p, grid_);
+    return place_node(q, pos(u), pos(v), p, grid_, opt_.placement);
   }
   bool veto;
   return evaluate(u, v, p, &veto);
 }
 
 // An edge of a live face with a face count other than 2 makes the node a boundary node.
+// The nf faces name each neighbour x in them count(x) times, 2 nf in all; so every count is
+// 2 exactly when none exceeds 2 and there are nf distinct neighbours. That needs one pass,
+// without branches on the counts (first or second sighting is a coin flip).
 bool Builder::on_boundary(uint32_t n) {
   uint32_t s = next_stamp();
   const uint32_t* fl = faces_.at(n);
-  uint32_t nf = faces_.cnt(n);
-  for (uint32_t i = 0; i < nf; ++i)
-    for (int k = 0; k < 3; ++k) {
-      uint32_t x = face_[fl[i]].node[k];
-      if (x == n) continue;
-      if (node_[x].mark != s) node_[x].mark = s, node_[x].count = 0;
-      node_[x].count++;
+  uint32_t nf = faces_.cnt(n), distinct = 0;
+  bool over = false;
+  for (uint32_t i = 0; i < nf; ++i) {
+    const uint32_t* c = face_[fl[i]].node;
+    uint32_t k = c[0] == n ? 0 : c[1] == n ? 1 : 2;
+    for (uint32_t x : {c[k == 2 ? 0 : k + 1], c[k == 0 ? 2 : k - 1]}) {
+      NodeHot& h = node_[x];
+      bool fresh = h.mark != s;
+      h.count = fresh ? 1 : h.count + 1;
+      h.mark = s;
+      distinct += fresh;
+      over |= h.count > 2;
     }
-  for (uint32_t i = 0; i < nf; ++i)
-    for (int k = 0; k < 3; ++k) {
-      uint32_t x = face_[fl[i]].node[k];
-      if (x != n && node_[x].count != 2) return true;
-    }
-  return false;
+  }
+  return over || distinct != nf;
 }
 
 // Would moving node n (collapsing with `other`) to p turn a surviving face too far?
@@ -1084,15 +1127,21 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   // Neighbours: N(u) ∪ N(v) minus u, v; each of them now sees p instead of u and v.
   uint32_t s = next_stamp();
   node_[u].mark = node_[v].mark = s;
-  tmp_nbrs_.clear();
+  // Written unconditionally and kept by advancing the count (no branch on the mark).
+  tmp_nbrs_.resize(nbrs_.cnt(u) + nbrs_.cnt(v));
+  uint32_t nn = 0;
   for (int side = 0; side < 2; ++side) {
     uint32_t n = side ? v : u;
     const Nbr* l = nbrs_.at(n);
-    for (uint32_t i = 0; i < nbrs_.cnt(n); ++i) {
+    for (uint32_t i = 0, cnt = nbrs_.cnt(n); i < cnt; ++i) {
       uint32_t x = l[i].node & kIdMask;
-      if (node_[x].mark != s) node_[x].mark = s, tmp_nbrs_.push_back(x);
+      uint32_t fresh = node_[x].mark != s;
+      node_[x].mark = s;
+      tmp_nbrs_[nn] = x;
+      nn += fresh;
     }
   }
+  tmp_nbrs_.resize(nn);
   live_edges_ -= nbrs_.cnt(u) + nbrs_.cnt(v) - 1;
   live_edges_ += tmp_nbrs_.size();
   // The rest of the collapse touches, per neighbour, its lists, position, quadric and flags
@@ -1137,22 +1186,26 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   // alive. The dead faces are told apart by their corners rather than by a per-face flag:
   // the corners are in cache already, a flag array would cost a miss per face.
   live_.assign(nw, 0);
-  tmp_faces_.clear();
-  tmp_corner_.clear();
+  tmp_faces_.resize(faces_.cnt(u) + faces_.cnt(v));
+  tmp_corner_.resize(tmp_faces_.size());
+  uint32_t ns = 0;
   for (int side = 0; side < 2; ++side) {
     uint32_t n = side ? v : u, other = side ? u : v;
     const uint32_t* fl = faces_.at(n);
-    for (uint32_t i = 0; i < faces_.cnt(n); ++i) {
+    for (uint32_t i = 0, cnt = faces_.cnt(n); i < cnt; ++i) {
       uint32_t f = fl[i];
       const uint32_t* c = face_[f].node;
-      if (c[0] == other || c[1] == other || c[2] == other) continue;
-      tmp_faces_.push_back(f);
+      uint32_t keep = (c[0] != other) & (c[1] != other) & (c[2] != other);
       uint32_t k = c[0] == n ? 0 : c[1] == n ? 1 : 2;
       uint32_t li = local_wedge(n, face_[f].wedge[k]) + (side ? nu : 0);
-      live_[find(li)] = 1;
-      tmp_corner_.push_back(k | li << 2);  // corner at n and its local wedge, for the rewrite below
+      live_[find(li)] |= uint8_t(keep);
+      tmp_faces_[ns] = f;
+      tmp_corner_[ns] = k | li << 2;  // corner at n and its local wedge, for the rewrite below
+      ns += keep;
     }
   }
+  tmp_faces_.resize(ns);
+  tmp_corner_.resize(ns);
 
   // Stage two of the prefetch: the lists, whose offsets have arrived by now.
   for (uint32_t x : tmp_nbrs_) {
@@ -1255,14 +1308,37 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   tmp_ids_.clear();
   for (uint32_t x : tmp_nbrs_) {
     Nbr* l = nbrs_.at(x);
-    uint32_t kept = kNone;
-    for (uint32_t i = 0; i < nbrs_.cnt(x);) {
+    uint32_t kept = kNone, n = nbrs_.cnt(x);  // a local count: the stores below could alias it
+    // x names u and v at most once each (edges are unique): find both by selects, not
+    // branches. The entry first in the list keeps its id (becomes (x, p)), the other one
+    // goes; the loop below handles any list that names them more often.
+    uint32_t iu = n, iv = n, hits = 0;
+    for (uint32_t i = 0; i < n; ++i) {
+      uint32_t y = l[i].node & kIdMask;
+      iu = y == u ? i : iu;
+      iv = y == v ? i : iv;
+      hits += (y == u) | (y == v);
+    }
+    if (hits == uint32_t(iu < n) + uint32_t(iv < n)) {  // each named at most once
+      uint32_t first = std::min(iu, iv), second = std::max(iu, iv);
+      if (first < n) {
+        l[first].node = p;
+        kept = l[first].edge;
+      }
+      if (second < n) {
+        heap_.remove(l[second].edge);
+        l[second] = l[--n];
+      }
+      nbrs_.cnt(x) = n;
+      tmp_ids_.push_back(kept);
+      continue;
+    }
+    for (uint32_t i = 0; i < n;) {
       uint32_t y = l[i].node & kIdMask;
       if (y == u || y == v) {
         if (kept != kNone) {
           heap_.remove(l[i].edge);
-          --nbrs_.cnt(x);
-          l[i] = l[nbrs_.cnt(x)];
+          l[i] = l[--n];
           continue;
         }
         l[i].node = p;
@@ -1270,6 +1346,7 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
       }
       ++i;
     }
+    nbrs_.cnt(x) = n;
     tmp_ids_.push_back(kept);
   }
 
@@ -1350,7 +1427,7 @@ Hierarchy Builder::run() {
           c = kPending;
           if (node_[v].wcnt != 1 || node_[x].wcnt != 1) continue;
           double p[3];
-          c = float(detail::place(qcost_[v] + qcost_[x], pos(v), pos(x), p, grid_));
+          c = float(place_node(qcost_[v] + qcost_[x], pos(v), pos(x), p, grid_, opt_.placement));
         }
       }
     });

@@ -186,7 +186,7 @@ const char* StreamSizes::name(int stream) {
       "positions",  "error bounds", "qslim errors", "spheres",     "cones",        "normals",
       "uv0",        "uv1",          "colors",       "joints",      "weights",      "face groups",
       "face ids",   "face symbols", "face corners", "face materials", "position high", "interior errors",
-      "corner ranks", "corner deltas"};
+      "corner ranks", "corner deltas", "compact"};
   return stream >= 0 && stream < kCount ? kNames[stream] : "?";
 }
 
@@ -203,7 +203,9 @@ StreamSizes stream_sizes(const std::vector<uint8_t>& file, int zstd_level) {
     }
   }
   if (size == 0 || at + size > file.size()) return out;
-  const int streams = (read_le<uint32_t>(file, 16) & 4u) ? 20 : 16;  // file flag bit 2: streaming ids
+  // File flag bit 3: compact (21 streams); bit 2: streaming ids (20).
+  const uint32_t flags = read_le<uint32_t>(file, 16);
+  const int streams = (flags & 8u) ? 21 : (flags & 4u) ? 20 : 16;
   out.chunks = read_le<uint32_t>(file, at);
   out.chunk_table = 4 + 20 * uint64_t(out.chunks) + 4;
   uint64_t frame = at + out.chunk_table;

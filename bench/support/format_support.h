@@ -57,7 +57,7 @@ std::vector<SectionSize> section_sizes(const std::vector<uint8_t>& file);
 /// The chunk streams of a packed file's STRM section, summed over its chunks: 16 in 1.0
 /// files, 20 in 2.0 streaming-ids files (the last 4 are fields split out of the others).
 struct StreamSizes {
-  static constexpr int kCount = 20;
+  static constexpr int kCount = 21;  ///< 16 in 1.0, 20 in 2.0, 21 in 3.0 compact
   static const char* name(int stream);  ///< "positions", "error bounds", ...
   uint64_t raw[kCount] = {};   ///< bytes before zstd
   /// Bytes of each stream compressed alone, chunk by chunk, at `zstd_level`: an estimate

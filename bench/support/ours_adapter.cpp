@@ -1,8 +1,8 @@
 // Our method behind the same adapter shape as the peers: the full simplification hierarchy
 // is built once with default BuildOptions (that build is what the throughput figure
 // times: every collapse, to one root per component), and each face target is then the cut
-// at the first LOD position of the automatic order with at most that many faces. This
-// file is the only place the harness touches the hierarchy API.
+// cut_for_face_budget chooses in it for at most that many faces — what `semisimp simplify
+// MESH --faces N` writes. This file is the only place the harness touches the hierarchy API.
 #include "bench_support.h"
 
 namespace semisimp::bench {
@@ -12,7 +12,7 @@ class Built final : public OursHierarchy {
  public:
   Built(Hierarchy h, const Mesh& source) : h_(std::move(h)), source_(source) {}
   Mesh extract(uint32_t target_faces) const override {
-    return extract_cut_at_position(h_, source_, position_for_face_count(h_, target_faces));
+    return extract_cut(h_, source_, cut_for_face_budget(h_, target_faces));
   }
 
  private:

@@ -29,6 +29,8 @@ Status check_options(const EncodeOptions& o) {
   if (o.first_chunk_collapses < 1 || o.first_chunk_collapses > detail::kMaxChunkCollapses)
     return make_error(StatusCode::kInvalidArgument, "EncodeOptions::first_chunk_collapses %u outside [1, %u]",
                       o.first_chunk_collapses, detail::kMaxChunkCollapses);
+  if (o.compact && (o.layout != Layout::kPacked || !o.quantize))
+    return make_error(StatusCode::kInvalidArgument, "EncodeOptions::compact needs the packed layout with quantize on");
   return Status::Ok();
 }
 
@@ -41,7 +43,7 @@ Status encode(const Asset& asset, const EncodeOptions& options, std::vector<uint
     Status valid = validate(asset);
     if (!valid.ok()) return Status(StatusCode::kInvalidArgument, "encode: invalid asset: " + valid.message());
     out->clear();
-    if (options.renumber) {
+    if (options.renumber || options.compact) {
       // The packed writer relies on the ids being in streaming order (it stores none), the
       // file's numbering; its decoder gives back renumber_for_streaming's. A flat file
       // stores every id, so it gets the caller's numbering directly.

@@ -51,7 +51,7 @@ void write_container(uint32_t file_flags, const std::vector<SectionOut>& section
   if (!table.bytes.empty()) std::memcpy(f + kHeaderSize, table.bytes.data(), table.bytes.size());
   ByteWriter h;
   h.raw(kMagic, 8);
-  h.u16((file_flags & kFileStreamIds) ? 2 : 1);
+  h.u16((file_flags & kFileCompact) ? 3 : (file_flags & kFileStreamIds) ? 2 : 1);
   h.u16(0);
   h.u32(kHeaderSize);
   h.u32(file_flags);
@@ -94,11 +94,14 @@ Status parse_container(const uint8_t* data, size_t size, bool allow_prefix, Cont
   const uint32_t table_crc = load<uint32_t>(data + 40);
   if (header_size != kHeaderSize)
     return make_error(StatusCode::kMalformed, "header: header size (byte 12) is %u, expected %u", header_size, kHeaderSize);
-  const uint32_t known_flags = kFileFlat | kFileQuantized | (major >= 2 ? kFileStreamIds : 0);
+  const uint32_t known_flags =
+      kFileFlat | kFileQuantized | (major >= 2 ? kFileStreamIds : 0) | (major >= 3 ? kFileCompact : 0);
   if (flags & ~known_flags)
     return make_error(StatusCode::kMalformed, "header: unknown file flags %08X (byte 16) for version %u", flags, major);
   if ((flags & kFileFlat) && (flags & kFileStreamIds))
     return make_error(StatusCode::kMalformed, "header: file flags (byte 16) say flat and streaming ids; flat files store ids");
+  if ((flags & kFileCompact) && (flags & (kFileStreamIds | kFileQuantized)) != (kFileStreamIds | kFileQuantized))
+    return make_error(StatusCode::kMalformed, "header: file flags (byte 16) say compact without quantized and streaming ids");
   if ((flags & kFileFlat) && (flags & kFileQuantized))
     return make_error(StatusCode::kMalformed, "header: file flags (byte 16) say flat and quantized; flat files are exact");
   if (count > kMaxSections)

@@ -79,6 +79,9 @@ inline constexpr uint32_t kFileFlat = 1u << 0;
 inline constexpr uint32_t kFileQuantized = 1u << 1;
 /// 2.0: packed file with streaming ids (ids implied by the streaming order, not stored).
 inline constexpr uint32_t kFileStreamIds = 1u << 2;
+/// 3.0: packed, quantized, streaming ids, and the core values range-coded (docs/format.md
+/// "Compact").
+inline constexpr uint32_t kFileCompact = 1u << 3;
 
 inline constexpr uint32_t kHeaderSize = 64;
 inline constexpr uint32_t kTableEntrySize = 32;

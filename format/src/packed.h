@@ -31,11 +31,17 @@ enum Stream : uint32_t {
   kStreamErrorDelta,                   ///< error bounds of interior children (parent deltas)
   kStreamCornerRank,                   ///< every corner's rank among its leaf's wedges
   kStreamCornerDelta,                  ///< depth-first deltas of third and raw corners
-  kStreamCount2
+  kStreamCount2,
+  // 3.0 compact only: the range-coded values (positions, error bounds, face groups,
+  // symbols and corners); the streams those had in 2.0 stay empty.
+  kStreamCompact = kStreamCount2,
+  kStreamCount3
 };
-extern const char* const kStreamNames[kStreamCount2];
-/// Streams of a chunk: 16 in 1.0, 20 with streaming ids.
-inline uint32_t stream_count(bool stream_ids) { return stream_ids ? kStreamCount2 : kStreamCount; }
+extern const char* const kStreamNames[kStreamCount3];
+/// Streams of a chunk: 16 in 1.0, 20 with streaming ids, 21 in compact files.
+inline uint32_t stream_count(bool stream_ids, bool compact = false) {
+  return compact ? kStreamCount3 : stream_ids ? kStreamCount2 : kStreamCount;
+}
 /// Whether a stream holds fixed-width values (stored byte-shuffled), and their width:
 /// colors, weights, joints always; the others only in exact files.
 bool fixed_width(uint32_t stream, bool quantized, size_t* width);

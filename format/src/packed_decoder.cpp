@@ -14,12 +14,21 @@
 // take their ids in stream order; chunks have 20 streams (packed.h). The decoded asset is
 // then renumbered children first (renumber.cpp, children_first), as engines expect.
 //
+// 3.0 compact (file flag bit 3): the split order and shape are range-coded in SKEL
+// (read_compact_shape), and each chunk's core values in its compact stream, read split by
+// split with the encoder's cut tracker (read_compact_steps; docs/format.md "Compact"). The
+// coder never reads past its bytes (a read past the end gives zeros and is reported once),
+// every decoded value is range-checked as in 2.0, and a coded stream must be consumed
+// exactly. Compact counts are bounded too: a node takes >= 8 stream bytes, a face >= 1, a
+// split >= 2 adaptive bits of SKEL (kMaxAdaptiveBitsPerByte).
+//
 // Streaming: chunks decode in file order, each needing only SKEL and earlier chunks (a
 // child is predicted from its parent, introduced earlier). A prefix decode stops at the
 // first chunk that has not fully arrived.
 #include <algorithm>
 #include <cmath>
 
+#include "compact.h"
 #include "packed.h"
 
 namespace semisimp::format::detail {
@@ -95,6 +104,8 @@ class PackedDecoder {
     if (c.file_flags & kFileFlat) return make_error(StatusCode::kInvalidArgument, "not a packed file");
     quantized_ = (c.file_flags & kFileQuantized) != 0;
     stream_ids_ = (c.file_flags & kFileStreamIds) != 0;
+    compact_ = (c.file_flags & kFileCompact) != 0;
+    if (compact_) m_ = std::make_unique<CompactModels>();
     if (!c.find(kSecInfo)) return make_error(StatusCode::kMalformed, "packed file lacks its INFO section");
     std::vector<uint8_t> scratch;
     std::span<const uint8_t> p;
@@ -179,11 +190,19 @@ class PackedDecoder {
     // Every node takes at least 12 bytes of stream (52 exact), every face at least 4.
     // Every interior node takes at least 3 bytes of SKEL (with streaming ids: its shape, and
     // the low byte and at least one more of its split) and every wedge 2.
-    const uint64_t per_node = quantized_ ? 12 : 52, per_interior = 3;
-    if (uint64_t(i.node_count) * per_node > total_raw_ || uint64_t(i.face_count) * 4 > total_raw_)
+    // Compact files (3.0) range-code positions, error bounds and faces: a node still takes
+    // 8 stream bytes (quadric error, sphere, cone), a face 1 (its material), and a split at
+    // least two adaptive bits of SKEL (its shape), so at most kMaxAdaptiveBitsPerByte / 2
+    // splits per byte.
+    const uint64_t per_node = compact_ ? 8 : quantized_ ? 12 : 52, per_interior = 3, per_face = compact_ ? 1 : 4;
+    if (uint64_t(i.node_count) * per_node > total_raw_ || uint64_t(i.face_count) * per_face > total_raw_)
       return make_error(StatusCode::kMalformed, "INFO declares %u nodes and %u faces, more than %llu stream bytes can hold",
                         i.node_count, i.face_count, (unsigned long long)total_raw_);
-    if (per_interior * uint64_t(i.node_count - i.leaf_count) + 2 * uint64_t(i.wedge_count) > skeleton_.size())
+    const uint64_t interior = i.node_count - i.leaf_count;
+    const bool skeleton_fits = compact_ ? interior <= (skeleton_.size() + 8) * (kMaxAdaptiveBitsPerByte / 2) &&
+                                              2 * uint64_t(i.wedge_count) <= skeleton_.size()
+                                        : per_interior * interior + 2 * uint64_t(i.wedge_count) <= skeleton_.size();
+    if (!skeleton_fits)
       return make_error(StatusCode::kMalformed, "section SKEL: %zu bytes cannot hold %u collapses and %u wedges",
                         skeleton_.size(), i.node_count - i.leaf_count, i.wedge_count);
     Mesh& m = a_->mesh;
@@ -263,6 +282,7 @@ class PackedDecoder {
     if (leaf_roots > L || interior_roots > I)
       return make_error(StatusCode::kInvalidData, "section SKEL: %llu leaf and %llu interior roots, the hierarchy has %u leaves and %u interior nodes",
                         (unsigned long long)leaf_roots, (unsigned long long)interior_roots, L, I);
+    if (compact_) return read_compact_shape(r, uint32_t(leaf_roots), uint32_t(interior_roots));
     const uint8_t* shapes = r.take(I);
     if (!shapes) return make_error(StatusCode::kMalformed, "section SKEL: ends in the shapes of the %u splits", I);
     const uint8_t* lows = r.take(I);  // low bytes of the zigzag split deltas; the rest follow
@@ -302,6 +322,60 @@ class PackedDecoder {
       h.order[I - 1 - s] = uint32_t(x);
       prev = x;
     }
+    if (next_leaf != L || next_interior != N)
+      return make_error(StatusCode::kInvalidData, "section SKEL: roots and splits introduce %u of %u leaves and %u of %u interior nodes",
+                        next_leaf, L, next_interior - L, I);
+    return Status::Ok();
+  }
+
+  /// 3.0 compact: each split as a rank among the splittable nodes, then its shape
+  /// (range-coded; the encoder's write_compact_shape). Checked as read_tree_shape checks.
+  Status read_compact_shape(ByteReader& r, uint32_t leaf_roots, uint32_t interior_roots) {
+    const uint32_t L = info_.leaf_count, N = info_.node_count, I = N - L;
+    Hierarchy& h = a_->hierarchy;
+    const uint64_t size = r.varint();
+    if (r.failed() || size > r.remaining())
+      return make_error(StatusCode::kMalformed, "section SKEL: the coded tree shape (%llu bytes) does not fit in the %zu bytes left",
+                        (unsigned long long)size, r.remaining());
+    RangeDecoder ac(r.take(size_t(size)), size_t(size));
+    h.children.assign(2 * size_t(N), kNone);
+    h.order.assign(I, 0);
+    Fenwick front(I);
+    std::vector<uint32_t> depth(I, 0);
+    for (uint32_t k = 0; k < interior_roots; ++k) front.add(k, 1);
+    uint32_t splittable = interior_roots, next_leaf = leaf_roots, next_interior = L + interior_roots;
+    CompactModels& m = *m_;
+    for (uint32_t s = 0; s < I; ++s) {
+      if (splittable == 0)
+        return make_error(StatusCode::kInvalidData, "section SKEL: split %u has no node left to split (%u of %u interior nodes introduced)",
+                          s, next_interior - L, I);
+      const uint32_t xi = front.find(ac.uniform(splittable)), x = L + xi;
+      front.add(xi, -1);
+      --splittable;
+      const uint32_t d = std::min(depth[xi], kSizeBuckets - 1);
+      const uint32_t b0 = ac.bit(m.shape[0][d]);
+      const uint32_t b1 = ac.bit(m.shape[1 + b0][d]);
+      if (ac.overrun()) return make_error(StatusCode::kMalformed, "section SKEL: the coded tree shape ends in split %u", s);
+      for (uint32_t k = 0; k < 2; ++k) {
+        uint32_t child;
+        if ((k ? b1 : b0) != 0) {
+          if (next_interior >= N)
+            return make_error(StatusCode::kInvalidData, "section SKEL: split %u introduces more than the %u interior nodes", s, I);
+          child = next_interior++;
+          front.add(child - L, 1);
+          ++splittable;
+          depth[child - L] = depth[xi] + 1;
+        } else {
+          if (next_leaf >= L)
+            return make_error(StatusCode::kInvalidData, "section SKEL: split %u introduces more than the %u leaves", s, L);
+          child = next_leaf++;
+        }
+        h.children[2 * size_t(x) + k] = child;
+      }
+      h.order[I - 1 - s] = x;
+    }
+    if (!ac.finish())
+      return make_error(StatusCode::kMalformed, "section SKEL: the coded tree shape is corrupt or has bytes left over");
     if (next_leaf != L || next_interior != N)
       return make_error(StatusCode::kInvalidData, "section SKEL: roots and splits introduce %u of %u leaves and %u of %u interior nodes",
                         next_leaf, L, next_interior - L, I);
@@ -398,8 +472,8 @@ class PackedDecoder {
     for (uint32_t t = t0; t < t1; ++t) wedges += sk_.wedge_first[sk_.intro[t] + 1] - sk_.wedge_first[sk_.intro[t]];
 
     ByteReader table(raw_.data(), raw_.size());
-    const uint32_t streams = stream_count(stream_ids_);
-    uint32_t sizes[kStreamCount2] = {};
+    const uint32_t streams = stream_count(stream_ids_, compact_);
+    uint32_t sizes[kStreamCount3] = {};
     uint64_t total = 0;
     for (uint32_t k = 0; k < streams; ++k) {
       sizes[k] = table.u32();
@@ -409,7 +483,7 @@ class PackedDecoder {
       return make_error(StatusCode::kMalformed, "section STRM: chunk %u: stream sizes total %llu, the chunk holds %zu", c,
                         (unsigned long long)total, table.remaining());
     const uint8_t* at = raw_.data() + 4 * streams;
-    for (uint32_t k = 0; k < kStreamCount2; ++k) {
+    for (uint32_t k = 0; k < kStreamCount3; ++k) {
       size_t width = 0;
       if (fixed_width(k, quantized_, &width)) {
         const uint64_t expected = fixed_size(k, t1 - t0, wedges);
@@ -424,9 +498,20 @@ class PackedDecoder {
       }
       at += sizes[k];
     }
+    if (compact_) {
+      const size_t n = s_[kStreamCompact].remaining();
+      ac_ = RangeDecoder(s_[kStreamCompact].take(n), n);
+    }
+    faces_in_chunk_ = 0;
+    face_base_ = c ? chunks_[c - 1].face_end : 0;
+    face_budget_ = e.face_end - face_base_;
+    int64_t prev_id = -1;
+    if (compact_) {
+      SEMISIMP_RETURN_IF_ERROR(read_compact_steps(c, s0, s1, &prev_id));
+    }
     // A stream that ends early reads as zeros: decoding goes on safely (every code is
     // range-checked) and the failure is reported once, here, rather than tested per value.
-    for (uint32_t t = t0; t < t1; ++t) {
+    for (uint32_t t = t0; t < t1 && !compact_; ++t) {
       const uint32_t x = sk_.intro[t];
       // The first child of x's parent, from the streaming order itself (children come in
       // pairs after the roots): no load from the parent's row of `children`, which is a
@@ -438,25 +523,55 @@ class PackedDecoder {
       if (!st.ok()) return any_failed() ? stream_error(c, "node", x) : st;
     }
     if (any_failed()) return stream_error(c, "node", sk_.intro[t1 - 1]);
-    faces_in_chunk_ = 0;
-    face_base_ = c ? chunks_[c - 1].face_end : 0;
-    face_budget_ = e.face_end - face_base_;
-    int64_t prev_id = -1;
-    if (c == 0) SEMISIMP_RETURN_IF_ERROR(read_group(c, kNone, &prev_id));
+    if (c == 0 && !compact_) SEMISIMP_RETURN_IF_ERROR(read_group(c, kNone, &prev_id));
     const auto& order = a_->hierarchy.order;
-    for (uint32_t s = s0; s < s1; ++s) SEMISIMP_RETURN_IF_ERROR(read_group(c, sk_.step_node(order, s), &prev_id));
+    for (uint32_t s = s0; s < s1 && !compact_; ++s) SEMISIMP_RETURN_IF_ERROR(read_group(c, sk_.step_node(order, s), &prev_id));
     if (faces_in_chunk_ != face_budget_)
       return make_error(StatusCode::kMalformed, "section STRM: chunk %u holds %u faces, its directory entry says %u", c,
                         faces_in_chunk_, face_budget_);
-    for (uint32_t k = 0; k < kStreamCount2; ++k)
+    if (compact_ && !ac_.finish())
+      return make_error(StatusCode::kMalformed, "section STRM: chunk %u: the compact stream is corrupt, %s", c,
+                        ac_.overrun() ? "ends early" : "or has bytes left over");
+    for (uint32_t k = 0; k < kStreamCount3; ++k)
       if (!s_[k].at_end())
         return make_error(StatusCode::kMalformed, "section STRM: chunk %u: %zu unread bytes in the %s stream", c,
                           s_[k].remaining(), kStreamNames[k]);
     return Status::Ok();
   }
 
+  /// 3.0 compact: the roots and faces no collapse removes (chunk 0), then split by split
+  /// the split's faces and its children's data (the encoder's order, write_chunk).
+  Status read_compact_steps(uint32_t c, uint32_t s0, uint32_t s1, int64_t* prev_id) {
+    auto node = [&](uint32_t x, uint32_t first) -> Status {
+      Status st = read_node(c, x, first);
+      for (uint32_t i = sk_.wedge_first[x]; st.ok() && i < sk_.wedge_first[x + 1]; ++i) st = read_wedge(c, sk_.wedge_list[i]);
+      if (st.ok() && any_failed()) return stream_error(c, "node", x);
+      return st.ok() ? st : any_failed() ? stream_error(c, "node", x) : st;
+    };
+    const Hierarchy& h = a_->hierarchy;
+    if (s0 == 0) {
+      if (c == 0) cut_.init(info_.node_count, info_.face_count);
+      for (uint32_t t = 0; t < sk_.root_count; ++t) {
+        SEMISIMP_RETURN_IF_ERROR(node(sk_.intro[t], kNone));
+        cut_.add_root(sk_.intro[t]);
+      }
+      SEMISIMP_RETURN_IF_ERROR(read_group(c, kNone, prev_id));
+    }
+    for (uint32_t s = s0; s < s1; ++s) {
+      const uint32_t x = sk_.step_node(h.order, s), a = h.children[2 * size_t(x)], b = h.children[2 * size_t(x) + 1];
+      cut_.split(x, a, b, sk_.hi[a]);
+      cut_.common_neighbours(a, b, &wings_);
+      SEMISIMP_RETURN_IF_ERROR(read_group(c, x, prev_id));
+      SEMISIMP_RETURN_IF_ERROR(node(a, a));
+      SEMISIMP_RETURN_IF_ERROR(node(b, a));
+    }
+    return Status::Ok();
+  }
+
   Status stream_error(uint32_t c, const char* what, uint32_t id) const {
-    for (uint32_t k = 0; k < kStreamCount2; ++k)
+    if (compact_ && ac_.overrun())
+      return make_error(StatusCode::kMalformed, "section STRM: chunk %u: the compact stream ends early (at %s %u)", c, what, id);
+    for (uint32_t k = 0; k < kStreamCount3; ++k)
       if (s_[k].failed())
         return make_error(StatusCode::kMalformed, "section STRM: chunk %u: the %s stream ends early (at %s %u)", c,
                           kStreamNames[k], what, id);
@@ -466,7 +581,7 @@ class PackedDecoder {
   bool any_failed() const {
     bool f = false;
     for (const ByteReader& r : s_) f |= r.failed();
-    return f;
+    return f || (compact_ && ac_.overrun());
   }
 
   Status code_error(uint32_t c, const char* what, uint32_t id, int64_t value, uint64_t max) const {
@@ -487,9 +602,13 @@ class PackedDecoder {
     } else {
       const uint32_t p = sk_.parent[x];
       Codes& cx = codes_[xi];
+      int64_t compact_q[3];
+      if (compact_) read_compact_position(x, p, first, compact_q);
       for (int k = 0; k < 3; ++k) {
         int64_t q;
-        if (stream_ids_) {
+        if (compact_) {
+          q = compact_q[k];
+        } else if (stream_ids_) {
           // 2.0: low byte, then the rest; a root's code or a child's zigzag residual.
           const uint64_t v = s_[kStreamPosition].u8() | std::min<uint64_t>(s_[kStreamPositionHigh].varint(), uint64_t(1) << 40) << 8;
           if (p == kNone) {
@@ -541,12 +660,70 @@ class PackedDecoder {
     return Status::Ok();
   }
 
+  /// 3.0 compact: a node's three position codes (unchecked; the caller range-checks).
+  void read_compact_position(uint32_t x, uint32_t p, uint32_t first, int64_t* q) {
+    CompactModels& m = *m_;
+    if (p == kNone) {
+      for (int k = 0; k < 3; ++k) q[k] = ac_.uint(m.root_position);
+      return;
+    }
+    const uint32_t* qp = codes_[p].pos;
+    const uint32_t sibling = a_->hierarchy.children[2 * size_t(p) + 1];
+    const bool second = x != first, leaf = x < info_.leaf_count;
+    int64_t pred[3] = {qp[0], qp[1], qp[2]};
+    if (!second) {
+      first_kept_parent_ = ac_.bit(m.same_as_parent[0][leaf]) != 0;
+      second_kept_parent_ = false;
+      if (!first_kept_parent_) second_kept_parent_ = ac_.bit(m.same_as_parent[1][sibling < info_.leaf_count]) != 0;
+    }
+    if ((!second && first_kept_parent_) || (second && second_kept_parent_)) {
+      for (int k = 0; k < 3; ++k) q[k] = qp[k];
+      return;
+    }
+    if (second && !first_kept_parent_)
+      for (int k = 0; k < 3; ++k) pred[k] = 2 * int64_t(qp[k]) - int64_t(codes_[first].pos[k]);
+    const bool other_end = second ? first_kept_parent_ : second_kept_parent_;
+    // A first child's kept sibling is at the parent's position (its codes are not set yet).
+    const uint32_t skip = second || second_kept_parent_ ? kNone : sibling;
+    int64_t sum[3];
+    const uint32_t count = cut_.ring_sum(x, skip, [&](uint32_t n) { return n == sibling && !second ? qp : codes_[n].pos; }, sum);
+    const bool ring = count >= kMinRing;
+    // Not the moved end of a half-edge collapse: halfway between the parent-based
+    // prediction and the ring's mean (each alone is worse on the builder's hierarchies).
+    if (ring)
+      for (int k = 0; k < 3; ++k) {
+        const int64_t mean = (sum[k] + count / 2) / count;
+        pred[k] = other_end ? mean : (pred[k] + mean) >> 1;
+      }
+    uint32_t b[3];
+    b[0] = bucket(sk_.hi[p] - sk_.lo[p], kSizeBuckets - 1);
+    const uint32_t kind = position_kind(second, leaf, other_end, ring);
+    for (int k = 0; k < 3; ++k) {
+      const int64_t r = ac_.sint(m.position[kind][k][b[k]]);
+      q[k] = pred[k] + r;
+      const uint32_t n = bucket(uint64_t(r < 0 ? -r : r), kSizeBuckets - 1);
+      if (k == 0) b[1] = n;
+      else if (k == 1) b[2] = (b[1] + n + 1) / 2;
+    }
+  }
+
   /// A scalar code: raw, or (predict) a delta from the parent's code.
   Status scalar(uint32_t c, uint32_t stream, const char* what, uint32_t x, uint32_t mb, bool predict, uint32_t parent_code,
                 uint32_t* code, float* out) {
     if (predict && stream_ids_ && stream == kStreamError) stream = kStreamErrorDelta;
-    const int64_t v = predict ? int64_t(parent_code) + s_[stream].svarint()
-                              : int64_t(std::min<uint64_t>(s_[stream].varint(), uint64_t(1) << 40));
+    int64_t v;
+    if (compact_ && stream != kStreamSphere && stream != kStreamQslim) {
+      CompactModels& m = *m_;
+      const uint32_t p = sk_.parent[x];
+      if (predict)
+        v = int64_t(parent_code) -
+            ac_.sint(m.error_child[x == a_->hierarchy.children[2 * size_t(p)] ? 0 : 1][bucket(sk_.hi[x] - sk_.lo[x], kSizeBuckets - 1)]);
+      else
+        v = ac_.uint(p == kNone ? m.error_root : m.error_leaf);
+    } else {
+      v = predict ? int64_t(parent_code) + s_[stream].svarint()
+                  : int64_t(std::min<uint64_t>(s_[stream].varint(), uint64_t(1) << 40));
+    }
     if (v < 0 || v > int64_t(UINT32_MAX) || !decode_scalar(uint32_t(v), mb, out))
       return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: %s %u has code %lld, not a finite value", c, what,
                         x, (long long)v);
@@ -627,51 +804,107 @@ class PackedDecoder {
     return Status::Ok();
   }
 
+  /// A face's corners: its symbol, then the fields it implies (docs/format.md, "Faces"),
+  /// from their streams or, in compact files, from the range coder in the same order.
+  Status read_corners(uint32_t c, uint32_t split, uint32_t* w) {
+    CompactModels* m = m_.get();
+    uint32_t symbol;
+    if (compact_) {
+      BitModel* t = m->symbol[split != kNone];
+      uint32_t node = 1;
+      for (int i = 0; i < 3; ++i) node = 2 * node + ac_.bit(t[node]);
+      symbol = node - 8;
+    } else {
+      symbol = s_[kStreamFaceSymbol].u8();
+    }
+    if (s_[kStreamFaceSymbol].failed() || (compact_ && ac_.overrun())) return stream_error(c, "face group of node", split);
+    ByteReader& in = s_[kStreamFaceCorner];
+    ByteReader& ranks = s_[stream_ids_ ? kStreamCornerRank : kStreamFaceCorner];
+    ByteReader& deltas = s_[stream_ids_ ? kStreamCornerDelta : kStreamFaceCorner];
+    auto failed = [&] { return in.failed() || ranks.failed() || deltas.failed() || (compact_ && ac_.overrun()); };
+    const uint32_t where = split;  // for messages: faces are named by their group until their id is known
+    if (symbol < kSymbolRaw && split != kNone) {
+      const int ia = int(symbol) / 2, ib = symbol % 2 == 0 ? (ia + 1) % 3 : (ia + 2) % 3, io = 3 - ia - ib;
+      const uint32_t a = a_->hierarchy.children[2 * size_t(split)], b = a_->hierarchy.children[2 * size_t(split) + 1];
+      uint64_t oa, ra, ob, rb, ro;
+      int64_t delta;
+      uint32_t wing = kNone;
+      if (compact_) {
+        oa = ac_.uint(m->offset[0][bucket(sk_.hi[a] - sk_.lo[a], kSizeBuckets - 1)]);
+        ra = ac_.uint(m->rank[0]);
+        ob = ac_.uint(m->offset[1][bucket(sk_.hi[b] - sk_.lo[b], kSizeBuckets - 1)]);
+        rb = ac_.uint(m->rank[1]);
+        const bool in_wing = ac_.bit(m->wing_found[wings_.empty() ? 0 : wings_.size() == 1 ? 1 : 2]) != 0;
+        if (in_wing) {
+          if (wings_.empty())
+            return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: a face removed by node %u names a wing, there is none",
+                              c, split);
+          const uint32_t i = ac_.uniform(uint32_t(wings_.size())), wn = wings_[i];
+          const uint64_t offset = ac_.uint(m->offset[2][bucket(sk_.hi[wn] - sk_.lo[wn], kSizeBuckets - 1)]);
+          wings_.erase(wings_.begin() + i);
+          if (offset >= sk_.hi[wn] - sk_.lo[wn])
+            return make_error(StatusCode::kInvalidData,
+                              "section STRM: chunk %u: a face removed by node %u has a corner outside its wing's subtree", c, split);
+          wing = wn;
+          delta = int64_t(sk_.lo[wn] + offset) - int64_t(sk_.lo[a] + oa);
+        } else {
+          delta = ac_.sint(m->third[bucket(sk_.hi[split] - sk_.lo[split], kSizeBuckets - 1)]);
+        }
+        ro = ac_.uint(m->rank[2]);
+      } else {
+        // In this order: 1.0 interleaves them in one stream.
+        oa = in.varint(), ra = ranks.varint(), ob = in.varint(), rb = ranks.varint();
+        delta = deltas.svarint();
+        ro = ranks.varint();
+      }
+      if (failed()) return stream_error(c, "face group of node", where);
+      if (oa >= sk_.hi[a] - sk_.lo[a] || ob >= sk_.hi[b] - sk_.lo[b])
+        return make_error(StatusCode::kInvalidData,
+                          "section STRM: chunk %u: a face removed by node %u has a corner outside its child's subtree", c,
+                          split);
+      const int64_t da = int64_t(sk_.lo[a] + oa), db = int64_t(sk_.lo[b] + ob);
+      SEMISIMP_RETURN_IF_ERROR(corner(c, where, da, ra, &w[ia]));
+      SEMISIMP_RETURN_IF_ERROR(corner(c, where, db, rb, &w[ib]));
+      SEMISIMP_RETURN_IF_ERROR(corner(c, where, da + delta, ro, &w[io]));
+      if (compact_) {
+        uint32_t dfs[3], node[3];
+        dfs[ia] = uint32_t(da), dfs[ib] = uint32_t(db), dfs[io] = uint32_t(da + delta);
+        node[ia] = a, node[ib] = b;
+        node[io] = wing != kNone ? wing : cut_.find(sk_.dfs_leaf[dfs[io]], sk_.parent.data());
+        cut_.add_face(face_base_ + faces_in_chunk_, dfs, node);
+      }
+      return Status::Ok();
+    }
+    if (symbol == kSymbolRaw) {
+      int64_t ref = split == kNone ? 0 : sk_.lo[split];
+      uint32_t dfs[3], node[3];
+      for (int k = 0; k < 3; ++k) {
+        const int64_t d = ref + (compact_ ? ac_.sint(m->raw_delta) : deltas.svarint());
+        const uint64_t rank = compact_ ? ac_.uint(m->rank[2]) : ranks.varint();
+        if (failed()) return stream_error(c, "face group of node", where);
+        SEMISIMP_RETURN_IF_ERROR(corner(c, where, d, rank, &w[k]));
+        ref = d;
+        dfs[k] = uint32_t(d);
+        node[k] = compact_ ? cut_.find(sk_.dfs_leaf[size_t(d)], sk_.parent.data()) : kNone;
+      }
+      if (compact_) cut_.add_face(face_base_ + faces_in_chunk_, dfs, node);
+      return Status::Ok();
+    }
+    return make_error(StatusCode::kMalformed, "section STRM: chunk %u: a face of node %u's group has corner symbol %u, expected 0-%u%s",
+                      c, split, symbol, kSymbolRaw, split == kNone ? " (only 6 for faces no collapse removes)" : "");
+  }
+
   Status read_group(uint32_t c, uint32_t split, int64_t* prev_id) {
-    const uint64_t count = s_[kStreamFaceGroup].varint();
-    if (s_[kStreamFaceGroup].failed()) return stream_error(c, "group of collapse", split);
+    const uint64_t count = compact_ ? ac_.uint(m_->group[split != kNone]) : s_[kStreamFaceGroup].varint();
+    if (s_[kStreamFaceGroup].failed() || (compact_ && ac_.overrun())) return stream_error(c, "group of collapse", split);
     if (count > face_budget_ - faces_in_chunk_)
       return make_error(StatusCode::kMalformed, "section STRM: chunk %u: collapse of node %u removes %llu faces, at most %u remain",
                         c, split, (unsigned long long)count, face_budget_ - faces_in_chunk_);
     Mesh& m = a_->mesh;
     const uint32_t F = info_.face_count;
     for (uint64_t i = 0; i < count; ++i) {
-      const uint8_t symbol = s_[kStreamFaceSymbol].u8();
-      if (s_[kStreamFaceSymbol].failed()) return stream_error(c, "face group of node", split);
       uint32_t w[3];
-      ByteReader& in = s_[kStreamFaceCorner];
-      ByteReader& ranks = s_[stream_ids_ ? kStreamCornerRank : kStreamFaceCorner];
-      ByteReader& deltas = s_[stream_ids_ ? kStreamCornerDelta : kStreamFaceCorner];
-      const uint32_t where = split;  // for messages: faces are named by their group until their id is known
-      if (symbol < kSymbolRaw && split != kNone) {
-        const int ia = symbol / 2, ib = symbol % 2 == 0 ? (ia + 1) % 3 : (ia + 2) % 3, io = 3 - ia - ib;
-        const uint32_t a = a_->hierarchy.children[2 * size_t(split)], b = a_->hierarchy.children[2 * size_t(split) + 1];
-        // In this order: 1.0 interleaves them in one stream.
-        const uint64_t oa = in.varint(), ra = ranks.varint(), ob = in.varint(), rb = ranks.varint();
-        const int64_t delta = deltas.svarint();
-        const uint64_t ro = ranks.varint();
-        if (in.failed() || ranks.failed() || deltas.failed()) return stream_error(c, "face group of node", where);
-        if (oa >= sk_.hi[a] - sk_.lo[a] || ob >= sk_.hi[b] - sk_.lo[b])
-          return make_error(StatusCode::kInvalidData,
-                            "section STRM: chunk %u: a face removed by node %u has a corner outside its child's subtree", c,
-                            split);
-        const int64_t da = int64_t(sk_.lo[a] + oa), db = int64_t(sk_.lo[b] + ob);
-        SEMISIMP_RETURN_IF_ERROR(corner(c, where, da, ra, &w[ia]));
-        SEMISIMP_RETURN_IF_ERROR(corner(c, where, db, rb, &w[ib]));
-        SEMISIMP_RETURN_IF_ERROR(corner(c, where, da + delta, ro, &w[io]));
-      } else if (symbol == kSymbolRaw) {
-        int64_t ref = split == kNone ? 0 : sk_.lo[split];
-        for (int k = 0; k < 3; ++k) {
-          const int64_t d = ref + deltas.svarint();
-          const uint64_t rank = ranks.varint();
-          if (deltas.failed() || ranks.failed()) return stream_error(c, "face group of node", where);
-          SEMISIMP_RETURN_IF_ERROR(corner(c, where, d, rank, &w[k]));
-          ref = d;
-        }
-      } else {
-        return make_error(StatusCode::kMalformed, "section STRM: chunk %u: a face of node %u's group has corner symbol %u, expected 0-%u%s",
-                          c, split, symbol, kSymbolRaw, split == kNone ? " (only 6 for faces no collapse removes)" : "");
-      }
+      SEMISIMP_RETURN_IF_ERROR(read_corners(c, split, w));
       const uint64_t material = s_[kStreamFaceMaterial].varint();
       int64_t id;
       if (stream_ids_) {
@@ -680,7 +913,7 @@ class PackedDecoder {
         const int64_t predicted = i == 0 ? int64_t(uint64_t(w[0]) * F / std::max<uint64_t>(1, info_.mesh_wedge_count)) : *prev_id + 1;
         id = predicted + s_[kStreamFaceId].svarint();
       }
-      if (s_[kStreamFaceMaterial].failed() || s_[kStreamFaceId].failed()) return stream_error(c, "face group of node", where);
+      if (s_[kStreamFaceMaterial].failed() || s_[kStreamFaceId].failed()) return stream_error(c, "face group of node", split);
       if (id < 0 || id >= F)
         return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: face id %lld, expected < %u", c, (long long)id, F);
       const uint32_t f = uint32_t(id);
@@ -775,8 +1008,15 @@ class PackedDecoder {
   std::vector<uint32_t> qnormal_, quv_[2];
   std::vector<Codes> codes_;
   std::vector<uint8_t> raw_;
-  std::vector<uint8_t> unshuffled_[kStreamCount2];
-  ByteReader s_[kStreamCount2];
+  std::vector<uint8_t> unshuffled_[kStreamCount3];
+  ByteReader s_[kStreamCount3];
+  bool compact_ = false;              ///< 3.0: core values range-coded (kStreamCompact)
+  std::unique_ptr<CompactModels> m_;  ///< compact contexts, carried from SKEL through the chunks
+  RangeDecoder ac_;                   ///< the current chunk's compact stream
+  bool first_kept_parent_ = false;    ///< compact: the current pair's first child = parent
+  bool second_kept_parent_ = false;   ///< compact: the current pair's second child = parent
+  CutTracker cut_;                    ///< compact: the cut's faces, coarse to fine
+  std::vector<uint32_t> wings_;       ///< compact: wing candidates of the current split
   uint32_t faces_in_chunk_ = 0, face_budget_ = 0, face_base_ = 0;
   bool stream_ids_ = false;  ///< 2.0 streaming ids: tree shape in SKEL, no face ids
 };

@@ -32,9 +32,21 @@
 // model), the error deltas of interior children, corner wedge ranks and third-corner
 // deltas — zstd keeps one set of literal statistics per stream region, and mixing these
 // with the small child-range offsets cost about 17 bits per vertex on the bunny.
+//
+// 3.0 compact (EncodeOptions::compact; docs/format.md "Compact"): the same content, but
+// positions, error bounds, face groups, symbols and corners go through an adaptive range
+// coder (range_coder.h) into one stream per chunk, with the contexts of compact.h, and the
+// split order and shape through one in SKEL (each split a uniform rank among the
+// splittable nodes). A chunk is then written split by split — the cut update (CutTracker:
+// the loaded faces filed under the cut nodes holding their corners, as a progressive-mesh
+// decoder keeps the current mesh's neighbourhoods, Hoppe 1996 §5), the split's faces (each
+// third corner as an index among the nodes adjacent to both children), the children's data
+// (a copy of the parent's position as one flag, as half-edge collapses make; otherwise
+// predicted by the mean of the child's ring in the cut).
 #include <algorithm>
 #include <cmath>
 
+#include "compact.h"
 #include "packed.h"
 
 namespace semisimp::format::detail {
@@ -49,7 +61,9 @@ float round_up_to_float(double v) {
 class PackedEncoder {
  public:
   PackedEncoder(const Asset& a, const EncodeOptions& o)
-      : a_(a), h_(a.hierarchy), o_(o), quantized_(o.quantize), stream_ids_(o.renumber) {}
+      : a_(a), h_(a.hierarchy), o_(o), quantized_(o.quantize), stream_ids_(o.renumber || o.compact), compact_(o.compact) {
+    if (compact_) m_ = std::make_unique<CompactModels>();
+  }
 
   Status run(std::vector<uint8_t>* out) {
     build_skeleton(h_.leaf_count, h_.node_count, a_.mesh.wedge_count(), h_.children, h_.order, h_.wedge_node, &sk_);
@@ -76,8 +90,8 @@ class PackedEncoder {
       shuffle_bytes(reinterpret_cast<const uint8_t*>(h_.quadrics.data()), h_.quadrics.size(), 8, shuffled.data());
       SEMISIMP_RETURN_IF_ERROR(add(kSecQuadrics, shuffled, true));
     }
-    write_container((quantized_ ? kFileQuantized : 0) | (stream_ids_ ? kFileStreamIds : 0), sections, kPackedAlignment,
-                    out);
+    write_container((quantized_ ? kFileQuantized : 0) | (stream_ids_ ? kFileStreamIds : 0) | (compact_ ? kFileCompact : 0),
+                    sections, kPackedAlignment, out);
     return Status::Ok();
   }
 
@@ -158,6 +172,10 @@ class PackedEncoder {
     for (uint32_t r = 0; r < sk_.root_count; ++r) leaf_roots += sk_.intro[r] < L ? 1 : 0;
     w->varint(leaf_roots);
     w->varint(sk_.root_count - leaf_roots);
+    if (compact_) {
+      write_compact_shape(w, sk_.root_count - leaf_roots);
+      return;
+    }
     for (uint32_t s = 0; s < I; ++s) {
       const uint32_t x = sk_.step_node(h_.order, s);
       w->u8(uint8_t((h_.children[2 * size_t(x)] >= L ? 1 : 0) | (h_.children[2 * size_t(x) + 1] >= L ? 2 : 0)));
@@ -173,6 +191,39 @@ class PackedEncoder {
       prev = x;
     }
     w->raw(high.bytes.data(), high.bytes.size());
+  }
+
+  /// 3.0 compact: per split, the split node as a uniform rank among the splittable nodes
+  /// (interior, introduced, not split yet; ids ascending), then its shape's two bits on the
+  /// node's depth; range-coded, after a varint of the coded bytes' count.
+  void write_compact_shape(ByteWriter* w, uint32_t interior_roots) const {
+    const uint32_t L = h_.leaf_count, I = h_.node_count - L;
+    Fenwick front(I);
+    std::vector<uint32_t> depth(I, 0);
+    for (uint32_t r = 0; r < interior_roots; ++r) front.add(r, 1);
+    uint32_t splittable = interior_roots;
+    RangeEncoder ac;
+    CompactModels& m = *m_;
+    for (uint32_t s = 0; s < I; ++s) {
+      const uint32_t x = sk_.step_node(h_.order, s), xi = x - L;
+      ac.uniform(front.prefix(xi), splittable);
+      front.add(xi, -1);
+      --splittable;
+      const uint32_t d = std::min(depth[xi], kSizeBuckets - 1);
+      const uint32_t b0 = h_.children[2 * size_t(x)] >= L ? 1 : 0, b1 = h_.children[2 * size_t(x) + 1] >= L ? 1 : 0;
+      ac.bit(m.shape[0][d], b0);
+      ac.bit(m.shape[1 + b0][d], b1);
+      for (int k = 0; k < 2; ++k) {
+        const uint32_t c = h_.children[2 * size_t(x) + size_t(k)];
+        if (c < L) continue;
+        front.add(c - L, 1);
+        ++splittable;
+        depth[c - L] = depth[xi] + 1;
+      }
+    }
+    const std::vector<uint8_t> bytes = ac.finish();
+    w->varint(bytes.size());
+    w->raw(bytes.data(), bytes.size());
   }
 
   std::vector<uint8_t> write_skeleton() const {
@@ -257,7 +308,8 @@ class PackedEncoder {
       return;
     }
     ByteWriter& pos = s_[kStreamPosition];
-    for (int k = 0; k < 3; ++k) {
+    if (compact_) write_compact_position(x, p);
+    for (int k = 0; k < 3 && !compact_; ++k) {
       const int64_t qx = qpos_[3 * xi + size_t(k)];
       uint64_t v;
       if (p == kNone) {
@@ -282,6 +334,15 @@ class PackedEncoder {
     const bool predict = p != kNone && x >= h_.leaf_count;
     const Codes* cp = p != kNone ? &codes_[p] : nullptr;
     auto scalar = [&](uint32_t stream, uint32_t code, uint32_t parent_code) {
+      if (compact_ && stream == kStreamError) {
+        CompactModels& m = *m_;
+        if (predict)
+          ac_.sint(m.error_child[x == h_.children[2 * size_t(p)] ? 0 : 1][bucket(sk_.hi[x] - sk_.lo[x], kSizeBuckets - 1)],
+                   int64_t(parent_code) - int64_t(code));
+        else
+          ac_.uint(p == kNone ? m.error_root : m.error_leaf, code);
+        return;
+      }
       if (predict) s_[stream_ids_ && stream == kStreamError ? kStreamErrorDelta : stream].svarint(int64_t(code) - int64_t(parent_code));
       else s_[stream].varint(code);
     };
@@ -296,6 +357,66 @@ class PackedEncoder {
       const uint32_t pc = !cp ? 0 : k == 0 ? cp->cone_u : k == 1 ? cp->cone_v : cp->cone_cos;
       if (cp) s_[kStreamCone].svarint(int64_t(c) - int64_t(pc));
       else s_[kStreamCone].varint(c);
+    }
+  }
+
+  /// 3.0 compact: a node's position codes (CompactModels for the contexts).
+  void write_compact_position(uint32_t x, uint32_t p) {
+    CompactModels& m = *m_;
+    const uint32_t* qx = &qpos_[3 * size_t(x)];
+    if (p == kNone) {
+      for (int k = 0; k < 3; ++k) ac_.uint(m.root_position, qx[k]);
+      return;
+    }
+    const uint32_t* qp = &qpos_[3 * size_t(p)];
+    const uint32_t first = h_.children[2 * size_t(p)], sibling = h_.children[2 * size_t(p) + 1];
+    const bool second = x != first, leaf = x < h_.leaf_count;
+    auto same = [&](uint32_t n) {
+      const uint32_t* q = &qpos_[3 * size_t(n)];
+      return q[0] == qp[0] && q[1] == qp[1] && q[2] == qp[2];
+    };
+    int64_t pred[3] = {qp[0], qp[1], qp[2]};
+    if (!second) {
+      // Both flags first: which child (if any) kept the parent's position, so that the
+      // other one's ring can include it.
+      first_kept_parent_ = same(x);
+      second_kept_parent_ = false;
+      ac_.bit(m.same_as_parent[0][leaf], first_kept_parent_ ? 1 : 0);
+      if (first_kept_parent_) return;
+      second_kept_parent_ = same(sibling);
+      ac_.bit(m.same_as_parent[1][sibling < h_.leaf_count], second_kept_parent_ ? 1 : 0);
+    } else {
+      if (second_kept_parent_) return;
+      if (!first_kept_parent_)
+        for (int k = 0; k < 3; ++k) pred[k] = 2 * int64_t(qp[k]) - int64_t(qpos_[3 * size_t(first) + size_t(k)]);
+    }
+    const bool other_end = second ? first_kept_parent_ : second_kept_parent_;
+    // The mean of the child's ring in the cut (a first child's sibling only when it is
+    // known: at the parent's position).
+    const uint32_t skip = second || second_kept_parent_ ? kNone : sibling;
+    int64_t sum[3];
+    const uint32_t count = cut_.ring_sum(x, skip, [&](uint32_t n) { return &qpos_[3 * size_t(n)]; }, sum);
+    const bool ring = count >= kMinRing;
+    // Not the moved end of a half-edge collapse: halfway between the parent-based
+    // prediction and the ring's mean (each alone is worse on the builder's hierarchies).
+    if (ring)
+      for (int k = 0; k < 3; ++k) {
+        const int64_t mean = (sum[k] + count / 2) / count;
+        pred[k] = other_end ? mean : (pred[k] + mean) >> 1;
+      }
+    code_residuals(position_kind(second, leaf, other_end, ring), sk_.hi[p] - sk_.lo[p], qx, pred);
+  }
+
+  void code_residuals(uint32_t kind, uint32_t parent_size, const uint32_t* q, const int64_t* pred) {
+    CompactModels& m = *m_;
+    uint32_t b[3];
+    b[0] = bucket(parent_size, kSizeBuckets - 1);
+    for (int k = 0; k < 3; ++k) {
+      const int64_t r = int64_t(q[k]) - pred[k];
+      ac_.sint(m.position[kind][k][b[k]], r);
+      const uint32_t n = bucket(uint64_t(r < 0 ? -r : r), kSizeBuckets - 1);
+      if (k == 0) b[1] = n;
+      else if (k == 1) b[2] = (b[1] + n + 1) / 2;
     }
   }
 
@@ -399,13 +520,87 @@ class PackedEncoder {
 
   void write_face(uint32_t f, uint32_t split, bool first_of_group, int64_t* prev_id) {
     const uint32_t* w = &a_.mesh.corners[3 * size_t(f)];
+    face_ = f;
     write_corners(w, split);
     s_[kStreamFaceMaterial].varint(a_.mesh.face_material[f]);
     if (!stream_ids_) s_[kStreamFaceId].svarint(int64_t(f) - (first_of_group ? predict_face(w[0]) : *prev_id + 1));
     *prev_id = f;
   }
 
+  /// 3.0 compact: the fields of write_corners, range-coded in the same order.
+  void write_compact_corners(const uint32_t* w, uint32_t split) {
+    CompactModels& m = *m_;
+    auto symbol = [&](uint32_t v) {
+      BitModel* t = m.symbol[split != kNone];
+      uint32_t node = 1;
+      for (int i = 2; i >= 0; --i) {
+        const uint32_t b = (v >> i) & 1;
+        ac_.bit(t[node], b);
+        node = 2 * node + b;
+      }
+    };
+    if (split != kNone) {
+      const uint32_t a = h_.children[2 * size_t(split)], b = h_.children[2 * size_t(split) + 1];
+      int ia = -1, ib = -1, na = 0, nb = 0;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t d = dfs_of(w[k]);
+        if (d >= sk_.lo[a] && d < sk_.hi[a]) { ia = k; ++na; }
+        if (d >= sk_.lo[b] && d < sk_.hi[b]) { ib = k; ++nb; }
+      }
+      if (na == 1 && nb == 1) {
+        const int io = 3 - ia - ib;
+        symbol(uint32_t(ia * 2 + (ib == (ia + 1) % 3 ? 0 : 1)));
+        ac_.uint(m.offset[0][bucket(sk_.hi[a] - sk_.lo[a], kSizeBuckets - 1)], dfs_of(w[ia]) - sk_.lo[a]);
+        ac_.uint(m.rank[0], sk_.wedge_rank[w[ia]]);
+        ac_.uint(m.offset[1][bucket(sk_.hi[b] - sk_.lo[b], kSizeBuckets - 1)], dfs_of(w[ib]) - sk_.lo[b]);
+        ac_.uint(m.rank[1], sk_.wedge_rank[w[ib]]);
+        // The third corner: in one of the wing candidates (nodes adjacent to both children
+        // in the cut), as the candidate's index and the offset in its leaf range; else as
+        // a depth-first delta. A used candidate is dropped (a split's faces have distinct wings).
+        const uint32_t d_o = dfs_of(w[io]);
+        uint32_t found = uint32_t(wings_.size());
+        for (uint32_t i = 0; i < wings_.size(); ++i)
+          if (d_o >= sk_.lo[wings_[i]] && d_o < sk_.hi[wings_[i]]) found = i;
+        const bool in_wing = found < wings_.size();
+        ac_.bit(m.wing_found[wings_.empty() ? 0 : wings_.size() == 1 ? 1 : 2], in_wing ? 1 : 0);
+        uint32_t node[3];
+        node[ia] = a;
+        node[ib] = b;
+        if (in_wing) {
+          const uint32_t wn = wings_[found];
+          ac_.uniform(found, uint32_t(wings_.size()));
+          ac_.uint(m.offset[2][bucket(sk_.hi[wn] - sk_.lo[wn], kSizeBuckets - 1)], d_o - sk_.lo[wn]);
+          wings_.erase(wings_.begin() + found);
+          node[io] = wn;
+        } else {
+          ac_.sint(m.third[bucket(sk_.hi[split] - sk_.lo[split], kSizeBuckets - 1)], int64_t(d_o) - int64_t(dfs_of(w[ia])));
+          node[io] = cut_.find(h_.wedge_node[w[io]], sk_.parent.data());
+        }
+        ac_.uint(m.rank[2], sk_.wedge_rank[w[io]]);
+        const uint32_t dfs[3] = {dfs_of(w[0]), dfs_of(w[1]), dfs_of(w[2])};
+        cut_.add_face(face_, dfs, node);
+        return;
+      }
+    }
+    symbol(kSymbolRaw);
+    int64_t ref = split == kNone ? 0 : sk_.lo[split];
+    uint32_t dfs[3], node[3];
+    for (int k = 0; k < 3; ++k) {
+      const int64_t d = dfs_of(w[k]);
+      ac_.sint(m.raw_delta, d - ref);
+      ac_.uint(m.rank[2], sk_.wedge_rank[w[k]]);
+      ref = d;
+      dfs[k] = uint32_t(d);
+      node[k] = cut_.find(h_.wedge_node[w[k]], sk_.parent.data());
+    }
+    cut_.add_face(face_, dfs, node);
+  }
+
   void write_corners(const uint32_t* w, uint32_t split) {
+    if (compact_) {
+      write_compact_corners(w, split);
+      return;
+    }
     ByteWriter& out = s_[kStreamFaceCorner];
     ByteWriter& ranks = s_[stream_ids_ ? kStreamCornerRank : kStreamFaceCorner];
     ByteWriter& deltas = s_[stream_ids_ ? kStreamCornerDelta : kStreamFaceCorner];
@@ -442,22 +637,48 @@ class PackedEncoder {
   std::vector<uint8_t> write_chunk(uint32_t s0, uint32_t s1) {
     for (ByteWriter& s : s_) s.bytes.clear();
     const uint32_t t0 = s0 == 0 ? 0 : sk_.intro_end(s0), t1 = sk_.intro_end(s1);
-    for (uint32_t t = t0; t < t1; ++t) {
-      const uint32_t x = sk_.intro[t];
+    auto node_and_wedges = [&](uint32_t x) {
       write_node(x);
       for (uint32_t i = sk_.wedge_first[x]; i < sk_.wedge_first[x + 1]; ++i) write_wedge(sk_.wedge_list[i]);
-    }
+    };
     int64_t prev_id = -1;
+    if (compact_) {
+      // Split by split: the split's faces (their wings among the cut's neighbours), then
+      // its children's data (predicted from their rings). Other streams keep their order.
+      auto group = [&](uint32_t g, uint32_t split) {
+        ac_.uint(m_->group[split != kNone], group_first_[g + 1] - group_first_[g]);
+        for (uint32_t i = group_first_[g]; i < group_first_[g + 1]; ++i)
+          write_face(group_faces_[i], split, i == group_first_[g], &prev_id);
+      };
+      if (s0 == 0) {
+        cut_.init(h_.node_count, a_.mesh.face_count());
+        for (uint32_t t = 0; t < sk_.root_count; ++t) {
+          node_and_wedges(sk_.intro[t]);
+          cut_.add_root(sk_.intro[t]);
+        }
+        group(0, kNone);
+      }
+      for (uint32_t s = s0; s < s1; ++s) {
+        const uint32_t x = sk_.step_node(h_.order, s), a = h_.children[2 * size_t(x)], b = h_.children[2 * size_t(x) + 1];
+        cut_.split(x, a, b, sk_.hi[a]);
+        cut_.common_neighbours(a, b, &wings_);
+        group(s + 1, x);
+        node_and_wedges(a);
+        node_and_wedges(b);
+      }
+      s_[kStreamCompact].bytes = ac_.finish();
+    }
+    for (uint32_t t = t0; t < t1 && !compact_; ++t) node_and_wedges(sk_.intro[t]);
     auto write_group = [&](uint32_t g, uint32_t split) {
       s_[kStreamFaceGroup].varint(group_first_[g + 1] - group_first_[g]);
       for (uint32_t i = group_first_[g]; i < group_first_[g + 1]; ++i)
         write_face(group_faces_[i], split, i == group_first_[g], &prev_id);
     };
-    if (s0 == 0) write_group(0, kNone);
-    for (uint32_t s = s0; s < s1; ++s) write_group(s + 1, sk_.step_node(h_.order, s));
+    if (s0 == 0 && !compact_) write_group(0, kNone);
+    for (uint32_t s = s0; s < s1 && !compact_; ++s) write_group(s + 1, sk_.step_node(h_.order, s));
 
     ByteWriter raw;
-    const uint32_t streams = stream_count(stream_ids_);
+    const uint32_t streams = stream_count(stream_ids_, compact_);
     for (uint32_t k = 0; k < streams; ++k) raw.u32(uint32_t(s_[k].bytes.size()));
     for (uint32_t k = 0; k < streams; ++k) {
       size_t width = 0;
@@ -478,13 +699,21 @@ class PackedEncoder {
   const EncodeOptions& o_;
   const bool quantized_;
   const bool stream_ids_;  ///< 2.0 streaming ids: the asset is renumbered, ids are implied
+  const bool compact_;     ///< 3.0: core values range-coded into kStreamCompact
+  std::unique_ptr<CompactModels> m_;  ///< compact contexts, carried from chunk to chunk
+  RangeEncoder ac_;                   ///< the current chunk's compact stream
+  bool first_kept_parent_ = false;    ///< compact: the current pair's first child = parent
+  bool second_kept_parent_ = false;   ///< compact: the current pair's second child = parent
+  CutTracker cut_;                    ///< compact: the cut's faces, coarse to fine
+  std::vector<uint32_t> wings_;       ///< compact: wing candidates of the current split
+  uint32_t face_ = 0;                 ///< the face being written
   Skeleton sk_;
   Quant q_;
   std::vector<uint32_t> qpos_, qnormal_, quv_[2];
   std::vector<Codes> codes_;
   double centre_slack_ = 0;
   std::vector<uint32_t> group_first_, group_faces_;
-  ByteWriter s_[kStreamCount2];
+  ByteWriter s_[kStreamCount3];
 };
 
 }  // namespace

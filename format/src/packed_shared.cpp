@@ -16,10 +16,10 @@
 
 namespace semisimp::format::detail {
 
-const char* const kStreamNames[kStreamCount2] = {
+const char* const kStreamNames[kStreamCount3] = {
     "positions", "error bounds", "quadric errors", "spheres", "cones", "normals", "uv0", "uv1",
     "colors", "joints", "weights", "face groups", "face ids", "face symbols", "face corners", "face materials",
-    "position high parts", "interior error bounds", "corner ranks", "corner deltas"};
+    "position high parts", "interior error bounds", "corner ranks", "corner deltas", "compact"};
 
 bool fixed_width(uint32_t stream, bool quantized, size_t* width) {
   switch (stream) {

@@ -3,5 +3,5 @@
 
 
 namespace semisimp::format {
-const char* version_string() { return "2.0"; }
+const char* version_string() { return "3.0"; }
 }  // namespace semisimp::format

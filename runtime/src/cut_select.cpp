@@ -346,6 +346,7 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
         settled = false;
         if (o.prevent_foldovers && s.refused_key[n] == s.nbr_stamp[n]) {
           s.counters.refused_foldovers++;  // refused before, and nothing around it changed since
+          s.counters.remembered_refusals++;
         } else {
           const uint64_t refused_before = s.counters.refused_foldovers;
           if (op_split(s, n, o.prevent_foldovers)) {
@@ -511,7 +512,7 @@ std::span<const float> Instance::geomorph(const Camera& camera, const SelectOpti
   for (uint32_t v = 0; v < s.vertex_count; ++v) {
     const uint32_t n = s.slot_node[v], p = h.parent[n];
     float* m = &s.morph[4 * size_t(v)];
-    const float* pos = &h.positions[3 * size_t(p == kNone ? n : p)];
+    const float* pos = node_position(s, p == kNone ? n : p);
     m[0] = pos[0], m[1] = pos[1], m[2] = pos[2];
     if (p == kNone) {
       m[3] = 1;

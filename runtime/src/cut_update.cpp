@@ -37,8 +37,6 @@
 namespace semisimp::runtime {
 namespace {
 
-inline const float* node_pos(const HierarchyData& h, uint32_t n) { return &h.positions[3 * size_t(n)]; }
-
 inline void mark_vertex(InstanceData& s, uint32_t slot) {
   if (!s.vdirty[slot]) {
     s.vdirty[slot] = 1;
@@ -56,7 +54,7 @@ inline void mark_face(InstanceData& s, uint32_t slot) {
 
 void write_vertex(InstanceData& s, uint32_t slot) noexcept {
   const HierarchyData& h = *s.h;
-  std::memcpy(&s.vertices[size_t(slot) * h.stride], node_pos(h, s.slot_node[slot]), 3 * sizeof(float));
+  std::memcpy(&s.vertices[size_t(slot) * h.stride], node_position(s, s.slot_node[slot]), 3 * sizeof(float));
   if (h.attributes) write_vertex_attributes(s, slot);
   mark_vertex(s, slot);
 }
@@ -249,7 +247,9 @@ bool folds(const InstanceData& s, uint32_t f, Moved&& moved) {
 
 bool collapse_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
   const HierarchyData& h = *s.h;
-  auto moved = [&](uint32_t node, uint32_t) -> const float* { return node == a || node == b ? node_pos(h, n) : nullptr; };
+  auto moved = [&](uint32_t node, uint32_t) -> const float* {
+    return node == a || node == b ? node_position(s, n) : nullptr;
+  };
   for (uint32_t x : {a, b})
     for (uint32_t w = s.node_whead[x]; w != kNone; w = s.wedge_wnext[w])
       for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner_next[c])
@@ -261,7 +261,7 @@ bool split_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
   const HierarchyData& h = *s.h;
   auto moved = [&](uint32_t node, uint32_t corner) -> const float* {
     if (node != n) return nullptr;
-    return node_pos(h, h.node_contains(a, h.wedge_node[h.corners[corner]]) ? a : b);
+    return node_position(s, h.node_contains(a, h.wedge_node[h.corners[corner]]) ? a : b);
   };
   for (uint32_t w = s.node_whead[n]; w != kNone; w = s.wedge_wnext[w])
     for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner_next[c])
@@ -269,21 +269,20 @@ bool split_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
   return false;
 }
 
-// A new operation serial (see InstanceData::nbr_stamp).
-void next_serial(InstanceData& s) {
-  if (++s.op_serial == 0) forget_refusals(s);
-}
 // Stamps the cut nodes of every corner of the face in slot `slot`.
 inline void stamp_face(InstanceData& s, uint32_t slot) {
   for (uint32_t k = 0; k < 3; ++k) s.nbr_stamp[s.slot_node[s.indices[3 * size_t(slot) + k]]] = s.op_serial;
 }
-// Stamps the cut nodes of every face with a corner drawn at `node`.
-void stamp_faces_at(InstanceData& s, uint32_t node) {
+
+}  // namespace
+
+void next_serial(InstanceData& s) noexcept {
+  if (++s.op_serial == 0) forget_refusals(s);
+}
+void stamp_faces_at(InstanceData& s, uint32_t node) noexcept {
   for (uint32_t w = s.node_whead[node]; w != kNone; w = s.wedge_wnext[w])
     for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner_next[c]) stamp_face(s, s.face_slot[c / 3]);
 }
-
-}  // namespace
 
 void forget_refusals(InstanceData& s) noexcept {
   std::fill(s.nbr_stamp.begin(), s.nbr_stamp.end(), 1u);
@@ -331,6 +330,7 @@ bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
   const HierarchyData& h = *s.h;
   if (n >= h.N || n < h.L || !in_front(s, n)) return false;
   const uint32_t a = h.children[2 * size_t(n)], b = h.children[2 * size_t(n) + 1];
+  s.counters.foldover_checks += check_foldover;
   if (check_foldover && split_folds(s, n, a, b)) {
     s.counters.refused_foldovers++;
     return false;
@@ -382,6 +382,7 @@ bool op_collapse(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
   if (n >= h.N || n < h.L || s.applied[n]) return false;
   const uint32_t a = h.children[2 * size_t(n)], b = h.children[2 * size_t(n) + 1];
   if (!in_front(s, a) || !in_front(s, b)) return false;
+  s.counters.foldover_checks += check_foldover;
   if (check_foldover && collapse_folds(s, n, a, b)) {
     s.counters.refused_foldovers++;
     return false;
@@ -475,6 +476,8 @@ Status Instance::create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_
     d->indices.assign(3 * F, 0);
     d->vdirty.assign(LW, 0);
     d->fdirty.assign(F, 0);
+    d->vblock.assign(LW / 64 + 1, 0);
+    d->fblock.assign(F / 64 + 1, 0);
     d->vdirty_list.reserve(LW);
     d->fdirty_list.reserve(F);
     d->vranges.reserve(LW);
@@ -547,9 +550,17 @@ void append_range(std::vector<Range>& out, uint32_t slot, uint32_t scale) {
   else
     out.push_back(Range{slot * scale, scale});
 }
-void to_ranges(std::vector<uint32_t>& list, std::vector<uint8_t>& marks, bool& scan, uint32_t limit, uint32_t scale,
-               std::vector<Range>& out) {
+void to_ranges(std::vector<uint32_t>& list, std::vector<uint8_t>& marks, std::vector<uint8_t>& blocks, bool& scan,
+               uint32_t limit, uint32_t scale, std::vector<Range>& out) {
   out.clear();
+  if (scan) {  // block marks of a slider move become slot marks (sequential writes)
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      if (!blocks[b]) continue;
+      blocks[b] = 0;
+      const size_t first = 64 * b, end = std::min(marks.size(), first + 64);
+      if (first < end) std::memset(marks.data() + first, 1, end - first);
+    }
+  }
   if (scan || list.size() >= marks.size() / 32) {
     scan = false;
     // Many dirty slots (a slider sweep dirties most of the buffer): one pass over the
@@ -591,10 +602,10 @@ void to_ranges(std::vector<uint32_t>& list, std::vector<uint8_t>& marks, bool& s
 
 BufferUpdate Instance::refresh() noexcept {
   InstanceData& s = *d_;
-  to_ranges(s.vdirty_list, s.vdirty, s.vscan, s.vertex_count, 1, s.vranges);
+  to_ranges(s.vdirty_list, s.vdirty, s.vblock, s.vscan, s.vertex_count, 1, s.vranges);
   // Re-added face suffix (slider): one range from fgrow_from, marks below it.
   const uint32_t grown = std::min(s.fgrow_from, s.face_count);
-  to_ranges(s.fdirty_list, s.fdirty, s.fscan, grown, 3, s.iranges);
+  to_ranges(s.fdirty_list, s.fdirty, s.fblock, s.fscan, grown, 3, s.iranges);
   if (grown < s.face_count) {
     const Range r{3 * grown, 3 * (s.face_count - grown)};
     if (!s.iranges.empty() && r.first <= s.iranges.back().first + s.iranges.back().count + 12)

@@ -140,8 +140,13 @@ struct InstanceData {
   // Face slots [fgrow_from, face_count) all changed (the slider re-adds suffixes of the
   // index buffer without marking them one by one); kNone if none.
   uint32_t fgrow_from = kNone;
-  // Marks set without a list entry (the slider): refresh() scans all marks.
+  // Marks set without a list entry (the slider): refresh() scans all marks. A long slider
+  // move marks 64-slot blocks instead of slots (vblock, fblock: one byte per block, small
+  // enough to stay in L1 where the per-slot marks would be one more scattered line per
+  // write); refresh() expands them into slot marks before the scan, so the reported ranges
+  // cover whole blocks.
   bool vscan = false, fscan = false;
+  std::vector<uint8_t> vblock, fblock;
   std::vector<Range> vranges, iranges;
 
   // Scratch for selection (reserved at create).
@@ -157,10 +162,30 @@ struct InstanceData {
 
   Counters counters;
 
+  // Position overrides (Instance::set_position_overrides; position_overrides.cpp): per node
+  // the index of its override in ovr_xyz, or kNone; empty until the first override. Every
+  // vertex written for a cut node reads node_position(), which checks them only while
+  // ovr_nodes is not empty.
+  std::vector<uint32_t> ovr_index;  // per node (allocated at the first override)
+  std::vector<float> ovr_xyz;       // 3 per overridden node
+  std::vector<uint32_t> ovr_nodes;  // the overridden nodes, in ovr_xyz order
+  std::vector<uint32_t> ovr_touch;  // per node: serial of the last set/clear that listed it
+  uint32_t ovr_serial = 0;
+  uint64_t geometry_serial = 0;     // bumped when overrides rewrite vertices (picking's version)
+
   // Picking (pick.cpp): the Embree device and scene, and the cut version they show.
   std::shared_ptr<void> picker;
   uint64_t picker_version = ~uint64_t(0);
 };
+
+/// The drawn position of node n: its override, else the hierarchy's (model units).
+inline const float* node_position(const InstanceData& s, uint32_t n) noexcept {
+  if (!s.ovr_nodes.empty()) {
+    const uint32_t i = s.ovr_index[n];
+    if (i != kNone) return &s.ovr_xyz[3 * size_t(i)];
+  }
+  return &s.h->positions[3 * size_t(n)];
+}
 
 /// Operations of cut_update.cpp used by selection (cut_select.cpp).
 bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept;
@@ -171,6 +196,9 @@ void forget_refusals(InstanceData& s) noexcept;
 /// Fills s.finfo[i] for the node front[i] (hysteresis s.finfo_grow).
 void fill_front_info(InstanceData& s, uint32_t i) noexcept;
 void init_roots(InstanceData& s);
+/// A new operation serial and the stamps of the faces around a cut node (see nbr_stamp).
+void next_serial(InstanceData& s) noexcept;
+void stamp_faces_at(InstanceData& s, uint32_t node) noexcept;
 void write_vertex(InstanceData& s, uint32_t slot) noexcept;             // and marks it
 void write_vertex_attributes(InstanceData& s, uint32_t slot) noexcept;  // all but the position
 /// Slider mode (lod_tables.cpp): move to position k; rebuild the general arrays.

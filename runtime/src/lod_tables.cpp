@@ -316,12 +316,14 @@ size_t position_tables_bytes(const HierarchyData& d) {
 
 namespace {
 
-// Dirty marks. A long sweep dirties most slots: marks are then set without list entries
-// (kScan) and refresh() scans them all; a short move lists them as the general operations do.
+// Dirty marks. A long sweep dirties most slots: marks are then set without list entries,
+// per 64-slot block (kScan; InstanceData::vblock), and refresh() scans them all; a short
+// move lists them as the general operations do.
 template <bool kScan>
-inline void mark(std::vector<uint8_t>& marks, std::vector<uint32_t>& list, uint32_t slot) {
+inline void mark(std::vector<uint8_t>& marks, std::vector<uint8_t>& blocks, std::vector<uint32_t>& list,
+                 uint32_t slot) {
   if (kScan) {
-    marks[slot] = 1;
+    blocks[slot >> 6] = 1;
   } else if (!marks[slot]) {
     marks[slot] = 1;
     list.push_back(slot);
@@ -334,9 +336,10 @@ inline void slider_vertex(InstanceData& s, const HierarchyData& h, uint32_t slot
                           const void* position) {
   s.slot_wedge[slot] = wedge;
   s.slot_node[slot] = node;
+  if (!s.ovr_nodes.empty()) position = node_position(s, node);  // the record holds the hierarchy's
   std::memcpy(&s.vertices[size_t(slot) * h.stride], position, 3 * sizeof(float));
   if (h.attributes) write_vertex_attributes(s, slot);
-  mark<kScan>(s.vdirty, s.vdirty_list, slot);
+  mark<kScan>(s.vdirty, s.vblock, s.vdirty_list, slot);
 }
 
 // The slider layout of position k, from any state. Returns the number of interior nodes
@@ -383,7 +386,7 @@ void slider_build(InstanceData& s, uint32_t k, uint32_t* splits, uint32_t* colla
   }
   s.vertex_count = t.vertex_count_at[k];
   for (uint32_t v = 0; v < s.vertex_count; ++v)
-    slider_vertex<true>(s, h, v, s.slot_wedge[v], s.slot_node[v], &h.positions[3 * size_t(s.slot_node[v])]);
+    slider_vertex<true>(s, h, v, s.slot_wedge[v], s.slot_node[v], node_position(s, s.slot_node[v]));
   s.vscan = true;
   s.fgrow_from = 0;
   s.slider = true;
@@ -393,6 +396,7 @@ void slider_build(InstanceData& s, uint32_t k, uint32_t* splits, uint32_t* colla
 
 // The lines step k writes (the same in both directions), a few steps ahead: the writes of
 // one step are independent of those of the next, so their misses overlap.
+template <bool kScan>
 inline void prefetch_step(const InstanceData& s, const HierarchyData& h, uint32_t k) {
   const HierarchyData::PositionTables& t = h.pt;
   const uint32_t* r = &t.steps[t.step_offset[k]];
@@ -409,7 +413,7 @@ inline void prefetch_step(const InstanceData& s, const HierarchyData& h, uint32_
     const uint32_t m = r[2];
     for (uint32_t i = 0; i < m; ++i) {
       __builtin_prefetch(&s.indices[r[3 + i]], 1);
-      __builtin_prefetch(&s.fdirty[r[3 + i] / 3], 1);
+      if (!kScan) __builtin_prefetch(&s.fdirty[r[3 + i] / 3], 1);
     }
     r += 3 + m;
   }
@@ -425,7 +429,7 @@ inline void slider_corners(InstanceData& s, const uint32_t* __restrict pos, uint
   for (uint32_t i = 0; i < m; ++i) {
     const uint32_t p = pos[i];
     idx[p] = to;
-    mark<kScan>(s.fdirty, s.fdirty_list, p / 3);
+    mark<kScan>(s.fdirty, s.fblock, s.fdirty_list, p / 3);
   }
 }
 
@@ -477,21 +481,22 @@ inline void split_step(InstanceData& s, const HierarchyData& h, uint32_t k) {
   s.position = k;
 }
 
-constexpr uint32_t kPrefetchSteps = 32;
+constexpr uint32_t kPrefetchSteps = 16;
 
 template <bool kScan>
 void slider_move(InstanceData& s, const HierarchyData& h, uint32_t k) {
   const uint32_t from = s.position;
   if (from < k) {
-    for (uint32_t i = from; i < std::min(k, from + kPrefetchSteps); ++i) prefetch_step(s, h, i);
+    for (uint32_t i = from; i < std::min(k, from + kPrefetchSteps); ++i) prefetch_step<kScan>(s, h, i);
     for (uint32_t i = from; i < k; ++i) {
-      if (i + kPrefetchSteps < k) prefetch_step(s, h, i + kPrefetchSteps);
+      if (i + kPrefetchSteps < k) prefetch_step<kScan>(s, h, i + kPrefetchSteps);
       collapse_step<kScan>(s, h, i);
     }
   } else if (from > k) {
-    for (uint32_t i = from; i > std::max(k, from - std::min(from, kPrefetchSteps)); --i) prefetch_step(s, h, i - 1);
+    for (uint32_t i = from; i > std::max(k, from - std::min(from, kPrefetchSteps)); --i)
+      prefetch_step<kScan>(s, h, i - 1);
     for (uint32_t i = from; i > k; --i) {
-      if (i >= k + kPrefetchSteps + 1) prefetch_step(s, h, i - 1 - kPrefetchSteps);
+      if (i >= k + kPrefetchSteps + 1) prefetch_step<kScan>(s, h, i - 1 - kPrefetchSteps);
       split_step<kScan>(s, h, i - 1);
     }
   }

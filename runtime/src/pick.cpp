@@ -11,9 +11,10 @@
 // bunny its update measured 3-5x cheaper than RTC_BUILD_QUALITY_MEDIUM (1.7 against 5.9-8.2
 // ms at 13.7k faces) for about 15-25 % slower rays, so LOW wins below roughly 40k rays per
 // cut change (see bench/RESULTS.md). Refit (RTC_BUILD_QUALITY_REFIT) is not used: it needs
-// an unchanged topology, and every cut change replaces faces (positions never change alone;
-// geomorphs are a separate buffer). The ray is taken to model space with the inverse of the instance's
-// transform, which keeps t.
+// an unchanged topology, and every cut change replaces faces (positions change alone only
+// through position overrides, an editor's drag, which rebuild too; geomorphs are a separate
+// buffer). The ray is taken to model space with the inverse of the instance's transform
+// (cached in the picker), which keeps t.
 //
 // pick_pixels: primary rays of a pixel rectangle, unprojected through the inverse of
 // projection × view, traced in 4×4 pixel tiles as rtcIntersect16 packets with the
@@ -41,6 +42,9 @@ struct Picker {
   const void* iptr = nullptr;
   uint32_t vcount = 0, fcount = 0;
   std::vector<RTCRayHit> batch;  // pick_many scratch
+  float model[16] = {};          // the transform `inverse` was computed for
+  double inverse[12] = {};       // its affine inverse (invert_affine), when inverse_ok
+  bool inverse_ok = false;
   ~Picker() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
@@ -62,6 +66,22 @@ bool invert_affine(const float m[16], double inv[12]) {
   return true;
 }
 
+// The inverse of the instance's transform: cached in the picker (a pick per mouse event
+// should not redo a 3×3 inverse in double); false when singular.
+bool model_inverse(const InstanceData& s, double scratch[12], const double** inv) {
+  Picker* p = static_cast<Picker*>(s.picker.get());
+  if (!p) {
+    *inv = scratch;
+    return invert_affine(s.model, scratch);
+  }
+  if (!p->inverse_ok || std::memcmp(p->model, s.model, sizeof p->model) != 0) {
+    p->inverse_ok = invert_affine(s.model, p->inverse);
+    std::memcpy(p->model, s.model, sizeof p->model);
+  }
+  *inv = p->inverse;
+  return p->inverse_ok;
+}
+
 // Brings the picker's scene up to the current cut; nullptr with *status set on failure.
 Picker* up_to_date(InstanceData& s, Status* status) {
   if (!s.picker) {
@@ -74,7 +94,7 @@ Picker* up_to_date(InstanceData& s, Status* status) {
     s.picker = p;
   }
   Picker& p = *static_cast<Picker*>(s.picker.get());
-  const uint64_t version = s.counters.splits + s.counters.collapses;
+  const uint64_t version = s.counters.splits + s.counters.collapses + s.geometry_serial;
   if (p.scene && s.picker_version == version) return &p;
   if (!p.scene) {
     p.scene = rtcNewScene(p.device);
@@ -242,7 +262,7 @@ Status Instance::pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uin
   }
 }
 
-// One ray is a stream of one: a single code path keeps the transform, the scene update
+// One ray goes through pick_many (traced with rtcIntersect1): one code path keeps the transform, the scene update
 // and the hit conversion in one place.
 Status Instance::pick(const float origin[3], const float direction[3], float t_max, PickHit* hit) noexcept {
   if (!origin || !direction || !hit) return Status(ErrorCode::kInvalidArgument, "pick: null argument");
@@ -255,9 +275,9 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
   if (!origins || !directions || !hits) return Status(ErrorCode::kInvalidArgument, "pick: null argument");
   for (size_t i = 0; i < count; ++i) hits[i] = PickHit{};
   InstanceData& s = *d_;
-  double inv[12];
-  if (!invert_affine(s.model, inv))
-    return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
+  double scratch[12];
+  const double* inv = nullptr;
+  if (!model_inverse(s, scratch, &inv)) return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
   if (s.face_count == 0) return Status();
   try {
     Status st;
@@ -265,6 +285,13 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
     if (!p) return st;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
+    if (count == 1) {  // pick(): the single-ray entry point, without the stream set-up
+      RTCRayHit rh;
+      to_model(inv, origins, directions, t_max, &rh);
+      rtcIntersect1(p->scene, &ctx, &rh);
+      to_hit(s, rh, hits);
+      return Status();
+    }
     constexpr size_t kChunk = 1024;
     p->batch.resize(std::min(count, kChunk));
     for (size_t b = 0; b < count; b += kChunk) {

@@ -3,6 +3,7 @@
 #include "semisimp/runtime_c.h"
 
 #include <atomic>
+#include <cmath>
 #include <memory>
 #include <string>
 
@@ -221,6 +222,33 @@ ssr_result ssr_instance_refresh(ssr_instance* i, const ssr_range** vr, uint32_t*
   *vn = uint32_t(u.vertex_ranges.size());
   *ir = reinterpret_cast<const ssr_range*>(u.index_ranges.data());
   *in = uint32_t(u.index_ranges.size());
+  return report(Status());
+}
+
+ssr_result ssr_instance_set_position_overrides(ssr_instance* i, const uint32_t* nodes, const float* xyz,
+                                               size_t count) {
+  return guard("ssr_instance_set_position_overrides", [&] {
+    if (!i || (count > 0 && (!nodes || !xyz))) return bad("ssr_instance_set_position_overrides");
+    const uint32_t N = i->instance->hierarchy().node_count();
+    for (size_t k = 0; k < count; ++k) {
+      if (nodes[k] >= N)
+        return report(Status(ErrorCode::kInvalidArgument,
+                             "ssr_instance_set_position_overrides: nodes[" + std::to_string(k) + "] = " +
+                                 std::to_string(nodes[k]) + " is out of range (node count " + std::to_string(N) + ")"));
+      for (size_t c = 3 * k; c < 3 * k + 3; ++c)
+        if (!std::isfinite(xyz[c]))
+          return report(Status(ErrorCode::kInvalidArgument,
+                               "ssr_instance_set_position_overrides: xyz[" + std::to_string(c) + "] is not finite"));
+    }
+    if (!i->instance->set_position_overrides(std::span<const uint32_t>(nodes, count),
+                                             std::span<const float>(xyz, 3 * count)))
+      return report(Status(ErrorCode::kOutOfMemory, "ssr_instance_set_position_overrides: out of memory"));
+    return report(Status());
+  });
+}
+ssr_result ssr_instance_clear_position_overrides(ssr_instance* i) {
+  if (!i) return bad("ssr_instance_clear_position_overrides");
+  i->instance->clear_position_overrides();
   return report(Status());
 }
 

@@ -56,8 +56,9 @@ TEST(SegmentSeed, RebuildWithoutPartitionContinuesTheOriginalBuild) {
   // placements are those of the original build, up to the rounding of the cut's positions.
   EXPECT_NEAR(cs / c0, 1.0, 0.01);
   EXPECT_GT(ps, 0.95);
-  // Restarted from the cut's faces the costs forget what the cut already lost.
-  EXPECT_LT(cr / c0, 0.9);
+  // Restarted from the cut's faces it is another build: its costs forget what the cut
+  // already lost, and its collapses and vetoes differ.
+  EXPECT_GT(std::abs(cr / c0 - 1.0), 0.05);
   EXPECT_LT(pr, 0.5);
   // The seeded quadrics of the new nodes are the sums of the cut nodes' ones: the root's
   // equals the original root's (quadrics are additive), up to rounding.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <random>
 #include <set>
@@ -12,6 +13,8 @@
 #include <tbb/global_control.h>
 
 #include "semisimp/authoring.h"
+// Internal, header-only: the placement arithmetic is tested directly below.
+#include "../../authoring/src/quadric.h"
 #include "test_hierarchy_support.h"
 #include "test_support.h"
 
@@ -576,6 +579,54 @@ TEST(BuildHierarchy, ProgressReachesOne) {
   ASSERT_FALSE(seen.empty());
   EXPECT_EQ(seen.back(), 1.0f);
   EXPECT_TRUE(std::is_sorted(seen.begin(), seen.end()));
+}
+
+// The builder's placement evaluates the quadric at both endpoints in the two lanes of one
+// SSE2 register and rounds to the placement grid two coordinates at a time. Each must give
+// the bits of the scalar formulas, or hierarchies would change with the instruction set.
+TEST(Placement, VectorEvaluationAndRoundingMatchTheScalarFormulasBitForBit) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  auto bits = [](double x) {
+    uint64_t b;
+    std::memcpy(&b, &x, 8);
+    return b;
+  };
+  uint32_t positive = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    detail::Quadric q;
+    for (int k = 0; k < 3 + trial % 4; ++k) {  // a sum of planes, as in the builder
+      double n[3] = {unit(rng), unit(rng), unit(rng)};
+      double l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      for (double& c : n) c /= l;
+      q += detail::Quadric::plane(n, 10 * unit(rng), std::ldexp(1.0 + unit(rng), trial % 40 - 20));
+    }
+    double u[3], v[3];
+    for (int k = 0; k < 3; ++k) u[k] = 5 * unit(rng), v[k] = u[k] + std::ldexp(unit(rng), -(trial % 30));
+    double eu, ev;
+    detail::eval_pair(q, u, v, &eu, &ev);
+    ASSERT_EQ(bits(eu), bits(q.eval(u))) << "trial " << trial;
+    ASSERT_EQ(bits(ev), bits(q.eval(v))) << "trial " << trial;
+    positive += eu > 0;
+  }
+  EXPECT_GT(positive, 1000u);  // the clamp at 0 is not all that was compared
+
+  const double grids[] = {std::ldexp(1.0, -36), std::ldexp(1.0, -10), 1.0, std::ldexp(1.0, 20)};
+  std::vector<double> xs = {0.0, -0.0, 0.5, -0.5, 1.5, -2.5, 1e-300, -1e-300, 4503599627370496.0, -4503599627370497.0,
+                            1e300, -1e300, INFINITY, -INFINITY, std::nextafter(0.5, 1.0), std::nextafter(-0.5, -1.0)};
+  for (int i = 0; i < 3000; ++i) xs.push_back(std::ldexp(unit(rng), i % 80 - 40));
+  for (double grid : grids)
+    for (size_t i = 0; i + 2 < xs.size(); ++i) {
+      double x[3] = {xs[i] * grid, xs[i + 1] * grid, xs[i + 2] * grid};
+      double want[3];
+      for (int k = 0; k < 3; ++k) want[k] = std::nearbyint(x[k] / grid) * grid;
+      detail::round_to_grid(x, grid);
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(bits(x[k]), bits(want[k])) << "value " << xs[i + k] << " grid " << grid;
+    }
+  double nan3[3] = {NAN, 1.25, NAN};
+  detail::round_to_grid(nan3, 0.5);
+  EXPECT_TRUE(std::isnan(nan3[0]) && std::isnan(nan3[2]));
+  EXPECT_EQ(nan3[1], 1.0);  // ties to even, as nearbyint in the default rounding mode
 }
 
 }  // namespace

@@ -40,9 +40,10 @@ TEST(CliLodh, BuildThenUseTheStoredHierarchy) {
   EXPECT_EQ(j["hierarchy"]["format_version"], "1.0");
 
   // The stored hierarchy gives the same cut as building from the mesh (the default layout
-  // quantizes positions, so compare counts, not coordinates).
+  // quantizes positions, so compare counts, not coordinates). A .lodh input follows its
+  // order list; a mesh input does with --cut order.
   ASSERT_EQ(run(cli() + " simplify " + q(lodh) + " -o " + q(dir + "/a.obj") + " --faces 588").exit_code, 0);
-  ASSERT_EQ(run(cli() + " simplify " + q(data_path("cow.obj")) + " -o " + q(dir + "/b.obj") + " --faces 588").exit_code, 0);
+  ASSERT_EQ(run(cli() + " simplify " + q(data_path("cow.obj")) + " -o " + q(dir + "/b.obj") + " --faces 588 --cut order").exit_code, 0);
   EXPECT_EQ(info(dir + "/a.obj")["faces"], info(dir + "/b.obj")["faces"]);
   EXPECT_EQ(info(dir + "/a.obj")["vertices"], info(dir + "/b.obj")["vertices"]);
 
@@ -86,6 +87,27 @@ TEST(CliLodh, CorruptOrTruncatedFilesAreRefusedCleanly) {
   // Build refuses an output that is not .lodh before doing any work.
   EXPECT_EQ(run(cli() + " build " + q(data_path("spot.obj")) + " -o " + q(dir + "/x.obj")).exit_code, 2);
   EXPECT_FALSE(file_exists(dir + "/x.obj"));
+}
+
+// Format 3.0 (compact): smaller than 2.0, smaller still with endpoint placement and 4
+// mantissa bits; authoring and the runtime read it; bad combinations are refused.
+TEST(CliLodh, CompactFilesAreSmallerStill) {
+  std::string dir = temp_dir();
+  std::string b = dir + "/cow2.lodh", c = dir + "/cow3.lodh", e = dir + "/cow3e.lodh";
+  ASSERT_EQ(run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(b) + " --streaming-ids").exit_code, 0);
+  CommandResult r = run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(c) + " --compact");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(info(c)["hierarchy"]["format_version"], "3.0");
+  EXPECT_LT(read_text(c).size(), read_text(b).size());
+  r = run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(e) + " --compact --placement endpoint --error-mantissa-bits 4");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_LT(read_text(e).size(), read_text(c).size());
+  // Authoring (simplify) and the runtime (render) both read it.
+  ASSERT_EQ(run(cli() + " simplify " + q(e) + " -o " + q(dir + "/e.obj") + " --faces 588").exit_code, 0);
+  r = run(cli() + " render " + q(e) + " --faces 588 --size 64x48 -o " + q(dir + "/e.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (const char* bad : {" --compact --flat", " --compact --exact", " --compact --error-mantissa-bits 3", " --placement middle"})
+    EXPECT_EQ(run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(dir + "/x.lodh") + bad).exit_code, 2) << bad;
 }
 
 }  // namespace

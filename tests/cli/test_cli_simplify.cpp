@@ -36,6 +36,31 @@ TEST(CliSimplify, RatioAndErrorTargets) {
   EXPECT_GE(info(dir + "/e0.ply")["faces"].get<uint32_t>(), f1);
 }
 
+TEST(CliSimplify, CutRuleBestForMeshesOrderForLodhFiles) {
+  std::string dir = temp_dir();
+  std::string in = q(data_path("suzanne.obj"));
+  // Suzanne's order list jumps from 11 faces to 9: the best cut reaches 10, the order list not.
+  CommandResult best = run(cli() + " simplify " + in + " -o " + q(dir + "/best.obj") + " --faces 10");
+  ASSERT_EQ(best.exit_code, 0) << best.err;
+  EXPECT_NE(best.out.find("best cut"), std::string::npos) << best.out;
+  CommandResult order = run(cli() + " simplify " + in + " -o " + q(dir + "/order.obj") + " --faces 10 --cut order");
+  ASSERT_EQ(order.exit_code, 0) << order.err;
+  EXPECT_NE(order.out.find("LOD position"), std::string::npos) << order.out;
+  uint32_t fb = info(dir + "/best.obj")["faces"].get<uint32_t>(), fo = info(dir + "/order.obj")["faces"].get<uint32_t>();
+  EXPECT_EQ(fb, 10u);
+  EXPECT_LT(fo, 10u);
+  // A .lodh carries an order list an author may have edited: auto follows it.
+  ASSERT_EQ(run(cli() + " build " + in + " -o " + q(dir + "/s.lodh")).exit_code, 0);
+  CommandResult lodh = run(cli() + " simplify " + q(dir + "/s.lodh") + " -o " + q(dir + "/l.obj") + " --faces 10");
+  ASSERT_EQ(lodh.exit_code, 0) << lodh.err;
+  EXPECT_NE(lodh.out.find("LOD position"), std::string::npos) << lodh.out;
+  EXPECT_EQ(info(dir + "/l.obj")["faces"].get<uint32_t>(), fo);
+  CommandResult bad = run(cli() + " simplify " + in + " -o " + q(dir + "/x.obj") + " --faces 10 --cut nearest");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--cut"), std::string::npos) << bad.err;
+  EXPECT_FALSE(file_exists(dir + "/x.obj"));
+}
+
 TEST(CliSimplify, TargetsAreExclusiveAndChecked) {
   std::string out = temp_dir() + "/x.obj";
   std::string in = q(data_path("cow.obj"));

@@ -1,10 +1,12 @@
 // EditorActions without a window: after every navigation and edit the display instance
 // must show exactly the session's cut (the invariant of tools/editor/actions.cpp), whether
 // it got there by the runtime's LOD-position tables, by split/collapse along the session's
-// order while the worker prepares the new tables, or by a reload after a move or a segment.
+// order while the worker prepares the new tables, by position overrides after a move (and
+// during a move's drag preview), or by a reload after a segment.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -26,6 +28,45 @@ std::string display_mismatch(EditorActions& a) {
       return "node " + std::to_string(n) + ": display " + std::to_string(got[n]) + ", session " +
              std::to_string(want[n]) + " at position " + std::to_string(a.session().position());
   if (a.display().face_count() != a.session().face_count()) return "face counts differ";
+  return "";
+}
+
+// "" when every displayed vertex is at the session's position of its cut node, else the
+// first that is not.
+std::string position_mismatch(EditorActions& a) {
+  const std::vector<float>& pos = a.session().hierarchy().position;
+  const runtime::Instance& d = a.display();
+  const uint32_t stride = d.hierarchy().vertex_stride();
+  for (uint32_t v = 0; v < d.vertex_count(); ++v) {
+    const uint32_t n = d.vertex_nodes()[v];
+    for (int k = 0; k < 3; ++k)
+      if (d.vertices()[size_t(v) * stride + k] != pos[3 * size_t(n) + k])
+        return "vertex " + std::to_string(v) + " of node " + std::to_string(n) + " is not at the session's position";
+  }
+  return "";
+}
+
+// "" when highlight() is what the selection gives from scratch (1 selected, 2 on ancestors
+// and subtrees, 0 elsewhere), else the first node where it is not.
+std::string highlight_mismatch(EditorActions& a) {
+  const runtime::Hierarchy& h = a.display().hierarchy();
+  std::vector<uint8_t> want(h.node_count(), 0);
+  for (NodeId n : a.selection()) {
+    for (uint32_t p = h.parent()[n.value]; p != runtime::kNone; p = h.parent()[p]) want[p] = 2;
+    std::vector<uint32_t> stack{n.value};
+    while (!stack.empty()) {
+      const uint32_t m = stack.back();
+      stack.pop_back();
+      want[m] = 2;
+      if (m >= h.leaf_count())
+        for (int k = 0; k < 2; ++k) stack.push_back(h.children()[2 * m + k]);
+    }
+  }
+  for (NodeId n : a.selection()) want[n.value] = 1;
+  if (a.highlight().size() != want.size()) return "sizes differ";
+  for (size_t n = 0; n < want.size(); ++n)
+    if (a.highlight()[n] != want[n])
+      return "node " + std::to_string(n) + ": " + std::to_string(a.highlight()[n]) + ", want " + std::to_string(want[n]);
   return "";
 }
 
@@ -64,10 +105,17 @@ TEST(EditorActions, DisplayFollowsTheSessionThroughEveryKindOfEdit) {
   a.set_target(LodTarget::faces(1800));
   a.select_sphere(kHead, 0.5f * kHead[3], SelectOp::kReplace);
   ASSERT_FALSE(a.selection().empty());
+  ASSERT_EQ(highlight_mismatch(a), "") << "after selecting";
   a.refine_locally();
   ASSERT_EQ(display_mismatch(a), "") << "after refine";
+  ASSERT_EQ(highlight_mismatch(a), "") << "after refine (kept marks)";
   a.simplify_locally();
   ASSERT_EQ(display_mismatch(a), "") << "after simplify";
+  ASSERT_EQ(highlight_mismatch(a), "") << "after simplify (grown marks)";
+  a.simplify_locally();
+  ASSERT_EQ(highlight_mismatch(a), "") << "after a second simplify";
+  a.select_sphere(kHead, 0.2f * kHead[3], SelectOp::kReplace);
+  ASSERT_EQ(highlight_mismatch(a), "") << "after a smaller selection (cleared marks)";
 
   a.select_nodes({NodeId(a.display().vertex_nodes()[0])}, SelectOp::kReplace);  // one cut vertex
   const float delta[3] = {0, 0.2f, 0};
@@ -158,6 +206,177 @@ TEST(EditorActions, SelectionCombines) {
   if (p != runtime::kNone && !std::binary_search(head.begin(), head.end(), NodeId(p))) {
     EXPECT_EQ(a.highlight()[p], 2);
   }
+}
+
+// The spare instance: once the slider rests it waits in the runtime's general layout at the
+// displayed cut, and the next order edit is made on it (no layout switch) and shown.
+TEST(EditorActions, TheSpareInstanceTakesAnOrderEditAtTheRestingCut) {
+  EditorActions a(load_model(test::data_path("cow.obj")));
+  a.set_target(LodTarget::faces(1800));
+  a.select_mode = SelectMode::kPatches;
+  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  a.set_target(LodTarget::faces(588));
+  ASSERT_TRUE(a.wait_spare(10000)) << "the spare never settled";
+  const uint64_t generation = a.display_generation();
+  a.preserve(LodTarget::faces(588));
+  EXPECT_TRUE(a.last_timing().spare);
+  EXPECT_GT(a.display_generation(), generation) << "the spare is a new instance for the GPU";
+  EXPECT_GT(a.last_timing().ops, 0u);
+  ASSERT_EQ(display_mismatch(a), "") << "the spare after preserve";
+  ASSERT_EQ(position_mismatch(a), "");
+  EXPECT_FALSE(a.wait_spare(0)) << "no spare while the display's order is stale";
+  sweep(a, "on the spare, before the swap");
+  a.wait_sync();
+  sweep(a, "after the swap");
+  // The next hierarchy gets its spare too; an undo on it is shown the same.
+  a.set_target(LodTarget::faces(588));
+  ASSERT_TRUE(a.wait_spare(10000));
+  ASSERT_TRUE(a.undo());
+  EXPECT_TRUE(a.last_timing().spare);
+  ASSERT_EQ(display_mismatch(a), "") << "the spare after undo";
+  // Without a pause the display itself takes the edit.
+  a.wait_sync();
+  a.set_target(LodTarget::faces(900));
+  ASSERT_TRUE(a.redo());
+  ASSERT_EQ(display_mismatch(a), "") << "after redo";
+}
+
+// Edits in quick succession: each waits only until the worker has encoded the session, the
+// older syncs are superseded, and what is finally swapped in is the newest state's.
+TEST(EditorActions, EditsDuringASyncSupersedeItAndTheNewestStateIsShown) {
+  EditorActions a(load_model(test::data_path("cow.obj")));
+  a.set_target(LodTarget::faces(1800));
+  a.select_mode = SelectMode::kPatches;
+  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  a.set_target(LodTarget::faces(588));
+  a.preserve(LodTarget::faces(588));
+  ASSERT_TRUE(a.syncing());
+  ASSERT_TRUE(a.undo());
+  ASSERT_EQ(display_mismatch(a), "") << "undo during the preserve's sync";
+  ASSERT_TRUE(a.redo());
+  ASSERT_EQ(display_mismatch(a), "") << "redo during the undo's sync";
+  ASSERT_TRUE(a.undo());
+  ASSERT_EQ(display_mismatch(a), "") << "undo during the redo's sync";
+  a.wait_sync();
+  EXPECT_FALSE(a.syncing());
+  const auto shown = a.display().hierarchy().order();
+  const std::vector<NodeId>& want = a.session().hierarchy().order;
+  ASSERT_EQ(shown.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) ASSERT_EQ(shown[i], want[i].value) << "order index " << i;
+  sweep(a, "after the newest sync");
+}
+
+// A move is shown at once by position overrides (no reload): the displayed cut's positions
+// are the session's right after the move, its undo and redo, before the worker's runtime
+// hierarchy is swapped in, and after. The drag preview shows the move's positions without
+// changing the session.
+TEST(EditorActions, MovesShowAtOnceThroughPositionOverrides) {
+  EditorActions a(load_model(test::data_path("cow.obj")));
+  a.set_target(LodTarget::faces(1800));
+  const std::vector<float> before = a.session().hierarchy().position;
+  const uint64_t generation = a.display_generation();
+  const NodeId node(a.display().vertex_nodes()[0]);
+  a.select_nodes({node}, SelectOp::kReplace);
+  const float delta[3] = {0.05f, 0.3f, -0.1f};
+  MoveOptions mo;
+  mo.radius = 3;
+  mo.descendants = MoveOptions::Descendants::kDirect;
+
+  // Preview: the display moves, the session does not.
+  a.preview_move(delta, mo);
+  EXPECT_TRUE(a.previewing());
+  EXPECT_EQ(a.session().hierarchy().position, before);
+  EXPECT_EQ(a.session().undo_depth(), 0u);
+  EXPECT_NE(position_mismatch(a), "") << "the preview shows nothing";
+  const std::vector<float> previewed(a.display().vertices().begin(), a.display().vertices().end());
+  const float half[3] = {0.5f * delta[0], 0.5f * delta[1], 0.5f * delta[2]};
+  a.preview_move(half, mo);  // the next frame of the drag
+  a.cancel_move_preview();
+  EXPECT_EQ(position_mismatch(a), "") << "after cancelling the preview";
+
+  a.move(delta, mo);
+  EXPECT_EQ(a.display_generation(), generation) << "a move must not reload the display";
+  EXPECT_GT(a.display().position_override_count(), 3u);
+  ASSERT_EQ(display_mismatch(a), "");
+  ASSERT_EQ(position_mismatch(a), "") << "right after the move";
+  EXPECT_NE(a.session().hierarchy().position, before);
+  EXPECT_EQ(std::vector<float>(a.display().vertices().begin(), a.display().vertices().end()), previewed)
+      << "the preview showed other positions than the move gave";
+  EXPECT_EQ(a.selection(), std::vector<NodeId>{node}) << "a move keeps the selection";
+  a.wait_sync();
+  EXPECT_GT(a.display_generation(), generation);
+  EXPECT_EQ(a.display().position_override_count(), 0u) << "the new runtime hierarchy has the positions itself";
+  ASSERT_EQ(position_mismatch(a), "") << "after the swap";
+  sweep(a, "after the move's swap");
+  for (uint32_t k : {0u, a.session().max_position() / 2}) {
+    a.set_position(k);
+    ASSERT_EQ(position_mismatch(a), "") << "at position " << k << " after the swap";
+  }
+  a.set_target(LodTarget::faces(1800));
+
+  ASSERT_TRUE(a.undo());
+  EXPECT_EQ(a.session().hierarchy().position, before);
+  ASSERT_EQ(position_mismatch(a), "") << "right after undo";
+  a.wait_sync();
+  ASSERT_EQ(position_mismatch(a), "") << "after undo's swap";
+  ASSERT_TRUE(a.redo());
+  ASSERT_EQ(position_mismatch(a), "") << "right after redo";
+  a.set_position(0);  // the slider over overridden nodes, before the swap
+  ASSERT_EQ(position_mismatch(a), "") << "slider after redo, before the swap";
+  a.wait_sync();
+  ASSERT_EQ(position_mismatch(a), "") << "after redo's swap";
+}
+
+// Box selection takes only what is visible: each selected vertex is the first surface on
+// the ray from the eye to it (checked with single rays, not the box's pixel packets), and
+// most vertices inside the box that are not selected are hidden on that ray.
+TEST(EditorActions, BoxSelectionSkipsWhatTheSurfaceHides) {
+  EditorActions a(load_model(test::data_path("cow.obj")));
+  a.set_target(LodTarget::faces(1800));
+  ScreenView v;
+  const glm::vec3 eye(0.0f, 1.0f, 20.0f);
+  v.view = glm::lookAt(eye, glm::vec3(0.0f, 1.0f, 0.0f), glm::vec3(0, 1, 0));
+  v.projection = glm::perspective(glm::radians(45.0f), 1.0f, 0.1f, 100.0f);
+  v.width = v.height = 200;
+  a.select_mode = SelectMode::kVertices;
+  a.select_screen_box(v, 0, 0, 200, 200, SelectOp::kReplace);
+  const std::vector<NodeId> sel = a.selection();
+  runtime::Instance& d = a.display();
+  const std::vector<float>& pos = a.session().hierarchy().position;
+  // How far in front of the vertex the eye ray to it meets the surface (0: it is the
+  // first surface on that ray).
+  auto gap = [&](NodeId n) {
+    const glm::vec3 p(pos[3 * size_t(n.value)], pos[3 * size_t(n.value) + 1], pos[3 * size_t(n.value) + 2]);
+    const glm::vec3 dir = glm::normalize(p - eye);
+    runtime::PickHit hit;
+    EXPECT_TRUE(d.pick(&eye.x, &dir.x, 1e30f, &hit).ok());
+    return hit.hit ? std::max(0.0f, glm::length(p - eye) - hit.t) : 0.0f;
+  };
+  std::vector<NodeId> all;
+  for (uint32_t x = 0; x < d.vertex_count(); ++x) all.push_back(NodeId(d.vertex_nodes()[x]));
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  ASSERT_GT(sel.size(), 0.2 * double(all.size())) << "the front of the cow is selected";
+  EXPECT_LT(sel.size(), 0.8 * double(all.size())) << "the back of the cow is not";
+  // A pixel here is ~0.08 units across (the cow is ~10 long): a vertex more than 0.5 behind
+  // the surface on its ray is hidden whatever the rounding, one less than 0.01 is in view.
+  size_t hidden_selected = 0, visible_rejected = 0, rejected = 0;
+  for (NodeId n : all) {
+    const float g = gap(n);
+    if (std::binary_search(sel.begin(), sel.end(), n)) hidden_selected += g > 0.5f;
+    else ++rejected, visible_rejected += g < 0.01f;
+  }
+  std::printf("box: %zu cut nodes, %zu selected (%zu hidden), %zu not (%zu in view)\n", all.size(), sel.size(),
+              hidden_selected, rejected, visible_rejected);
+  // Within a pixel of an occluding outline the pixel's ray and the exact ray to the vertex
+  // can disagree: a few such vertices (not the ~half of the cut behind the surface).
+  EXPECT_LE(hidden_selected, sel.size() / 50) << "selected vertices well behind the surface";
+  EXPECT_LE(visible_rejected, rejected / 20) << "unselected vertices that are in plain view";
+  // Patches: original vertices count by the same visibility, so fewer than without it.
+  a.select_mode = SelectMode::kPatches;
+  a.select_screen_box(v, 0, 0, 200, 200, SelectOp::kReplace);
+  EXPECT_GT(a.selection().size(), 0.2 * double(all.size()));
+  EXPECT_LT(a.selection().size(), 0.9 * double(all.size()));
 }
 
 }  // namespace

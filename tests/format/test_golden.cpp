@@ -1,6 +1,7 @@
-// Golden files of format versions 1.0 and 2.0 (tests/format/golden). Every later version
-// must keep decoding them to the same assets: they are never regenerated once released; a
-// new version adds its own files beside them (2.0: the streaming-ids files, v2.0_*).
+// Golden files of format versions 1.0, 2.0 and 3.0 (tests/format/golden). Every later
+// version must keep decoding them to the same assets: they are never regenerated once
+// released; a new version adds its own files beside them (2.0: the streaming-ids files,
+// v2.0_*; 3.0: the compact files, v3.0_*).
 //
 // They were written by this test with (it writes those missing, then checks them all)
 //   SEMISIMP_REGENERATE_GOLDEN=1 build/tests/semisimp_format_tests --gtest_filter='Golden.*'
@@ -58,13 +59,17 @@ std::vector<Golden> goldens() {
   flat.layout = Layout::kFlat;
   EncodeOptions streaming = quantized, streaming_exact = exact;
   streaming.renumber = streaming_exact.renumber = true;
+  EncodeOptions compact = streaming;
+  compact.compact = true;
   return {{"v1.0_packed_quantized.lodh", full, quantized},
           {"v1.0_packed_exact.lodh", full, exact},
           {"v1.0_flat.lodh", full, flat},
           {"v1.0_partial_quantized.lodh", partial, quantized},
           {"v2.0_streaming_ids_quantized.lodh", full, streaming, 2},
           {"v2.0_streaming_ids_exact.lodh", full, streaming_exact, 2},
-          {"v2.0_partial_streaming_ids_quantized.lodh", partial, streaming, 2}};
+          {"v2.0_partial_streaming_ids_quantized.lodh", partial, streaming, 2},
+          {"v3.0_compact.lodh", full, compact, 3},
+          {"v3.0_partial_compact.lodh", partial, compact, 3}};
 }
 
 std::string golden_path(const char* name) { return std::string(SEMISIMP_SOURCE_DIR) + "/tests/format/golden/" + name; }

@@ -20,7 +20,7 @@ struct Case {
 };
 
 std::vector<Case> layouts() {
-  EncodeOptions q, e, f, rq, re;
+  EncodeOptions q, e, f, rq, re, cq;
   q.first_chunk_collapses = 2;
   e.quantize = false;
   e.first_chunk_collapses = 5;
@@ -30,8 +30,12 @@ std::vector<Case> layouts() {
   rq.renumber = true;
   re = e;
   re.renumber = true;
+  // 3.0 compact (EncodeOptions::compact): range-coded core values, streaming ids.
+  cq = rq;
+  cq.compact = true;
   return {{"packed quantized", q}, {"packed exact", e}, {"flat", f},
-          {"packed quantized, streaming ids", rq}, {"packed exact, streaming ids", re}};
+          {"packed quantized, streaming ids", rq}, {"packed exact, streaming ids", re},
+          {"packed compact (3.0)", cq}};
 }
 
 const Asset& small_asset() {
@@ -162,10 +166,10 @@ TEST(Safety, CorruptBodiesWithoutChecksumsNeverCrash) {
 TEST(Safety, NewerMajorVersionIsRefusedNewerMinorAccepted) {
   const std::vector<uint8_t> file = encoded({});
   RawFile raw = split_file(file);
-  raw.major = 3;
+  raw.major = kVersionMajor + 1;
   Status s = decode_status(join_file(raw));
   EXPECT_EQ(s.code(), StatusCode::kUnsupportedVersion);
-  EXPECT_NE(s.message().find("3.0"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find(std::to_string(kVersionMajor + 1) + ".0"), std::string::npos) << s.message();
   EXPECT_NE(s.message().find("newer semisimp"), std::string::npos) << s.message();
   raw.major = 0;
   EXPECT_EQ(decode_status(join_file(raw)).code(), StatusCode::kUnsupportedVersion);

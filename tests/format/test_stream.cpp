@@ -73,14 +73,17 @@ void check_prefix(const Asset& full, const Prefix& p) {
 }
 
 TEST(Stream, EveryPrefixGivesTheExactCoarseCut) {
-  for (bool quantize : {true, false}) {
+  for (int mode : {0, 1, 2}) {  // quantized, exact, 3.0 compact
+    SCOPED_TRACE(mode);
     SyntheticOptions so;
     so.nx = 8;
     so.ny = 6;
     so.shuffle_order = true;
-    const Asset a = make_synthetic(so);
+    Asset a = make_synthetic(so);
     EncodeOptions o;
-    o.quantize = quantize;
+    o.quantize = mode != 1;
+    o.compact = mode == 2;
+    if (o.compact) a.journal.clear();  // compact files renumber, which refuses a journal
     o.first_chunk_collapses = 1;  // chunks of 1, 2, 4, ... collapses
     std::vector<uint8_t> file;
     ASSERT_TRUE(encode(a, o, &file).ok());

@@ -5,7 +5,8 @@
 // "resealed" — its header and table checksums recomputed and section checksums ignored —
 // so mutations reach the section decoders instead of stopping at a CRC. Whatever decodes
 // must pass validate() and survive a re-encode/decode in every layout (and in the 2.0
-// streaming-ids coding, as its renumbering, children first); anything else
+// streaming-ids coding, as its renumbering, children first; and in the 3.0 compact coding,
+// as exactly what 2.0 quantized gives); anything else
 // (crash, sanitizer report, broken invariant) is a bug.
 #include <cstdint>
 #include <cstdlib>
@@ -73,6 +74,17 @@ void exercise(const uint8_t* data, size_t size, const DecodeOptions& o) {
       const Hierarchy& h = back->hierarchy;
       for (uint32_t i = 0; i < h.order.size(); ++i) check(h.order[i] == h.leaf_count + i);
       for (uint32_t w = 0; w < h.wedge_count(); ++w) check(h.wedge_parent[w] == kNone || h.wedge_parent[w] > w);
+      // The 3.0 compact coding decodes to exactly what the 2.0 quantized coding gives.
+      EncodeOptions q2, q3;
+      q2.renumber = true;
+      q3.compact = true;
+      std::vector<uint8_t> f2, f3;
+      const Status s2 = encode(*asset, q2, &f2), s3 = encode(*asset, q3, &f3);
+      check(s2.ok() == s3.ok());  // both refuse only values too close to the float range's end
+      if (s2.ok()) {
+        StatusOr<Asset> d2 = decode(f2.data(), f2.size()), d3 = decode(f3.data(), f3.size());
+        check(d2.ok() && d3.ok() && *d2 == *d3);
+      }
     }
   } else {
     check(!asset.status().message().empty());

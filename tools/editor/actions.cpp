@@ -3,7 +3,11 @@
 //  * after every call the display instance shows the cut of the session's position
 //    (display_position_ == session_.position()), either through its own order list
 //    (display_order_current_) or by split/collapse along order_, the session's;
-//  * the session is never mutated while the worker reads it (every edit first waits);
+//  * the session is never mutated while a worker reads it (every edit first waits for the
+//    worker's encoding: release_session);
+//  * the spare instance is touched by its thread only while that thread holds it (out of
+//    spare_); the main thread takes it under spare_mutex_ only when it rests at the
+//    displayed cut of the display's own hierarchy, with no position overrides pending;
 //  * the selection holds cut nodes of selection_position_, ascending, without repeats.
 #include <algorithm>
 #include <chrono>
@@ -22,8 +26,6 @@ using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
-
-bool is_geometry_op(const std::string& op) { return op == "move" || op == "segment"; }
 
 std::vector<NodeId> unique_sorted(std::vector<NodeId> v) {
   std::sort(v.begin(), v.end());
@@ -65,14 +67,118 @@ bool ScreenView::project(const glm::vec3& p, glm::vec2* pixel) const {
 
 EditorActions::EditorActions(Model model)
     : path_(model.path), session_(std::move(model.mesh), std::move(model.hierarchy), model.journal) {
+  session_.prepare_moves();  // the first move would build the vertex-face lists (O(faces))
   display_ = make_runtime_cut(session_.mesh(), session_.hierarchy(), 0);
   order_ = session_.hierarchy().order;
   highlight_.assign(display_.hierarchy->node_count(), 0);
   rebuild_journal();
+  spare_thread_ = std::thread([this] { spare_loop(); });
+  follow_display(true);
 }
 
 EditorActions::~EditorActions() {
   if (pending_.valid()) pending_.wait();
+  for (auto& f : superseded_) f.wait();
+  {
+    std::lock_guard<std::mutex> lock(spare_mutex_);
+    spare_stop_ = true;
+  }
+  spare_cv_.notify_all();
+  if (spare_thread_.joinable()) spare_thread_.join();
+}
+
+// --- The spare instance ---------------------------------------------------------------------
+
+void EditorActions::spare_loop() {
+  using namespace std::chrono_literals;
+  std::unique_lock<std::mutex> lock(spare_mutex_);
+  for (;;) {
+    spare_cv_.wait(lock, [&] {
+      return spare_stop_ || !retired_.empty() || (!spare_ && spare_want_) ||
+             (spare_ && (&spare_->hierarchy() != spare_want_.get() || spare_position_ != spare_target_));
+    });
+    if (spare_stop_) return;
+    if (!retired_.empty()) {  // free outside the lock: big buffers
+      std::vector<RuntimeCut> old = std::move(retired_);
+      retired_.clear();
+      lock.unlock();
+      old.clear();
+      lock.lock();
+      continue;
+    }
+    if (spare_ && &spare_->hierarchy() != spare_want_.get()) {
+      std::unique_ptr<rt::Instance> old = std::move(spare_);
+      spare_position_ = ~0u;
+      lock.unlock();
+      old.reset();
+      lock.lock();
+      continue;
+    }
+    if (!spare_want_) continue;
+    // Only once the slider rests: a drag would keep this thread rebuilding layouts.
+    const uint32_t target = spare_target_;
+    if (spare_cv_.wait_for(lock, 250ms, [&] { return spare_stop_ || spare_target_ != target || !spare_want_; })) continue;
+    std::shared_ptr<const rt::Hierarchy> h = spare_want_;
+    std::unique_ptr<rt::Instance> inst = std::move(spare_);
+    spare_position_ = ~0u;
+    lock.unlock();
+    if (!inst && !rt::Instance::create(h, &inst).ok()) inst.reset();
+    if (inst) {
+      // The cut of `target` through the tables, then one split and collapse back, which
+      // make the runtime rebuild its general layout (same cut).
+      inst->set_lod_position(target);
+      const uint32_t I = h->interior_count();
+      if (I > 0) {
+        const rt::NodeId n(h->order()[target > 0 ? target - 1 : 0]);
+        if (target > 0) inst->split(n), inst->collapse(n);
+        else inst->collapse(n), inst->split(n);
+      }
+      (void)inst->refresh();
+    }
+    lock.lock();
+    if (inst && spare_want_ == h) {
+      spare_ = std::move(inst);
+      spare_position_ = target;
+      spare_cv_.notify_all();  // wait_spare
+    } else if (inst) {
+      lock.unlock();
+      inst.reset();
+      lock.lock();
+    }
+  }
+}
+
+bool EditorActions::wait_spare(double ms) {
+  std::unique_lock<std::mutex> lock(spare_mutex_);
+  return spare_cv_.wait_for(lock, std::chrono::duration<double, std::milli>(ms), [&] {
+    return spare_ && &spare_->hierarchy() == display_.hierarchy.get() && spare_position_ == display_position_;
+  });
+}
+
+std::unique_ptr<rt::Instance> EditorActions::take_spare() {
+  std::lock_guard<std::mutex> lock(spare_mutex_);
+  if (!spare_ || &spare_->hierarchy() != display_.hierarchy.get() || spare_position_ != display_position_ ||
+      !display_order_current_ || display_.instance->position_override_count() != 0)
+    return nullptr;
+  spare_position_ = ~0u;
+  return std::move(spare_);
+}
+
+void EditorActions::follow_display(bool hierarchy_changed) {
+  {
+    std::lock_guard<std::mutex> lock(spare_mutex_);
+    if (hierarchy_changed) spare_want_ = display_order_current_ ? display_.hierarchy : nullptr;
+    spare_target_ = display_position_;
+  }
+  spare_cv_.notify_all();
+}
+
+void EditorActions::retire(RuntimeCut cut) {
+  {
+    std::lock_guard<std::mutex> lock(spare_mutex_);
+    retired_.push_back(std::move(cut));
+  }
+  spare_cv_.notify_all();
 }
 
 rt::Instance* EditorActions::reference_instance() {
@@ -96,6 +202,7 @@ void EditorActions::move_display_to(uint32_t k) {
 void EditorActions::set_position(uint32_t k) {
   session_.set_position(k);
   move_display_to(session_.position());
+  if (display_order_current_) follow_display(false);
   refresh_reference();
 }
 
@@ -209,22 +316,66 @@ bool EditorActions::select_brush(const ScreenView& view, float px, float py, flo
 
 void EditorActions::select_screen_box(const ScreenView& view, float x0, float y0, float x1, float y1, SelectOp op) {
   const float lx = std::min(x0, x1), hx = std::max(x0, x1), ly = std::min(y0, y1), hy = std::max(y0, y1);
-  auto inside = [&](const glm::vec3& p) {
+  rt::Instance& inst = *display_.instance;
+  // What the box's pixels show (one pixel more each side, for vertices on its edge): one
+  // primary ray per pixel against the displayed cut, as coherent packets.
+  const int vw = std::max(1, int(std::lround(view.width))), vh = std::max(1, int(std::lround(view.height)));
+  const int bx0 = std::clamp(int(std::floor(lx - view.x)) - 1, 0, vw), bx1 = std::clamp(int(std::ceil(hx - view.x)) + 2, 0, vw);
+  const int by0 = std::clamp(int(std::floor(ly - view.y)) - 1, 0, vh), by1 = std::clamp(int(std::ceil(hy - view.y)) + 2, 0, vh);
+  if (bx1 <= bx0 || by1 <= by0) return select_nodes({}, op);
+  const uint32_t bw = uint32_t(bx1 - bx0), bh = uint32_t(by1 - by0);
+  rt::Camera cam;
+  std::copy_n(&view.view[0][0], 16, cam.view);
+  std::copy_n(&view.projection[0][0], 16, cam.projection);
+  cam.viewport_width = float(vw);
+  cam.viewport_height = float(vh);
+  std::vector<rt::PickHit> hits(size_t(bw) * bh);
+  const rt::Status st = inst.pick_pixels(cam, uint32_t(bx0), uint32_t(by0), bw, bh, hits.data());
+  if (!st.ok()) throw Error(ErrorCode::kInvalidData, "box select: " + st.message());
+  const auto idx = inst.indices();
+  const auto vn = inst.vertex_nodes();
+  // A point projecting inside the box counts when, at its pixel or one next to it, the first
+  // surface is not nearer than the point by more than about two pixels' width there plus
+  // `slack` (what the surface hides is selected by none of them). An original vertex is
+  // drawn within its cut node's error bound of where it is: that is its slack.
+  const glm::mat4 inv = glm::inverse(view.projection * view.view);
+  const bool perspective = view.projection[3][3] == 0.0f;
+  auto visible = [&](const glm::vec3& p, float slack) {
     glm::vec2 s;
-    return view.project(p, &s) && s.x >= lx && s.x <= hx && s.y >= ly && s.y <= hy;
+    if (!view.project(p, &s) || s.x < lx || s.x > hx || s.y < ly || s.y > hy) return false;
+    const int px = int(std::floor(s.x - view.x)), py = int(std::floor(s.y - view.y));
+    const float depth = -(view.view * glm::vec4(p, 1.0f)).z;
+    const float pixel = 2.0f * (perspective ? depth : 1.0f) / (view.projection[1][1] * float(vh));
+    const float tolerance = 2.0f * pixel + 1e-5f * std::fabs(depth) + slack;
+    // Its own pixel decides when it shows the surface; next to the outline, where the
+    // pixel's ray may just miss, the pixels around it.
+    static constexpr int kAround[9][2] = {{0, 0}, {-1, -1}, {0, -1}, {1, -1}, {-1, 0}, {1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    for (int i = 0; i < 9; ++i) {
+      const int x = px + kAround[i][0], y = py + kAround[i][1];
+      if (x < bx0 || x >= bx1 || y < by0 || y >= by1) continue;
+      const rt::PickHit& hit = hits[size_t(y - by0) * bw + size_t(x - bx0)];
+      if (!hit.hit) continue;
+      // The pixel's ray as pick_pixels casts it: from the near plane through its centre.
+      const float nx = 2.0f * (float(x) + 0.5f) / float(vw) - 1.0f, ny = 1.0f - 2.0f * (float(y) + 0.5f) / float(vh);
+      const glm::vec4 n4 = inv * glm::vec4(nx, ny, -1.0f, 1.0f), f4 = inv * glm::vec4(nx, ny, 1.0f, 1.0f);
+      const glm::vec3 o = glm::vec3(n4) / n4.w, dir = glm::normalize(glm::vec3(f4) / f4.w - o);
+      if (hit.t >= glm::dot(p - o, dir) - tolerance) return true;
+      if (i == 0) return false;
+    }
+    return false;
   };
-  const rt::Instance& inst = *display_.instance;
   std::vector<NodeId> nodes;
   if (select_mode == SelectMode::kPatches) {
     const Mesh& mesh = session_.mesh();
-    for (uint32_t v = 0; v < mesh.vertex_count(); ++v)
-      if (inside({mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]}))
-        nodes.push_back(session_.cut_node_of(VertexId(v)));
+    const std::vector<float>& bound = session_.hierarchy().error_bound;
+    for (uint32_t v = 0; v < mesh.vertex_count(); ++v) {
+      const NodeId n = session_.cut_node_of(VertexId(v));
+      if (visible({mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]}, bound[n.value]))
+        nodes.push_back(n);
+    }
   } else {
     std::vector<uint8_t> in(inst.vertex_count());
-    for (uint32_t v = 0; v < inst.vertex_count(); ++v) in[v] = inside(vertex_position(inst, v));
-    const auto idx = inst.indices();
-    const auto vn = inst.vertex_nodes();
+    for (uint32_t v = 0; v < inst.vertex_count(); ++v) in[v] = visible(vertex_position(inst, v), 0.0f);
     if (select_mode == SelectMode::kVertices) {
       for (uint32_t v = 0; v < inst.vertex_count(); ++v)
         if (in[v]) nodes.push_back(NodeId(vn[v]));
@@ -243,26 +394,65 @@ void EditorActions::select_sphere(const float center[3], float radius, SelectOp 
   select_nodes(session_.select_sphere(center, radius, select_mode), op);
 }
 
+// The highlight of the selection: 1 on the selected nodes, 2 on their ancestors and their
+// subtrees (what a selected node becomes at finer positions). below_[n] says that n's whole
+// subtree is marked. When the marked set can only grow — each previously selected node is
+// still selected, has both children selected (a local refinement) or lies below a selected
+// node (a local simplification) — the previous marks are kept and only what is new is
+// visited; otherwise the previous marks are cleared (by their list, not O(nodes)).
 void EditorActions::rebuild_highlight() {
   const rt::Hierarchy& h = *display_.hierarchy;
-  highlight_.assign(h.node_count(), 0);
   const auto parent = h.parent();
   const auto children = h.children();
-  std::vector<uint32_t> stack;
+  const uint32_t L = h.leaf_count();
+  auto selected = [&](uint32_t n) { return std::binary_search(selection_.begin(), selection_.end(), NodeId(n)); };
+  bool grow = highlight_.size() == h.node_count() && below_.size() == h.node_count();
+  for (size_t i = 0; grow && i < highlight_of_.size(); ++i) {
+    const uint32_t n = highlight_of_[i].value;
+    if (n >= h.node_count()) grow = false;
+    else if (selected(n) || (n >= L && selected(children[2 * n]) && selected(children[2 * n + 1]))) continue;
+    else {
+      uint32_t p = parent[n];
+      while (p != rt::kNone && !selected(p)) p = parent[p];
+      grow = p != rt::kNone;
+    }
+  }
+  if (!grow) {
+    if (highlight_.size() != h.node_count() || below_.size() != h.node_count())
+      highlight_.assign(h.node_count(), 0), below_.assign(h.node_count(), 0), highlighted_.clear();
+    for (uint32_t n : highlighted_) highlight_[n] = 0, below_[n] = 0;
+    highlighted_.clear();
+  } else {
+    for (NodeId n : highlight_of_)  // no longer selected: an ancestor or below one now
+      if (!selected(n.value)) highlight_[n.value] = 2;
+  }
+  auto mark = [&](uint32_t n, uint8_t value) {
+    if (highlight_[n] == 0) highlighted_.push_back(n);
+    highlight_[n] = value;
+  };
   for (NodeId n : selection_) {
     if (n.value >= highlight_.size()) continue;
-    for (uint32_t p = parent[n.value]; p != rt::kNone && highlight_[p] == 0; p = parent[p]) highlight_[p] = 2;
-    stack.assign(1, n.value);
-    while (!stack.empty()) {  // the subtree: what the node becomes at finer positions
-      const uint32_t m = stack.back();
-      stack.pop_back();
-      if (m >= h.leaf_count())
-        for (int k = 0; k < 2; ++k)
-          if (highlight_[children[2 * m + k]] == 0) highlight_[children[2 * m + k]] = 2, stack.push_back(children[2 * m + k]);
+    for (uint32_t p = parent[n.value]; p != rt::kNone && highlight_[p] == 0; p = parent[p]) mark(p, 2);
+    if (below_[n.value]) continue;
+    below_[n.value] = 1;
+    if (highlight_[n.value] == 0) mark(n.value, 2);
+    highlight_stack_.assign(1, n.value);
+    while (!highlight_stack_.empty()) {
+      const uint32_t m = highlight_stack_.back();
+      highlight_stack_.pop_back();
+      if (m < L) continue;
+      for (int k = 0; k < 2; ++k) {
+        const uint32_t c = children[2 * m + k];
+        if (below_[c]) continue;
+        below_[c] = 1;
+        if (highlight_[c] == 0) mark(c, 2);
+        highlight_stack_.push_back(c);
+      }
     }
   }
   for (NodeId n : selection_)
-    if (n.value < highlight_.size()) highlight_[n.value] = 1;
+    if (n.value < highlight_.size()) mark(n.value, 1);
+  highlight_of_ = selection_;
   ++selection_generation_;
 }
 
@@ -305,19 +495,40 @@ void EditorActions::apply_session_cut(const std::vector<NodeId>& old_order, uint
   for (uint32_t i = lo; i < new_position; ++i) marks_[new_order[i].value] = 0;
   std::sort(splits_.begin(), splits_.end(), std::greater<uint32_t>());
   std::sort(collapses_.begin(), collapses_.end());
-  for (uint32_t n : splits_) inst.split(rt::NodeId(n));
-  for (uint32_t n : collapses_) inst.collapse(rt::NodeId(n));
+  // The first operation after slider steps makes the runtime leave its slider layout
+  // (O(nodes + wedges + faces)): timed apart.
+  const auto t0 = Clock::now();
+  bool first = true;
+  for (uint32_t n : splits_) {
+    inst.split(rt::NodeId(n));
+    if (first) last_timing_.first_op_ms = ms_since(t0), first = false;
+  }
+  for (uint32_t n : collapses_) {
+    inst.collapse(rt::NodeId(n));
+    if (first) last_timing_.first_op_ms = ms_since(t0), first = false;
+  }
+  last_timing_.ops = uint32_t(splits_.size() + collapses_.size());
 }
 
 void EditorActions::after_order_edit(double edit_ms) {
   ++edit_serial_;
   const auto t0 = Clock::now();
   const auto c0 = Clock::now();
+  last_timing_ = {};
+  // The spare, already in the general layout, takes the edit when it rests at this cut.
+  if (std::unique_ptr<rt::Instance> spare = take_spare()) {
+    RuntimeCut shown{display_.hierarchy, std::move(spare), 0.0};
+    std::swap(display_.instance, shown.instance);
+    retire(std::move(shown));  // the instance in the slider layout
+    ++display_generation_;
+    last_timing_.spare = true;
+  }
   apply_session_cut(order_, display_position_);
   const double cut_ms = ms_since(c0);
   order_ = session_.hierarchy().order;
   display_position_ = session_.position();
   display_order_current_ = false;
+  follow_display(true);  // no spare while the display's order is stale
   refresh_reference();
   // The selection keeps the nodes that are still cut nodes where it was made.
   const auto parent = display_.hierarchy->parent();
@@ -327,16 +538,83 @@ void EditorActions::after_order_edit(double edit_ms) {
     const uint32_t p = parent[n.value];
     if (applied && (p == rt::kNone || session_.order_index(NodeId(p)) >= selection_position_)) kept.push_back(n);
   }
+  const auto h0 = Clock::now();
   selection_ = std::move(kept);
-  rebuild_highlight();
+  if (selection_ != highlight_of_) rebuild_highlight();  // preserve, eliminate, undo, redo keep it
+  const double highlight_ms = ms_since(h0);
   rebuild_journal();
-  last_timing_ = {edit_ms, ms_since(t0), cut_ms};
+  last_timing_.edit_ms = edit_ms;
+  last_timing_.display_ms = ms_since(t0);
+  last_timing_.cut_ms = cut_ms;
+  last_timing_.highlight_ms = highlight_ms;
   start_background_sync();
 }
 
-void EditorActions::after_geometry_edit(double edit_ms) {
+// A move, or the undo or redo of one: the display shows the session's new positions of
+// the moved nodes at once (overrides; ids, order and cut are unchanged, so the selection
+// stays), and a runtime hierarchy with the new positions and bounds is made on the worker.
+void EditorActions::after_move_edit(double edit_ms) {
   ++edit_serial_;
   const auto t0 = Clock::now();
+  if (!preview_nodes_.empty()) show_session_positions(preview_nodes_);  // a committed move replaces its preview
+  preview_nodes_.clear();
+  show_session_positions(session_.last_moved_nodes());
+  rebuild_journal();
+  last_timing_ = {edit_ms, ms_since(t0), 0.0};
+  start_background_sync();
+}
+
+void EditorActions::show_session_positions(const std::vector<NodeId>& nodes) {
+  const std::vector<float>& pos = session_.hierarchy().position;
+  override_ids_.resize(nodes.size());
+  override_xyz_.resize(3 * nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    override_ids_[i] = nodes[i].value;
+    std::copy_n(&pos[3 * size_t(nodes[i].value)], 3, &override_xyz_[3 * i]);
+  }
+  if (!display_.instance->set_position_overrides(override_ids_, override_xyz_))
+    throw Error(ErrorCode::kInvalidData, "move: the display refused the moved positions");
+}
+
+void EditorActions::preview_move(const float delta[3], const MoveOptions& options) {
+  require_selection("move", true);
+  if (selection_.size() != 1)
+    throw Error(ErrorCode::kInvalidArgument,
+                "move: select exactly one vertex (" + std::to_string(selection_.size()) + " are selected)");
+  release_session();  // the session's positions change for the length of the call
+  session_.preview_move(selection_[0], delta, options, &preview_next_, &preview_xyz_);
+  // Nodes the previous frame's preview moved and this one does not go back to the session's
+  // positions; one call sets both.
+  override_ids_.clear();
+  override_xyz_.clear();
+  const std::vector<float>& pos = session_.hierarchy().position;
+  std::vector<NodeId> gone;
+  std::set_difference(preview_nodes_.begin(), preview_nodes_.end(), preview_next_.begin(), preview_next_.end(),
+                      std::back_inserter(gone));
+  for (NodeId n : gone) {
+    override_ids_.push_back(n.value);
+    override_xyz_.insert(override_xyz_.end(), &pos[3 * size_t(n.value)], &pos[3 * size_t(n.value)] + 3);
+  }
+  for (size_t i = 0; i < preview_next_.size(); ++i) {
+    override_ids_.push_back(preview_next_[i].value);
+    override_xyz_.insert(override_xyz_.end(), &preview_xyz_[3 * i], &preview_xyz_[3 * i] + 3);
+  }
+  if (!display_.instance->set_position_overrides(override_ids_, override_xyz_))
+    throw Error(ErrorCode::kInvalidData, "move: the display refused the previewed positions");
+  preview_nodes_.swap(preview_next_);
+}
+
+void EditorActions::cancel_move_preview() {
+  if (preview_nodes_.empty()) return;
+  show_session_positions(preview_nodes_);
+  preview_nodes_.clear();
+}
+
+void EditorActions::after_hierarchy_edit(double edit_ms) {
+  ++edit_serial_;
+  const auto t0 = Clock::now();
+  supersede_pending();  // made for the ids before the edit
+  preview_nodes_.clear();
   reload_display_now();
   selection_.clear();
   selection_position_ = session_.position();
@@ -347,29 +625,73 @@ void EditorActions::after_geometry_edit(double edit_ms) {
 }
 
 void EditorActions::reload_display_now() {
-  display_ = make_runtime_cut(session_.mesh(), session_.hierarchy(), session_.position());
+  RuntimeCut cut = make_runtime_cut(session_.mesh(), session_.hierarchy(), session_.position());
+  std::swap(display_, cut);
+  retire(std::move(cut));
   order_ = session_.hierarchy().order;
   display_order_current_ = true;
   display_position_ = session_.position();
   ++display_generation_;
+  follow_display(true);
 }
 
 void EditorActions::start_background_sync() {
+  supersede_pending();
   const Mesh& mesh = session_.mesh();
   const Hierarchy& h = session_.hierarchy();  // bounds made current here, on this thread
   const uint32_t k = session_.position();
-  pending_ = std::async(std::launch::async, [&mesh, &h, k] { return make_runtime_cut(mesh, h, k); });
+  auto encoded = std::make_shared<std::promise<void>>();
+  encoded_ = encoded->get_future().share();
+  pending_ = std::async(std::launch::async, [&mesh, &h, k, encoded, name = mesh.source_path] {
+    const auto t0 = Clock::now();
+    std::vector<uint8_t> bytes;
+    try {
+      bytes = encode_for_runtime(mesh, h);
+    } catch (...) {
+      encoded->set_value();
+      throw;
+    }
+    encoded->set_value();  // from here on the session may change
+    RuntimeCut cut = load_runtime_cut(bytes, name, k);
+    cut.build_ms = ms_since(t0);
+    return cut;
+  });
+}
+
+void EditorActions::release_session() {
+  if (pending_.valid()) encoded_.wait();
+}
+
+// The pending sync is for a session state an edit is about to replace: its result, when it
+// comes, is dropped (the future is kept, since a std::async future's destructor waits).
+void EditorActions::supersede_pending() {
+  if (!pending_.valid()) return;
+  release_session();
+  superseded_.push_back(std::move(pending_));
 }
 
 bool EditorActions::poll_sync() {
+  for (size_t i = 0; i < superseded_.size();) {
+    if (superseded_[i].wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+      ++i;
+      continue;
+    }
+    try {
+      retire(superseded_[i].get());
+    } catch (const Error&) {  // an older state that failed to load: nothing to show anyway
+    }
+    superseded_.erase(superseded_.begin() + ptrdiff_t(i));
+  }
   if (!pending_.valid() || pending_.wait_for(std::chrono::seconds(0)) != std::future_status::ready) return false;
   RuntimeCut cut = pending_.get();  // a failure throws here; the stale display stays usable
   cut.instance->set_lod_position(display_position_);
   (void)cut.instance->refresh();
   last_sync_ms_ = cut.build_ms;
-  display_ = std::move(cut);
+  std::swap(display_, cut);
+  retire(std::move(cut));  // freed on the spare thread
   display_order_current_ = true;
   ++display_generation_;
+  follow_display(true);
   return true;
 }
 
@@ -381,7 +703,7 @@ void EditorActions::wait_sync() {
 
 void EditorActions::refine_locally() {
   require_selection("refine", true);
-  wait_sync();
+  release_session();
   std::vector<NodeId> next;  // the children replace the refined nodes in the selection
   const Hierarchy& h = session_.hierarchy();
   for (NodeId n : selection_)
@@ -392,12 +714,12 @@ void EditorActions::refine_locally() {
   const double ms = ms_since(t0);
   selection_ = unique_sorted(std::move(next));
   selection_position_ = session_.position();
-  edited(false, ms);
+  edited(EditKind::kOrder, ms);
 }
 
 void EditorActions::simplify_locally() {
   require_selection("simplify", true);
-  wait_sync();
+  release_session();
   std::vector<NodeId> next;
   const Hierarchy& h = session_.hierarchy();
   for (NodeId n : selection_) next.push_back(h.parent[n.value].valid() ? h.parent[n.value] : n);
@@ -406,23 +728,23 @@ void EditorActions::simplify_locally() {
   const double ms = ms_since(t0);
   selection_ = unique_sorted(std::move(next));
   selection_position_ = session_.position();
-  edited(false, ms);
+  edited(EditKind::kOrder, ms);
 }
 
 void EditorActions::preserve(LodTarget to) {
   require_selection("preserve", false);
-  wait_sync();
+  release_session();
   const auto t0 = Clock::now();
   session_.preserve(selection_, selection_position_, to);
-  edited(false, ms_since(t0));
+  edited(EditKind::kOrder, ms_since(t0));
 }
 
 void EditorActions::eliminate(LodTarget to) {
   require_selection("eliminate", false);
-  wait_sync();
+  release_session();
   const auto t0 = Clock::now();
   session_.eliminate(selection_, selection_position_, to);
-  edited(false, ms_since(t0));
+  edited(EditKind::kOrder, ms_since(t0));
 }
 
 void EditorActions::move(const float delta[3], const MoveOptions& options) {
@@ -434,45 +756,49 @@ void EditorActions::move(const float delta[3], const MoveOptions& options) {
 }
 
 void EditorActions::move_node(NodeId node, const float delta[3], const MoveOptions& options) {
-  wait_sync();
+  release_session();
   const auto t0 = Clock::now();
   session_.move(node, delta, options);
-  edited(true, ms_since(t0));
+  edited(EditKind::kMove, ms_since(t0));
 }
 
 void EditorActions::segment() {
   require_selection("segment", true);
-  wait_sync();
+  release_session();
   const auto t0 = Clock::now();
   session_.segment(selection_);
-  edited(true, ms_since(t0));
+  edited(EditKind::kHierarchy, ms_since(t0));
 }
 
 // After a new edit: its kind goes on the undo side (the redo side is gone) and the display
-// follows (order edits incrementally, geometry edits by a reload).
-void EditorActions::edited(bool geometry, double ms) {
-  undo_geometry_.push_back(geometry);
-  redo_geometry_.clear();
-  if (geometry) after_geometry_edit(ms);
+// follows (order edits by split/collapse, moves by overrides, segments by a reload).
+void EditorActions::edited(EditKind kind, double ms) {
+  undo_kind_.push_back(kind);
+  redo_kind_.clear();
+  if (kind == EditKind::kHierarchy) after_hierarchy_edit(ms);
+  else if (kind == EditKind::kMove) after_move_edit(ms);
   else after_order_edit(ms);
 }
 
 bool EditorActions::undo() { return step(true); }
 bool EditorActions::redo() { return step(false); }
 
-// One history step either way: the session steps, and the flag of whether the edit changed
-// positions or ids moves to the other stack and picks how the display follows.
+// One history step either way: the session steps, and the edit's kind moves to the other
+// stack and picks how the display follows.
 bool EditorActions::step(bool back) {
-  wait_sync();
+  release_session();
+  cancel_move_preview();
   const auto t0 = Clock::now();
   if (!(back ? session_.undo() : session_.redo())) return false;
   const double ms = ms_since(t0);
-  std::vector<bool>& from = back ? undo_geometry_ : redo_geometry_;
-  std::vector<bool>& to = back ? redo_geometry_ : undo_geometry_;
-  const bool geometry = !from.empty() && from.back();
+  std::vector<EditKind>& from = back ? undo_kind_ : redo_kind_;
+  std::vector<EditKind>& to = back ? redo_kind_ : undo_kind_;
+  // Every session step is one of this session's edits (a prior file's are not undoable).
+  const EditKind kind = from.empty() ? EditKind::kHierarchy : from.back();
   if (!from.empty()) from.pop_back();
-  to.push_back(geometry);
-  if (geometry) after_geometry_edit(ms);
+  to.push_back(kind);
+  if (kind == EditKind::kHierarchy) after_hierarchy_edit(ms);
+  else if (kind == EditKind::kMove) after_move_edit(ms);
   else after_order_edit(ms);
   return true;
 }
@@ -482,7 +808,7 @@ void EditorActions::apply_edit_json(const std::string& edit_json, const std::str
   if (edit.is_discarded() || !edit.is_object())
     throw Error(ErrorCode::kMalformed, what + ": an edit must be a JSON object");
   const std::string op = edit.value("op", "");
-  wait_sync();
+  release_session();
   nlohmann::json script = {{"format", "semisimp-edit-script"}, {"version", 1}, {"edits", nlohmann::json::array({edit})}};
   const size_t depth = session_.undo_depth();
   const auto t0 = Clock::now();
@@ -493,7 +819,8 @@ void EditorActions::apply_edit_json(const std::string& edit_json, const std::str
     refresh_reference();
     return;
   }
-  edited(is_geometry_op(op), ms);
+  edited(op == "move" ? EditKind::kMove : op == "segment" || op == "partition" ? EditKind::kHierarchy : EditKind::kOrder,
+         ms);
 }
 
 // --- Files --------------------------------------------------------------------------------

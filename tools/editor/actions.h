@@ -10,14 +10,28 @@
 // splitting and collapsing the differing nodes (the instance's hierarchy keeps the old order
 // list, so the slider then walks the session's order with split/collapse), and a fresh
 // runtime hierarchy for the new order is made on a worker thread and swapped in when ready.
-// A move or a segment changes positions or node ids, so the runtime hierarchy is made again
-// before the edit returns.
+// The runtime's slider layout (LOD-position tables) makes slider steps a few writes, but its
+// first split or collapse rebuilds the general layout, O(nodes + wedges + faces) (16–65 ms
+// on 1.1M faces): so a second, "spare" instance over the same runtime hierarchy is kept by
+// a thread of its own in the general layout at the display's cut once the slider rests
+// (250 ms), and an order edit splits and collapses the spare and shows it (one full GPU
+// upload of the cut) when it is ready, the display itself otherwise.
+// A move (and its undo or redo) is shown at once by position overrides of the moved nodes
+// on the displayed instance (runtime::Instance::set_position_overrides), and a runtime
+// hierarchy with the new positions and bounds is made on the worker in the same way; the
+// new instance needs no overrides. While the mouse drags a vertex, the move the drag would
+// make is previewed the same way every frame (EditSession::preview_move) and committed as
+// one move when the drag ends. A segment changes node ids, so the runtime hierarchy is
+// made again before it returns.
 #pragma once
 
+#include <condition_variable>
 #include <cstdint>
 #include <future>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -52,6 +66,10 @@ struct RuntimeCut {
 /// tables and makes an instance at LOD position `position` of h.order (refreshed, so its
 /// first refresh() after this reports nothing). Throws Error{kInvalidData} on failure.
 RuntimeCut make_runtime_cut(const Mesh& mesh, const Hierarchy& h, uint32_t position);
+/// The two halves of make_runtime_cut: the encoding, which reads `mesh` and `h`, and the
+/// load, which reads only the bytes (so a worker releases the session after the first).
+std::vector<uint8_t> encode_for_runtime(const Mesh& mesh, const Hierarchy& h);
+RuntimeCut load_runtime_cut(const std::vector<uint8_t>& bytes, const std::string& name, uint32_t position);
 
 /// Where a pixel of the 3D view looks: the camera's matrices and the view's rectangle in
 /// window pixels (y down from the window's top).
@@ -80,6 +98,10 @@ struct ActionTiming {
   double edit_ms = 0;     ///< the session edit itself
   double display_ms = 0;  ///< bringing the display instance to the new cut (split/collapse or reload)
   double cut_ms = 0;      ///< of which: the split/collapse to the new cut (order edits)
+  double first_op_ms = 0; ///< of cut_ms: the first split/collapse (a runtime layout switch after slider steps)
+  uint32_t ops = 0;       ///< splits + collapses to the new cut
+  double highlight_ms = 0;  ///< of display_ms: the selection's highlight
+  bool spare = false;       ///< the spare instance took the edit (see the file comment)
 };
 
 class EditorActions {
@@ -125,10 +147,12 @@ class EditorActions {
   /// A brush stroke sample: the ball of `radius` (model units) around the picked point,
   /// selected in select_mode. Returns false when nothing is hit.
   bool select_brush(const ScreenView& view, float px, float py, float radius, SelectOp op);
-  /// A box drag between window pixels (x0, y0) and (x1, y1), seen through `view` (no
-  /// occlusion test: what is behind is selected too). Vertices: cut vertices projecting
-  /// inside; edges: cut edges with both ends inside; patches: cut nodes with an original
-  /// vertex projecting inside.
+  /// A box drag between window pixels (x0, y0) and (x1, y1), seen through `view`, of what
+  /// is visible: vertices: cut vertices projecting inside; edges: cut edges with both ends
+  /// inside; patches: cut nodes with an original vertex projecting inside — each only when
+  /// visible at its pixel: the box's pixels are ray-cast against the displayed cut
+  /// (Instance::pick_pixels) and a vertex counts when a pixel within one of its own shows a
+  /// face around its cut node (so what is hidden behind the surface is not selected).
   void select_screen_box(const ScreenView& view, float x0, float y0, float x1, float y1, SelectOp op);
   /// A ball in model space (the edit scripts' "sphere").
   void select_sphere(const float center[3], float radius, SelectOp op);
@@ -145,6 +169,13 @@ class EditorActions {
   /// position) by `delta` in model units.
   void move(const float delta[3], const MoveOptions& options);
   void move_node(NodeId node, const float delta[3], const MoveOptions& options);
+  /// The drag preview of move(delta, options): the display shows the positions that move
+  /// would give (position overrides), the session does not change. Call every frame of a
+  /// drag with the delta so far, then move() with the final delta (which shows the same
+  /// positions) or cancel_move_preview(). Same requirements and errors as move().
+  void preview_move(const float delta[3], const MoveOptions& options);
+  void cancel_move_preview();
+  bool previewing() const { return !preview_nodes_.empty(); }
   void segment();
   bool undo();
   bool redo();
@@ -164,17 +195,38 @@ class EditorActions {
   const std::vector<JournalLine>& journal() const { return journal_lines_; }
   const ActionTiming& last_timing() const { return last_timing_; }
 
-  /// True while a runtime hierarchy for the current order is being made on the worker.
+  /// True while a runtime hierarchy for the current order is being made on the worker. An
+  /// edit waits only for the worker's encoding of the session (a few hundred ms on 1.1M
+  /// faces), not for the load that follows; a newer edit's sync supersedes the older one.
   bool syncing() const { return pending_.valid(); }
   /// Swaps in the worker's result when it is ready (call once per frame). True if swapped.
   bool poll_sync();
   /// Waits for the worker and swaps its result in (automation, before the next step).
   void wait_sync();
   double last_sync_ms() const { return last_sync_ms_; }
+  /// Waits up to `ms` milliseconds for the spare instance to rest at the displayed cut (the
+  /// pause of a user between letting the slider go and clicking an edit gives it that time).
+  /// True when it is ready, so the next order edit does not pay the runtime's layout switch.
+  bool wait_spare(double ms);
 
  private:
+  // What an edit changed, which picks how the display follows it.
+  enum class EditKind : uint8_t { kOrder, kMove, kHierarchy };
   void after_order_edit(double edit_ms);
-  void after_geometry_edit(double edit_ms);
+  // The spare instance (see the file comment). Its thread owns it while busy; the rest is
+  // guarded by spare_mutex_.
+  void spare_loop();
+  /// The spare at the display's cut, taken out of the spare thread's hands, or null.
+  std::unique_ptr<rt::Instance> take_spare();
+  /// What the spare thread should follow: the display's hierarchy (null: none, as while the
+  /// display's order is stale) and position.
+  void follow_display(bool hierarchy_changed);
+  /// Hands a no longer needed instance or hierarchy to the spare thread to free.
+  void retire(RuntimeCut cut);
+  void after_move_edit(double edit_ms);
+  void after_hierarchy_edit(double edit_ms);
+  /// Overrides the display's positions of `nodes` with the session's.
+  void show_session_positions(const std::vector<NodeId>& nodes);
   void reload_display_now();
   void start_background_sync();
   void apply_session_cut(const std::vector<NodeId>& old_order, uint32_t old_position);
@@ -195,6 +247,12 @@ class EditorActions {
   uint32_t display_position_ = 0;     ///< the session position the display instance shows
   uint64_t display_generation_ = 1;
   std::future<RuntimeCut> pending_;   ///< the worker's runtime hierarchy for the current order
+  std::shared_future<void> encoded_;  ///< ready once pending_'s worker no longer reads the session
+  std::vector<std::future<RuntimeCut>> superseded_;  ///< older workers still loading; discarded
+  /// Waits until no worker reads the session (the encoding half of a sync): what an edit
+  /// needs before it changes the session. The load half goes on meanwhile.
+  void release_session();
+  void supersede_pending();
   uint64_t pending_edit_serial_ = 0;
   uint64_t edit_serial_ = 0;
   double last_sync_ms_ = 0;
@@ -208,6 +266,9 @@ class EditorActions {
   std::vector<NodeId> selection_;
   uint32_t selection_position_ = 0;
   std::vector<uint8_t> highlight_;
+  std::vector<uint8_t> below_;                           ///< per node: its whole subtree is highlighted
+  std::vector<uint32_t> highlighted_, highlight_stack_;  ///< the nonzero entries of highlight_; scratch
+  std::vector<NodeId> highlight_of_;                     ///< the selection highlight_ shows
   uint64_t selection_generation_ = 1;
 
   // Scratch of apply_session_cut, kept to avoid allocating per edit.
@@ -216,12 +277,27 @@ class EditorActions {
 
   std::vector<JournalLine> journal_lines_;
   ActionTiming last_timing_;
-  // Per undoable edit of this session: whether it changed positions or ids (move,
-  // segment), which needs a display reload when undone or redone.
-  std::vector<bool> undo_geometry_, redo_geometry_;
+  // Per undoable edit of this session: its kind, which says how the display follows when
+  // it is undone or redone.
+  std::vector<EditKind> undo_kind_, redo_kind_;
   bool step(bool back);  // undo (back) or redo
   rt::PickHit pick_at(const ScreenView& view, float px, float py, glm::vec3* o, glm::vec3* d);
-  void edited(bool geometry, double ms);  // bookkeeping after a new edit
+  void edited(EditKind kind, double ms);  // bookkeeping after a new edit
+  // The drag preview's nodes (ascending) and scratch for the overrides.
+  std::vector<NodeId> preview_nodes_, preview_next_;
+  std::vector<float> preview_xyz_;
+  std::vector<uint32_t> override_ids_;
+  std::vector<float> override_xyz_;
+
+  std::mutex spare_mutex_;
+  std::condition_variable spare_cv_;
+  std::shared_ptr<const rt::Hierarchy> spare_want_;  ///< the hierarchy to keep a spare for, or null
+  uint32_t spare_target_ = 0;                         ///< the position to keep it at
+  std::unique_ptr<rt::Instance> spare_;               ///< ready: general layout at spare_position_
+  uint32_t spare_position_ = ~0u;
+  std::vector<RuntimeCut> retired_;                   ///< freed by the spare thread
+  bool spare_stop_ = false;
+  std::thread spare_thread_;
 };
 
 }  // namespace semisimp::editor

@@ -165,7 +165,9 @@ class Runner {
   // what an artist sees right after an edit (the slider on the session's order list).
   void after_edit(const std::string& op, Clock::time_point t0, bool wait) {
     const ActionTiming t = a_.last_timing();
-    json extra = {{"op", op}, {"edit_ms", t.edit_ms}, {"display_ms", t.display_ms}, {"cut_ms", t.cut_ms}};
+    json extra = {{"op", op},           {"edit_ms", t.edit_ms},   {"display_ms", t.display_ms},
+                  {"cut_ms", t.cut_ms}, {"first_op_ms", t.first_op_ms}, {"ops", t.ops},
+                  {"highlight_ms", t.highlight_ms}, {"spare", t.spare}};
     action_["edit"].add(t.edit_ms + t.display_ms);
     timed_frame("edit", extra, t0);
     if (wait && a_.syncing()) {
@@ -188,12 +190,15 @@ class Runner {
       return;
     }
     if (op == "slider") return slider(s);
+    if (op == "drag") return drag(s);
     if (op == "position" && s.contains("at")) {
       a_.set_target(as_target(s["at"], "at"));
       timed_frame("slider", {});
       return;
     }
     if (op == "select") return select(s);
+    // A user's pause before the edit (not timed): the spare instance may settle meanwhile.
+    if (s.contains("rest_ms")) a_.wait_spare(as_float(s["rest_ms"], "rest_ms"));
     const auto t0 = Clock::now();
     if (explicit_selection || op == "reorder" || (op == "move" && (s.contains("node") || s.contains("vertex")))) {
       // A plain edit-script edit: the session's own parser resolves it.
@@ -294,6 +299,33 @@ class Runner {
       action_["slider"].add(action_ms);
       timed_frame("slider", {{"position", a_.session().position()}, {"action_ms", action_ms}}, t0);
     }
+  }
+
+  // A mouse drag of one vertex: `frames` previews along the way to `delta` (each a frame,
+  // "drag"), then the one move edit of the release. The vertex: "vertex" (an original
+  // vertex: its cut node) or the selection (one node).
+  void drag(const json& s) {
+    if (!s.contains("delta")) fail("missing \"delta\"");
+    const std::vector<float> d = as_floats(s["delta"], 3, "delta");
+    const MoveOptions mo = as_move_options(s);
+    const uint32_t frames = std::max<uint32_t>(1, s.contains("frames") ? as_u32(s["frames"], "frames") : 1);
+    if (s.contains("vertex")) {
+      const uint32_t v = as_u32(s["vertex"], "vertex");
+      if (v >= a_.session().mesh().vertex_count()) fail("vertex " + std::to_string(v) + " out of range");
+      a_.select_nodes({a_.session().cut_node_of(VertexId(v))}, SelectOp::kReplace);
+    }
+    for (uint32_t i = 1; i < frames; ++i) {
+      const auto t0 = Clock::now();
+      const float f = float(i) / float(frames);
+      const float step[3] = {f * d[0], f * d[1], f * d[2]};
+      a_.preview_move(step, mo);
+      const double action_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+      action_["drag"].add(action_ms);
+      timed_frame("drag", {{"action_ms", action_ms}}, t0);
+    }
+    const auto t0 = Clock::now();
+    a_.move(d.data(), mo);
+    after_edit("move", t0, s.value("sync", true));
   }
 
   void set_view(const json& s) {

@@ -22,8 +22,7 @@ Model load_model(const std::string& path) {
   return m;
 }
 
-RuntimeCut make_runtime_cut(const Mesh& mesh, const Hierarchy& h, uint32_t position) {
-  const auto t0 = std::chrono::steady_clock::now();
+std::vector<uint8_t> encode_for_runtime(const Mesh& mesh, const Hierarchy& h) {
   LodhWriteOptions wo;
   wo.flat = true;
   format::Asset asset;
@@ -34,16 +33,26 @@ RuntimeCut make_runtime_cut(const Mesh& mesh, const Hierarchy& h, uint32_t posit
   std::vector<uint8_t> bytes;
   format::Status st = format::encode(asset, eo, &bytes);
   if (!st.ok()) throw Error(ErrorCode::kInvalidData, mesh.source_path + ": cannot encode for the runtime: " + st.message());
+  return bytes;
+}
+
+RuntimeCut load_runtime_cut(const std::vector<uint8_t>& bytes, const std::string& name, uint32_t position) {
   RuntimeCut cut;
   rt::LoadOptions lo;
   lo.lod_position_tables = true;
   lo.verify_checksums = false;  // bytes made just now, never stored
   rt::Status rs = rt::load_memory(bytes.data(), bytes.size(), &cut.hierarchy, lo);
-  if (!rs.ok()) throw Error(ErrorCode::kInvalidData, mesh.source_path + ": runtime load: " + rs.message());
+  if (!rs.ok()) throw Error(ErrorCode::kInvalidData, name + ": runtime load: " + rs.message());
   rs = rt::Instance::create(cut.hierarchy, &cut.instance);
-  if (!rs.ok()) throw Error(ErrorCode::kInvalidData, mesh.source_path + ": runtime instance: " + rs.message());
+  if (!rs.ok()) throw Error(ErrorCode::kInvalidData, name + ": runtime instance: " + rs.message());
   cut.instance->set_lod_position(position);
   (void)cut.instance->refresh();
+  return cut;
+}
+
+RuntimeCut make_runtime_cut(const Mesh& mesh, const Hierarchy& h, uint32_t position) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RuntimeCut cut = load_runtime_cut(encode_for_runtime(mesh, h), mesh.source_path, position);
   cut.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return cut;
 }

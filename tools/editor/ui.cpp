@@ -3,7 +3,8 @@
 // shown at the panel's foot and leave the session as it was (EditSession's guarantee).
 //
 // Mouse: right drag orbits, middle drag (or Shift + right drag) pans, the wheel zooms; the
-// left button uses the chosen tool (click, box, brush, move). Shift adds to the selection,
+// left button uses the chosen tool (click, box, brush, move: the selected vertex follows the
+// drag, previewed every frame, and the move is one edit on release). Shift adds to the selection,
 // Ctrl removes from it. Keys: Ctrl+Z undo, Ctrl+Y (or Ctrl+Shift+Z) redo, W wireframe,
 // P patches, F frame the model, [ and ] step the slider.
 #include <algorithm>
@@ -247,13 +248,36 @@ void App::handle_input() {
       if (ui.brushing) run_action("brush", [&] { a.select_brush(sv, mx, my, brush, op); });
     }
   }
+  // A move drag becomes a delta in the view plane at the selected node's depth.
+  auto drag_delta = [&]() {
+    if (a.selection().size() != 1) throw Error(ErrorCode::kInvalidArgument, "move: select exactly one vertex first");
+    const Hierarchy& h = a.session().hierarchy();
+    const NodeId n = a.selection()[0];
+    const glm::vec3 p(h.position[3 * n.value], h.position[3 * n.value + 1], h.position[3 * n.value + 2]);
+    glm::vec2 s0;
+    if (!sv.project(p, &s0)) throw Error(ErrorCode::kInvalidArgument, "move: the vertex is behind the camera");
+    glm::vec3 o0, d0, o1, d1;
+    sv.ray(s0.x, s0.y, &o0, &d0);
+    sv.ray(s0.x + (mx - ui.drag_x0), s0.y + (my - ui.drag_y0), &o1, &d1);
+    const glm::vec3 fwd = glm::normalize(view.camera.target - view.camera.eye());
+    const float depth = glm::dot(p - o0, fwd);
+    const glm::vec3 q = o1 + d1 * (depth / glm::dot(d1, fwd));
+    return q - p;
+  };
   if (ui.dragging) {
     const bool moved = std::fabs(mx - ui.drag_x0) + std::fabs(my - ui.drag_y0) > 3.0f;
     if (ui.tool == UiState::Tool::kBox && moved)
       overlay->AddRect(ImVec2(std::min(ui.drag_x0, mx), std::min(ui.drag_y0, my)),
                        ImVec2(std::max(ui.drag_x0, mx), std::max(ui.drag_y0, my)), IM_COL32(255, 120, 20, 255));
-    if (ui.tool == UiState::Tool::kMove && moved)
+    if (ui.tool == UiState::Tool::kMove && moved) {
       overlay->AddLine(ImVec2(ui.drag_x0, ui.drag_y0), ImVec2(mx, my), IM_COL32(255, 120, 20, 255), 2.0f);
+      // The preview: every frame the mouse moved, the positions the move would give.
+      if ((io.MouseDelta.x != 0 || io.MouseDelta.y != 0) && !ImGui::IsMouseReleased(ImGuiMouseButton_Left))
+        run_action("move", [&] {
+          const glm::vec3 delta = drag_delta();
+          a.preview_move(&delta.x, ui.move);
+        });
+    }
     if (ui.brushing && (io.MouseDelta.x != 0 || io.MouseDelta.y != 0))
       run_action("brush", [&] { a.select_brush(sv, mx, my, brush, op == SelectOp::kRemove ? op : SelectOp::kAdd); });
     if (ImGui::IsMouseReleased(ImGuiMouseButton_Left)) {
@@ -264,24 +288,12 @@ void App::handle_input() {
       if (ui.tool == UiState::Tool::kBox && moved)
         run_action("box select", [&] { a.select_screen_box(sv, ui.drag_x0, ui.drag_y0, mx, my, op); });
       if (ui.tool == UiState::Tool::kMove && moved) {
-        // The drag becomes a delta in the view plane at the selected node's depth.
-        run_action("move", [&] {
-          if (a.selection().size() != 1) throw Error(ErrorCode::kInvalidArgument, "move: select exactly one vertex first");
-          const Hierarchy& h = a.session().hierarchy();
-          const NodeId n = a.selection()[0];
-          const glm::vec3 p(h.position[3 * n.value], h.position[3 * n.value + 1], h.position[3 * n.value + 2]);
-          glm::vec2 s0;
-          if (!sv.project(p, &s0)) throw Error(ErrorCode::kInvalidArgument, "move: the vertex is behind the camera");
-          glm::vec3 o0, d0, o1, d1;
-          sv.ray(s0.x, s0.y, &o0, &d0);
-          sv.ray(s0.x + (mx - ui.drag_x0), s0.y + (my - ui.drag_y0), &o1, &d1);
-          const glm::vec3 fwd = glm::normalize(view.camera.target - view.camera.eye());
-          const float depth = glm::dot(p - o0, fwd);
-          const glm::vec3 q = o1 + d1 * (depth / glm::dot(d1, fwd));
-          const glm::vec3 delta = q - p;
+        run_action("move", [&] {  // one edit for the whole drag
+          const glm::vec3 delta = drag_delta();
           a.move(&delta.x, ui.move);
         });
       }
+      run_action("move", [&] { a.cancel_move_preview(); });  // no-op after a move; undoes a refused one's preview
     }
   }
   if (ui.tool == UiState::Tool::kBrush && in_view && !io.WantCaptureMouse) {

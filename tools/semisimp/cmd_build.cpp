@@ -9,9 +9,9 @@ namespace semisimp::cli {
 void add_build_command(CLI::App& app, Globals& g, Action& action) {
   struct Args {
     std::string in, out;
-    bool flat = false, exact = false, quadrics = false, streaming = false;
-    uint32_t position_bits = 16;
-    std::string partition;
+    bool flat = false, exact = false, quadrics = false, streaming = false, compact = false;
+    uint32_t position_bits = 16, error_mantissa_bits = 8;
+    std::string partition, placement = "optimal";
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand("build", "Build the simplification hierarchy of a mesh and write it as .lodh");
@@ -23,6 +23,15 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
   sub->add_flag("--quadrics", args->quadrics, "Also store per-node quadrics (for geometric editing)");
   sub->add_flag("--streaming-ids", args->streaming,
                 "Format 2.0: store ids in streaming order (smaller packed file; readers get children-first ids)");
+  sub->add_flag("--compact", args->compact,
+                "Format 3.0: streaming ids and range-coded positions, tree, error bounds and faces (smallest file)");
+  sub->add_option("--error-mantissa-bits", args->error_mantissa_bits,
+                  "Mantissa bits kept of error bounds, rounded up (4..23; 4 makes bounds up to 6.25% looser)");
+  sub->add_option("--placement", args->placement,
+                  "Where a collapse puts its node: optimal (quadric minimiser) or endpoint (half-edge collapse: "
+                  "the node keeps one child's position, which a --compact file stores as a flag); rebuilds a .lodh "
+                  "input's hierarchy")
+      ->check(CLI::IsMember({"optimal", "endpoint"}));
   sub->add_option("--partition", args->partition,
                   "Simplify each partition on its own before they merge: material, uv-chart or skin "
                   "(dominant joint); rebuilds a .lodh input's hierarchy")
@@ -32,15 +41,23 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
     if (args->streaming && args->flat) throw CLI::ValidationError("--streaming-ids", "applies to packed files, not --flat");
     if (args->position_bits < 8 || args->position_bits > 24)
       throw CLI::ValidationError("--position-bits", "must be in [8, 24]");
+    if (args->compact && (args->flat || args->exact))
+      throw CLI::ValidationError("--compact", "applies to packed quantized files, not --flat or --exact");
+    if (args->error_mantissa_bits < 4 || args->error_mantissa_bits > 23)
+      throw CLI::ValidationError("--error-mantissa-bits", "must be in [4, 23]");
     action = [&g, args] {
       Input input = load_input(g, args->in);
-      if (!args->partition.empty()) {
-        PartitionBy by = args->partition == "material"   ? PartitionBy::kMaterial
-                         : args->partition == "uv-chart" ? PartitionBy::kUVChart
-                                                         : PartitionBy::kSkin;
+      const bool endpoint = args->placement == "endpoint";
+      if (!args->partition.empty() || endpoint) {
         ProgressBar bar(g, "simplify");
         BuildOptions bo;
-        bo.partition = partition_vertices(input.mesh, by);
+        if (!args->partition.empty()) {
+          PartitionBy by = args->partition == "material"   ? PartitionBy::kMaterial
+                           : args->partition == "uv-chart" ? PartitionBy::kUVChart
+                                                           : PartitionBy::kSkin;
+          bo.partition = partition_vertices(input.mesh, by);
+        }
+        if (endpoint) bo.placement = Placement::kEndpoint;
         bo.progress = bar.fn();
         input.hierarchy = build_hierarchy(input.mesh, bo);
       }
@@ -51,8 +68,11 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
       options.position_bits = args->position_bits;
       options.store_quadrics = args->quadrics;
       options.renumber = args->streaming;
-      nlohmann::json build = {{"builder", "quadric edge collapse"}, {"defaults", args->partition.empty()}};
+      options.compact = args->compact;
+      options.error_mantissa_bits = args->error_mantissa_bits;
+      nlohmann::json build = {{"builder", "quadric edge collapse"}, {"defaults", args->partition.empty() && !endpoint}};
       if (!args->partition.empty()) build["partition"] = args->partition;
+      if (endpoint) build["placement"] = "endpoint";
       options.build_options_json = build.dump();
       write_lodh(args->out, input.mesh, h, options);
       size_t bytes = read_file(args->out).size();

@@ -1,9 +1,13 @@
 // `semisimp simplify IN -o OUT (--faces N | --ratio R | --error E)` and
 // `semisimp lods IN -o OUT.glb (--faces N1,N2,... | --ratios R1,R2,...)`: build the full
-// hierarchy once, then extract cuts of its automatic order list.
+// hierarchy once, then extract cuts: by default, for a mesh input, the cut the hierarchy's
+// own errors choose (cut_for_face_budget / cut_for_error), and for a .lodh input the LOD
+// position of its order list (which an author may have edited); --cut picks either.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <string>
 
 #include "cli.h"
 
@@ -19,6 +23,36 @@ float cut_error(const Hierarchy& h, const CutMapping& mapping) {
   return e;
 }
 
+/// How a face count or an error bound becomes a cut (--cut).
+enum class CutRule { kAuto, kOrder, kBest };
+
+/// --cut auto: the order list of a .lodh (the author's LODs), the best cut of a hierarchy
+/// built here from a mesh (its order list is only the builder's greedy sequence).
+bool use_order(CutRule rule, const Input& input) {
+  return rule == CutRule::kOrder || (rule == CutRule::kAuto && is_lodh_path(input.path));
+}
+
+void add_cut_option(CLI::App* sub, CutRule* rule) {
+  static const std::map<std::string, CutRule> names = {
+      {"auto", CutRule::kAuto}, {"order", CutRule::kOrder}, {"best", CutRule::kBest}};
+  sub->add_option("--cut", *rule,
+                  "Which cut: 'order' = a LOD position of the order list, 'best' = chosen top-down by "
+                  "the hierarchy's errors, 'auto' (default) = order for a .lodh input, best for a mesh")
+      ->transform(CLI::CheckedTransformer(names, CLI::ignore_case));
+}
+
+/// The cut for at most `faces` faces under the rule; *position gets the LOD position, or
+/// kNoPosition when the cut is not one.
+constexpr uint32_t kNoPosition = ~0u;
+AppliedSet cut_for_faces(const Hierarchy& h, bool order, uint32_t faces, uint32_t* position) {
+  if (!order) {
+    *position = kNoPosition;
+    return cut_for_face_budget(h, faces);
+  }
+  *position = position_for_face_count(h, faces);
+  return applied_at_position(h, h.order, *position);
+}
+
 uint32_t faces_for_ratio(const Mesh& mesh, double ratio) {
   if (!(ratio > 0.0 && ratio <= 1.0))
     throw Error(ErrorCode::kInvalidArgument, "--ratio: must be in (0, 1], got " + std::to_string(ratio));
@@ -32,6 +66,7 @@ void add_simplify_command(CLI::App& app, Globals& g, Action& action) {
     std::string in, out;
     uint32_t faces = 0;
     double ratio = 0, error = -1;
+    CutRule cut = CutRule::kAuto;
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand(
@@ -44,6 +79,7 @@ void add_simplify_command(CLI::App& app, Globals& g, Action& action) {
   auto* e = sub->add_option("--error", args->error,
                             "Largest conservative error bound, as a fraction of the bounding-box "
                             "diagonal (0.01 = 1%)");
+  add_cut_option(sub, &args->cut);
   f->excludes(r)->excludes(e);
   r->excludes(e);
   sub->callback([&g, &action, args, f, r, e] {
@@ -53,25 +89,35 @@ void add_simplify_command(CLI::App& app, Globals& g, Action& action) {
       Input input = load_input(g, args->in);
       const Mesh& mesh = input.mesh;
       const Hierarchy& h = hierarchy_of(g, input);
+      const bool order = use_order(args->cut, input);
       uint32_t k = 0;
+      AppliedSet applied;
       if (f->count()) {
-        k = position_for_face_count(h, args->faces);
+        applied = cut_for_faces(h, order, args->faces, &k);
       } else if (r->count()) {
-        k = position_for_face_count(h, faces_for_ratio(mesh, args->ratio));
+        applied = cut_for_faces(h, order, faces_for_ratio(mesh, args->ratio), &k);
       } else {
         if (!(args->error >= 0.0) || !std::isfinite(args->error))
           throw Error(ErrorCode::kInvalidArgument, "--error: must be a finite number >= 0");
-        float diag = compute_stats(mesh).diagonal();
-        k = position_for_error(h, float(args->error * double(diag)));
+        float bound = float(args->error * double(compute_stats(mesh).diagonal()));
+        if (order) {
+          k = position_for_error(h, bound);
+          applied = applied_at_position(h, h.order, k);
+        } else {
+          k = kNoPosition;
+          applied = cut_for_error(h, bound);
+        }
       }
       CutMapping mapping;
-      Mesh cut = extract_cut_at_position(h, mesh, k, &mapping);
+      Mesh cut = extract_cut(h, mesh, applied, &mapping);
       export_mesh(cut, args->out);
       float diag = compute_stats(mesh).diagonal();
       float err = cut_error(h, mapping);
-      std::printf("wrote %s: %u faces, %u vertices (from %u faces; LOD position %u of %u; error bound %g = %.4g%% of diagonal)\n",
-                  args->out.c_str(), cut.face_count(), cut.vertex_count(), mesh.face_count(), k,
-                  uint32_t(h.order.size()), double(err), diag > 0 ? 100.0 * double(err / diag) : 0.0);
+      std::string where = k == kNoPosition ? std::string("best cut")
+                                           : "LOD position " + std::to_string(k) + " of " + std::to_string(h.order.size());
+      std::printf("wrote %s: %u faces, %u vertices (from %u faces; %s; error bound %g = %.4g%% of diagonal)\n",
+                  args->out.c_str(), cut.face_count(), cut.vertex_count(), mesh.face_count(), where.c_str(),
+                  double(err), diag > 0 ? 100.0 * double(err / diag) : 0.0);
       return int(kExitOk);
     };
   });
@@ -83,6 +129,7 @@ void add_lods_command(CLI::App& app, Globals& g, Action& action) {
     std::vector<uint32_t> faces;
     std::vector<double> ratios;
     uint32_t viewport = 1080;
+    CutRule cut = CutRule::kAuto;
   };
   auto args = std::make_shared<Args>();
   CLI::App* sub = app.add_subcommand(
@@ -93,6 +140,7 @@ void add_lods_command(CLI::App& app, Globals& g, Action& action) {
   auto* r = sub->add_option("--ratios", args->ratios, "Fractions of the input's faces, finest first")->delimiter(',');
   sub->add_option("--viewport", args->viewport,
                   "Screen height in pixels the coverage hints assume (1 px error at the switch)");
+  add_cut_option(sub, &args->cut);
   f->excludes(r);
   sub->callback([&g, &action, args, f, r] {
     if ((f->count() > 0) + (r->count() > 0) != 1) throw CLI::ValidationError("lods", "give --faces or --ratios");
@@ -113,7 +161,8 @@ void add_lods_command(CLI::App& app, Globals& g, Action& action) {
       std::vector<double> errors;  // measured symmetric Hausdorff distance to the input
       for (uint32_t target : targets) {
         CutMapping mapping;
-        lods.push_back(extract_cut_at_position(h, mesh, position_for_face_count(h, target), &mapping));
+        uint32_t position = 0;
+        lods.push_back(extract_cut(h, mesh, cut_for_faces(h, use_order(args->cut, input), target, &position), &mapping));
         bounds.push_back(cut_error(h, mapping));
         ProgressBar bar(g, "measure");
         MeasureOptions mo;

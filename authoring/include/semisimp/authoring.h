@@ -282,6 +282,14 @@ struct LodhWriteOptions {
   /// (format::EncodeOptions::renumber): a much smaller, faster-loading packed file whose
   /// mesh and hierarchy are the same up to that permutation of ids. Refused with a journal.
   bool renumber = false;
+  /// Format 3.0 "compact" (format::EncodeOptions::compact): streaming ids plus range-coded
+  /// positions, tree, error bounds and faces; the smallest file, slower to decode, and
+  /// smallest of all for hierarchies built with Placement::kEndpoint. Packed and quantized
+  /// only (not with `flat` or `exact`); refused with a journal.
+  bool compact = false;
+  /// Packed + quantized: mantissa bits kept of error bounds, radii and quadric errors, in
+  /// [4, 23] (rounded up, so bounds stay conservative; relative excess < 2^-bits).
+  uint32_t error_mantissa_bits = 8;
 };
 
 /// Writes `mesh` (the hierarchy's source) and `hierarchy` to `path` as .lodh, atomically.
@@ -343,6 +351,12 @@ SurfaceDistance measure_distance(const Mesh& a, const Mesh& b, const MeasureOpti
 /// displacement of that fraction of the model's bounding-box diagonal: with uv_weight 0.5,
 /// moving a UV by 0.01 costs as much as moving the surface by 0.5% of the diagonal. A
 /// weight of 0 ignores the attribute in the cost (interior wedges still get values).
+/// Where a collapse puts its new node (BuildOptions::placement).
+enum class Placement : uint32_t {
+  kOptimal,   ///< the quadric's minimiser (Garland & Heckbert 1997 §4), or an endpoint when that is as good
+  kEndpoint,  ///< a half-edge collapse: the endpoint with the smaller quadric error, never a new point
+};
+
 struct BuildOptions {
   /// Per unit of normal difference (unit vectors); >= 0. Small by default: normals mostly
   /// follow the geometry, and creases are kept by the wedge rules, not by this weight.
@@ -361,7 +375,9 @@ struct BuildOptions {
   /// Veto a collapse that would turn a surviving face's normal by more than acos(flip_min_dot)
   /// or make it degenerate (Garland & Heckbert 1997 §7 "mesh inversion").
   bool prevent_flips = true;
-  float flip_min_dot = 0.2f;  ///< in [-1, 1); 0.2 rejects turns beyond about 78°
+  /// In [-1, 1). 0.74 rejects turns beyond about 42°: on the bundled models it gave lower
+  /// error at 1% of the faces than looser settings (0.2 until session 4; bench/RESULTS.md).
+  float flip_min_dot = 0.74f;
   /// Veto a collapse whose node would have more than this many neighbours (0: no limit).
   /// Keeps fans from forming around one node, at some cost in error.
   uint32_t max_valence = 0;
@@ -379,6 +395,13 @@ struct BuildOptions {
   std::vector<double> vertex_quadrics;
   /// Called with the fraction of collapses done; return false to abort (Error{kAborted}).
   ProgressFn progress;
+  /// kEndpoint makes every node's position a copy of one child's (a half-edge collapse;
+  /// the cost and every veto are evaluated at that point), so a compact .lodh
+  /// (LodhWriteOptions / format::EncodeOptions::compact) stores one flag per collapse
+  /// instead of a position: about 30 bits per vertex less at 16-bit positions, at a cost
+  /// in simplification error that bench_simplify reports. Interior wedge attributes are
+  /// still fitted by the attribute quadric at that position. Default kOptimal.
+  Placement placement = Placement::kOptimal;
 };
 
 /// What partition_vertices groups by.
@@ -520,6 +543,20 @@ AppliedSet applied_at_position(const Hierarchy& h, const std::vector<NodeId>& or
 /// Returns "" when `applied` has one byte per node and is downward closed, else the first
 /// violation ("node 40 applied but its child 37 is not").
 std::string check_cut(const Hierarchy& h, const AppliedSet& applied);
+
+/// The cut of at most `max_faces` faces found top-down from the roots by splitting, while
+/// one fits, the front node of largest qslim_error (hierarchy_best_cut.cpp). Ignores the order
+/// list: it stops only when no split of its front fits, so it lands on or just under the
+/// budget where an order-list prefix may jump past it (suzanne: 11 → 9 faces), and on an
+/// automatically built hierarchy it measures better at small face counts (bench/RESULTS.md).
+/// An edited order list is the author's: tools follow LOD positions for edited hierarchies.
+/// Valid cut (downward closed); O(nodes + s log s) for s splits.
+AppliedSet cut_for_face_budget(const Hierarchy& h, uint32_t max_faces);
+
+/// The coarsest cut whose every cut node has error_bound <= max_error (applied exactly when
+/// the node's bound is <= max_error; valid because bounds are monotone). Never more faces than
+/// the cut at position_for_error. O(nodes).
+AppliedSet cut_for_error(const Hierarchy& h, float max_error);
 
 /// Where each element of an extracted mesh came from.
 struct CutMapping {
@@ -704,9 +741,29 @@ class EditSession {
   /// Geometric manipulation (Li & Watson §5.3) at position(): cut node `node` moves by
   /// `delta` (model units) and the change spreads as `options` say. Positions of the moved
   /// nodes, of their descendants and ancestors and of the mesh's vertices (when leaves
-  /// move) change; the order list does not. Error bounds, spheres and cones are recomputed
-  /// the next time hierarchy() is read. Undoable and journaled (op "move").
+  /// move) change; the order list does not. Error bounds, spheres and cones of the moved
+  /// nodes, of their ancestors and of the leaves around moved leaves are updated at once
+  /// (O(moved + ancestors), never O(model); interior bounds from the children's stored
+  /// ones: conservative, possibly a little looser than compute_bounds). Undoable (bounds
+  /// restored bit for bit) and journaled (op "move").
   void move(NodeId node, const float delta[3], const MoveOptions& options = {});
+  /// What move(node, delta, options) would do, without doing it: `nodes` receives the
+  /// nodes whose positions it would change (ascending) and `positions` their new positions
+  /// (3 floats each). The session is left bit for bit as it was (no journal, no history);
+  /// for an editor's drag preview, followed by one move() when the drag ends. Same
+  /// arguments, errors and cost as move() (without the bounds update). Not thread-safe:
+  /// the session's positions change during the call.
+  void preview_move(NodeId node, const float delta[3], const MoveOptions& options, std::vector<NodeId>* nodes,
+                    std::vector<float>* positions);
+  /// Builds now what the first move() builds (the vertex → face lists, O(faces); the
+  /// quadrics when the hierarchy has none), so that the first move stays interactive on a
+  /// big model. Optional; idempotent.
+  void prepare_moves();
+  /// The nodes whose positions the last move(), or the last undo() or redo() of a move,
+  /// changed (ascending ids; empty after an order edit or the undo/redo of one). An editor
+  /// shows these at once (runtime position overrides) instead of reloading. Valid until the
+  /// next call that changes the session.
+  const std::vector<NodeId>& last_moved_nodes() const;
 
   /// Hierarchy manipulation (Li & Watson §5.4): the selected cut nodes at position() form a
   /// patch that is simplified on its own, to one node where the patch is connected, before

@@ -36,8 +36,10 @@ namespace semisimp::format {
 ///
 /// The writer stamps each file with the oldest version whose layout holds it: 1.0 unless
 /// EncodeOptions::renumber made a packed file use the 2.0 "streaming ids" coding (ids
-/// implied by the streaming order), so files a 1.0 reader can read stay readable by it.
-inline constexpr uint16_t kVersionMajor = 2;
+/// implied by the streaming order), or 3.0 when EncodeOptions::compact asked for the
+/// "compact" coding (range-coded core values), so files a 1.0 reader can read stay
+/// readable by it.
+inline constexpr uint16_t kVersionMajor = 3;
 inline constexpr uint16_t kVersionMinor = 0;
 inline constexpr uint16_t kOldestReadableMajor = 1;
 
@@ -298,6 +300,17 @@ struct EncodeOptions {
   /// face is written sequentially. Refused (kInvalidArgument) for an asset with an edit
   /// journal, whose entries name node ids. Off by default: ids are kept as they are.
   bool renumber = false;
+  /// The 3.0 "compact" coding (docs/format.md, "Compact"): a packed, quantized file with
+  /// streaming ids (implies `renumber`, with its conditions) whose positions, error
+  /// bounds, tree shape, split order and face corners are range-coded with adaptive
+  /// contexts and predicted from the cut's neighbourhood instead of zstd-compressed: the
+  /// core content (positions, connectivity, hierarchy, error bounds) 20-25 % smaller than
+  /// 2.0, about 40 % smaller when the hierarchy was built with the builder's
+  /// Placement::kEndpoint (a position equal to the parent's costs one flag); 3-5x slower
+  /// to decode. Decodes to exactly what the 2.0 file of the same asset and options decodes
+  /// to. Requires kPacked and `quantize` (kInvalidArgument otherwise). Read by 3.0 readers
+  /// only.
+  bool compact = false;
 };
 
 /// Old id -> new id maps of a renumbering, one entry per node, wedge and face, and each

@@ -244,6 +244,10 @@ struct PickHit {
 /// Lifetime counters of an Instance.
 struct Counters {
   uint64_t splits = 0, collapses = 0, refused_foldovers = 0;
+  /// Fold-over checks actually run (split or collapse with the check on), and refusals
+  /// select() answered from memory without a check (both included in refused_foldovers
+  /// when refused).
+  uint64_t foldover_checks = 0, remembered_refusals = 0;
 };
 
 // ---------------------------------------------------------------------------------------
@@ -265,7 +269,9 @@ class Instance {
  public:
   /// Creates an instance; allocates every buffer it will ever need (about 53 bytes per
   /// node, 57 per face, 20 per wedge, 37 + 4 × stride per leaf wedge and 108 per leaf for
-  /// the front, its selection cache and its settled-node margins).
+  /// the front, its selection cache and its settled-node margins). Only position overrides
+  /// allocate later (set_position_overrides: 8 bytes per node at the first call, 16 per
+  /// overridden node).
   static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<Instance>* out);
   ~Instance();
   Instance(const Instance&) = delete;
@@ -370,6 +376,29 @@ class Instance {
   /// kInvalidArgument for a null `hits`, an empty viewport, a singular camera or transform.
   Status pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uint32_t width, uint32_t height,
                      PickHit* hits) noexcept;
+
+  /// Position overrides, for editors: show moved vertices (a drag) on this instance
+  /// without loading a new Hierarchy. Sets the override of each listed node to
+  /// xyz[3i..3i+2] (model units; a node listed twice takes its last entry; nodes not listed
+  /// keep theirs). From then on every vertex the instance writes for a cut node with an
+  /// override has that position: at once for the current cut (its slots are rewritten and
+  /// reported by the next refresh()), and in every later split, collapse, selection and
+  /// set_lod_position step (the slider tables too), in geomorph()'s coarse positions, in
+  /// the fold-over check, and in picking (the Embree scene is rebuilt at the next pick). So
+  /// the buffers equal those of a hierarchy loaded with the moved positions, except that
+  /// error bounds, spheres and normal cones stay this hierarchy's: fine for the slider and
+  /// picking, but view-dependent selection then tests stale bounds until the caller loads a
+  /// new Hierarchy. Returns false and changes nothing when xyz.size() != 3·nodes.size(), a
+  /// node id is out of range, a coordinate is not finite, or memory runs out. Cost:
+  /// O(listed nodes + vertices drawn at them) in the general layout, plus one pass over the
+  /// vertex slots in the slider layout; the first call allocates 8 bytes per node. Without
+  /// overrides the instance pays one branch per vertex written.
+  bool set_position_overrides(std::span<const uint32_t> nodes, std::span<const float> xyz) noexcept;
+  /// Removes every override: the vertices drawn at overridden nodes go back to the
+  /// hierarchy's positions at once (reported by the next refresh()).
+  void clear_position_overrides() noexcept;
+  /// Number of nodes with an override.
+  uint32_t position_override_count() const noexcept;
 
   Counters counters() const noexcept;
 

@@ -107,6 +107,14 @@ const uint32_t* ssr_instance_face_ids(const ssr_instance* instance, uint32_t* fa
 ssr_result ssr_instance_refresh(ssr_instance* instance, const ssr_range** vertex_ranges, uint32_t* vertex_range_count,
                                 const ssr_range** index_ranges, uint32_t* index_range_count);
 
+/* Position overrides for editors (Instance::set_position_overrides): node i of `nodes`
+ * (count ids) is drawn at xyz[3i..3i+2], model units. SSR_ERROR_INVALID_ARGUMENT (nothing
+ * changed) for a null pointer with count > 0, an id out of range or a non-finite value. */
+ssr_result ssr_instance_set_position_overrides(ssr_instance* instance, const uint32_t* nodes, const float* xyz,
+                                               size_t count);
+/* Removes every override (Instance::clear_position_overrides). */
+ssr_result ssr_instance_clear_position_overrides(ssr_instance* instance);
+
 typedef struct ssr_pick_hit {
   int hit;             /* bool */
   uint32_t face;       /* original face id */

@@ -1,0 +1,212 @@
+// The 3.0 "compact" coding's contexts, shared by the packed encoder and decoder so that
+// both pick the same model for every value (not installed; docs/format.md "Compact").
+//
+// What the contexts condition on, and why (measured on the builder's hierarchies):
+//  * positions: the child's kind (first or second child, leaf or interior, and whether the
+//    first child kept the parent's position, which makes the second the collapsed edge's
+//    other end); axis x on the size of the parent's subtree (an edge's length grows with
+//    its level in the hierarchy), y and z on the residual lengths of the axes before;
+//  * a position equal to its parent's is one adaptive flag (half-edge collapses make one
+//    child per split such a copy; with optimal placement the flag costs almost nothing);
+//  * error bounds of interior children: the parent's code minus the child's, on the
+//    child's subtree size; leaves and roots apart;
+//  * face corners: offsets in a child's leaf range on that range's size, third-corner
+//    depth-first deltas on the split node's range size, wedge ranks per corner;
+//  * tree shape on the split node's depth; the split node as a uniform rank among the
+//    splittable nodes (interior, introduced, not yet split), found with a Fenwick tree.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <memory>
+#include <vector>
+
+#include "range_coder.h"
+
+namespace semisimp::format::detail {
+
+inline uint32_t bit_length(uint64_t v) { return uint32_t(std::bit_width(v)); }
+/// A context bucket from a size or magnitude: its bit length, at most `top`.
+inline uint32_t bucket(uint64_t v, uint32_t top) { return std::min(bit_length(v), top); }
+
+inline constexpr uint32_t kSizeBuckets = 33;
+
+struct CompactModels {
+  // Node data (STRM chunks).
+  BitModel same_as_parent[2][2];            ///< [second child][leaf]
+  UintModel root_position;
+  UintModel position[12][3][kSizeBuckets];  ///< [kind][axis][bucket]
+  UintModel error_leaf, error_root, error_child[2][kSizeBuckets];
+  // Faces.
+  UintModel group[2];                       ///< [removed by a collapse]
+  BitModel symbol[2][8];                    ///< 3-bit tree, [removed by a collapse]
+  UintModel offset[3][kSizeBuckets], third[kSizeBuckets], raw_delta, rank[3];
+  BitModel wing_found[3];                   ///< [no, one, several candidates]
+  // SKEL: the tree's shape.
+  BitModel shape[3][kSizeBuckets];          ///< [0: bit 0; 1, 2: bit 1 after bit 0 = 0, 1][depth]
+};
+
+/// Position kind of a child (index into CompactModels::position).
+/// `other_end`: the sibling kept the parent's position (a half-edge collapse's moved end).
+inline uint32_t position_kind(bool second, bool leaf, bool other_end, bool ring) {
+  return (other_end ? 4 : second ? 2 : 0) + (leaf ? 1 : 0) + (ring ? 6 : 0);
+}
+/// Ring corners needed to predict a child from its ring's mean instead of its parent.
+inline constexpr uint32_t kMinRing = 2;
+
+/// Counts of a 0/1 array with prefix sums and k-th-one search, O(log n) each.
+class Fenwick {
+ public:
+  explicit Fenwick(uint32_t n) : t_(size_t(n) + 1, 0), n_(n) {
+    top_ = 1;
+    while (top_ * 2 <= n_) top_ *= 2;
+  }
+  void add(uint32_t i, int32_t d) {
+    for (uint32_t k = i + 1; k <= n_; k += k & (~k + 1)) t_[k] += d;
+  }
+  /// Ones in [0, i).
+  uint32_t prefix(uint32_t i) const {
+    int32_t s = 0;
+    for (uint32_t k = i; k > 0; k -= k & (~k + 1)) s += t_[k];
+    return uint32_t(s);
+  }
+  /// The index of the (k+1)-th one; k must be below the count of ones.
+  uint32_t find(uint32_t k) const {
+    uint32_t pos = 0;
+    int32_t rem = int32_t(k);
+    for (uint32_t step = top_; step; step >>= 1)
+      if (pos + step <= n_ && t_[pos + step] <= rem) {
+        pos += step;
+        rem -= t_[pos];
+      }
+    return pos;
+  }
+
+ private:
+  std::vector<int32_t> t_;
+  uint32_t n_ = 0, top_ = 1;
+};
+
+/// The faces loaded so far, each corner filed under the cut node that holds its leaf
+/// (Hoppe 1996 §5: a vertex split knows its neighbourhood in the current mesh). Both
+/// sides keep it identically, coarse to fine: the roots, then after each split x -> (a, b)
+/// x's corners move to a or b by their leaf's depth-first index, and the faces the split
+/// brings back are filed under a, b and their third corner's node. From it come the wing
+/// candidates of a split (nodes adjacent to both children) and the ring of a child, whose
+/// mean position predicts the child's. A corner whose node is not known cheaply (a walk
+/// of more than kMaxWalk parents) is left out: prediction gets worse, decoding stays the
+/// same on both sides. The work is bounded: every corner moved or scanned is charged to a
+/// budget of kWorkPerElement × (3F + N) (a corner moves once per level it descends, so real
+/// hierarchies use a fraction of it); past it the tracker stops on both sides (no more
+/// candidates or rings), so a hostile file cannot make decoding quadratic. Flat arrays,
+/// allocated once; nothing allocates per split.
+class CutTracker {
+ public:
+  static constexpr uint32_t kMaxWalk = 64;
+  static constexpr uint64_t kWorkPerElement = 256;
+
+  void init(uint32_t node_count, uint32_t face_count) {
+    head_.assign(node_count, kNoneId);
+    in_cut_.assign(node_count, 0);
+    stamp_.assign(node_count, 0);
+    next_.assign(3 * size_t(face_count), kNoneId);
+    node_.assign(3 * size_t(face_count), kNoneId);
+    dfs_.assign(3 * size_t(face_count), 0);
+    budget_ = kWorkPerElement * (3 * uint64_t(face_count) + node_count) + (uint64_t(1) << 20);
+    stopped_ = false;
+  }
+  /// Whether the work budget ran out (then the tracker knows no faces any more).
+  bool stopped() const { return stopped_; }
+  void add_root(uint32_t r) { in_cut_[r] = 1; }
+  bool in_cut(uint32_t n) const { return in_cut_[n] != 0; }
+  /// The cut node holding a leaf, walking up at most kMaxWalk parents; kNoneId if none.
+  uint32_t find(uint32_t leaf, const uint32_t* parent) const {
+    uint32_t n = leaf;
+    for (uint32_t i = 0; i <= kMaxWalk && n != kNoneId; ++i, n = parent[n])
+      if (in_cut_[n]) return n;
+    return kNoneId;
+  }
+  /// Files face f's corners: leaf depth-first indices dfs[3], cut nodes node[3] (kNoneId: untracked).
+  void add_face(uint32_t f, const uint32_t* dfs, const uint32_t* node) {
+    if (stopped_) return;
+    for (uint32_t k = 0; k < 3; ++k) {
+      const size_t c = 3 * size_t(f) + k;
+      dfs_[c] = dfs[k];
+      node_[c] = node[k];
+      if (node[k] == kNoneId) continue;
+      next_[c] = head_[node[k]];
+      head_[node[k]] = uint32_t(c);
+    }
+  }
+  /// x leaves the cut for a (leaves [lo, a_hi)) and b; its corners follow their leaves.
+  void split(uint32_t x, uint32_t a, uint32_t b, uint32_t a_hi) {
+    in_cut_[x] = 0;
+    in_cut_[a] = in_cut_[b] = 1;
+    uint32_t c = head_[x];
+    head_[x] = kNoneId;
+    while (c != kNoneId && charge()) {
+      const uint32_t nx = next_[c], to = dfs_[c] < a_hi ? a : b;
+      node_[c] = to;
+      next_[c] = head_[to];
+      head_[to] = c;
+      c = nx;
+    }
+  }
+  /// Nodes adjacent to both a and b (in a's list order), into *out.
+  void common_neighbours(uint32_t a, uint32_t b, std::vector<uint32_t>* out) {
+    out->clear();
+    const uint32_t mark_a = ++epoch_, mark_both = ++epoch_;
+    for (uint32_t c = head_[a]; c != kNoneId && charge(); c = next_[c])
+      for (uint32_t o : others(c))
+        if (o != kNoneId && o != a && o != b && stamp_[o] != mark_a) stamp_[o] = mark_a;
+    for (uint32_t c = head_[b]; c != kNoneId && charge(); c = next_[c])
+      for (uint32_t o : others(c))
+        if (o != kNoneId && o != a && o != b && stamp_[o] == mark_a) {
+          stamp_[o] = mark_both;
+          out->push_back(o);
+        }
+    if (stopped_) out->clear();
+  }
+  /// Sum of the codes of n's ring (the other corners of its faces, with multiplicity) and
+  /// their count.
+  /// `skip` (not decoded yet) is left out.
+  template <class Codes>
+  uint32_t ring_sum(uint32_t n, uint32_t skip, const Codes& codes, int64_t sum[3]) {
+    uint32_t count = 0;
+    sum[0] = sum[1] = sum[2] = 0;
+    for (uint32_t c = head_[n]; c != kNoneId && charge(); c = next_[c])
+      for (uint32_t o : others(c)) {
+        if (o == kNoneId || o == n || o == skip) continue;
+        const auto* q = codes(o);
+        for (int k = 0; k < 3; ++k) sum[k] += q[k];
+        ++count;
+      }
+    return stopped_ ? 0 : count;
+  }
+
+ private:
+  static constexpr uint32_t kNoneId = ~0u;
+  /// One unit of work; false (and stopped for good) once the budget is spent.
+  bool charge() {
+    if (stopped_) return false;
+    if (budget_ == 0) {
+      stopped_ = true;
+      head_.assign(head_.size(), kNoneId);  // once: every list is dropped
+      return false;
+    }
+    --budget_;
+    return true;
+  }
+  std::array<uint32_t, 2> others(uint32_t c) const {
+    const uint32_t base = c - c % 3;
+    return {node_[base + (c - base + 1) % 3], node_[base + (c - base + 2) % 3]};
+  }
+  std::vector<uint32_t> head_, next_, node_, dfs_, stamp_;
+  std::vector<uint8_t> in_cut_;
+  uint32_t epoch_ = 0;
+  uint64_t budget_ = 0;
+  bool stopped_ = false;
+};
+
+}  // namespace semisimp::format::detail

@@ -1,0 +1,365 @@
+// The 3.0 "compact" coding (EncodeOptions::compact, docs/format.md "Compact"): its range
+// coder on its own (every kind of value back exactly; truncated, extended and corrupt
+// streams refused by finish()), and whole files: a compact file decodes to exactly what the
+// 2.0 streaming-ids file of the same asset decodes to, on every synthetic variety; it is
+// stamped 3.0; options it cannot honour are refused; half-edge hierarchies (a parent at a
+// child's position) cost one flag per collapse; crafted SKEL bytes are refused cleanly.
+// (Truncation, byte changes and checksums: Safety.*, which runs every layout including
+// this one; prefixes: Stream.*; golden files: Golden.*.)
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "../../format/src/compact.h"
+#include "../../format/src/range_coder.h"
+#include "lodh_file.h"
+#include "semisimp/format.h"
+#include "synthetic.h"
+
+namespace semisimp::format::test {
+namespace {
+
+using detail::BitModel;
+using detail::RangeDecoder;
+using detail::RangeEncoder;
+using detail::UintModel;
+
+/// A deterministic sequence of mixed values: adaptive bits, integers of every length,
+/// signed values, uniform values up to 2^32 − 1.
+struct Values {
+  std::vector<uint32_t> bits, uints, uniform_n, uniform_v;
+  std::vector<int64_t> sints;
+};
+
+Values make_values() {
+  Values v;
+  uint64_t s = 88172645463325252ull;
+  auto next = [&] {
+    s ^= s << 13, s ^= s >> 7, s ^= s << 17;
+    return s;
+  };
+  for (int i = 0; i < 3000; ++i) {
+    v.bits.push_back(next() % 10 == 0 ? 1 : 0);  // skewed: the model must learn it
+    const uint32_t len = uint32_t(next() % 33);
+    v.uints.push_back(len == 0 ? 0 : len == 32 ? uint32_t(next()) | 0x80000000u : uint32_t(next() & ((1ull << len) - 1)) | (1u << (len - 1)));
+    const int64_t mag = int64_t(next() & 0xFFFFFFFFull);
+    v.sints.push_back(i % 3 == 0 ? 0 : (next() & 1) ? -mag : mag);
+    const uint32_t n = i % 5 == 0 ? 1 + uint32_t(next() % 7) : i % 5 == 1 ? 0xFFFFFFFFu : 1 + uint32_t(next() >> 32);
+    v.uniform_n.push_back(n);
+    v.uniform_v.push_back(uint32_t(next() % n));
+  }
+  return v;
+}
+
+std::vector<uint8_t> encode_values(const Values& v) {
+  RangeEncoder e;
+  BitModel bit;
+  UintModel u, si;
+  for (size_t i = 0; i < v.bits.size(); ++i) {
+    e.bit(bit, v.bits[i]);
+    e.uint(u, v.uints[i]);
+    e.sint(si, v.sints[i]);
+    e.uniform(v.uniform_v[i], v.uniform_n[i]);
+  }
+  return e.finish();
+}
+
+/// Decodes what encode_values wrote; true if every value matched.
+bool decode_values(const Values& v, const std::vector<uint8_t>& bytes, bool* finished) {
+  RangeDecoder d(bytes.data(), bytes.size());
+  BitModel bit;
+  UintModel u, si;
+  bool same = true;
+  for (size_t i = 0; i < v.bits.size(); ++i) {
+    same = same && d.bit(bit) == v.bits[i];
+    same = same && d.uint(u) == v.uints[i];
+    same = same && d.sint(si) == v.sints[i];
+    same = same && d.uniform(v.uniform_n[i]) == v.uniform_v[i];
+  }
+  *finished = d.finish();
+  return same;
+}
+
+TEST(RangeCoder, EveryValueComesBackAndTheStreamIsConsumedExactly) {
+  const Values v = make_values();
+  const std::vector<uint8_t> bytes = encode_values(v);
+  bool finished = false;
+  EXPECT_TRUE(decode_values(v, bytes, &finished));
+  EXPECT_TRUE(finished);
+  // The skewed bits cost well under one bit each once learnt: the coder adapts.
+  RangeEncoder e;
+  BitModel m;
+  for (uint32_t b : v.bits) e.bit(m, b);
+  EXPECT_LT(e.finish().size() * 8, v.bits.size() * 6 / 10);
+}
+
+TEST(RangeCoder, TruncatedExtendedAndCorruptStreamsAreRefused) {
+  const Values v = make_values();
+  const std::vector<uint8_t> bytes = encode_values(v);
+  bool finished = true;
+  for (size_t n : {size_t(0), size_t(1), size_t(4), bytes.size() / 2, bytes.size() - 1}) {
+    const std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + long(n));
+    decode_values(v, cut, &finished);
+    EXPECT_FALSE(finished) << "truncated to " << n;
+  }
+  std::vector<uint8_t> longer = bytes;
+  longer.push_back(0);
+  decode_values(v, longer, &finished);
+  EXPECT_FALSE(finished) << "a trailing byte";
+  std::vector<uint8_t> first = bytes;
+  first[0] = 1;  // the coder's first byte is always 0
+  decode_values(v, first, &finished);
+  EXPECT_FALSE(finished);
+  // A uniform value beyond its range and a bit length above 32 mark the stream bad.
+  const std::vector<uint8_t> top = {0, 0xFF, 0xFF, 0xFF, 0xFF};  // code = range: beyond any value
+  RangeDecoder d(top.data(), top.size());
+  EXPECT_EQ(d.uniform(3), 2u);
+  EXPECT_FALSE(d.finish());
+  UintModel u;
+  std::vector<uint8_t> ones(64, 0xFF);
+  ones[0] = 0;
+  RangeDecoder d2(ones.data(), ones.size());
+  EXPECT_EQ(d2.uint(u), 0u);  // length 63: refused
+  EXPECT_FALSE(d2.finish());
+}
+
+TEST(RangeCoder, FenwickFindsTheKthSplittableNode) {
+  detail::Fenwick f(13);
+  const uint32_t ones[] = {0, 3, 4, 9, 12};
+  for (uint32_t i : ones) f.add(i, 1);
+  for (uint32_t k = 0; k < 5; ++k) {
+    EXPECT_EQ(f.find(k), ones[k]);
+    EXPECT_EQ(f.prefix(ones[k]), k);
+  }
+  f.add(4, -1);
+  EXPECT_EQ(f.find(2), 9u);
+}
+
+Asset without_journal(Asset a) {
+  a.journal.clear();
+  return a;
+}
+
+std::vector<uint8_t> encode_or_fail(const Asset& a, const EncodeOptions& o) {
+  std::vector<uint8_t> out;
+  const Status s = encode(a, o, &out);
+  EXPECT_TRUE(s.ok()) << s.to_string();
+  return out;
+}
+
+TEST(Compact, DecodesToExactlyWhatTheStreamingIdsFileDecodesTo) {
+  for (const SyntheticOptions& so : synthetic_variety()) {
+    const Asset a = without_journal(make_synthetic(so));
+    SCOPED_TRACE(testing::Message() << "nx " << so.nx << " ny " << so.ny << " components " << so.components << " max "
+                                    << so.max_collapses << " greedy " << so.greedy_ids << " seed " << so.seed);
+    for (uint32_t mantissa : {4u, 8u}) {
+      EncodeOptions v2;
+      v2.renumber = true;
+      v2.scalar_mantissa_bits = mantissa;
+      v2.first_chunk_collapses = 3;
+      EncodeOptions v3 = v2;
+      v3.compact = true;
+      const std::vector<uint8_t> f2 = encode_or_fail(a, v2), f3 = encode_or_fail(a, v3);
+      StatusOr<Asset> d2 = decode(f2.data(), f2.size()), d3 = decode(f3.data(), f3.size());
+      ASSERT_TRUE(d2.ok()) << d2.status().to_string();
+      ASSERT_TRUE(d3.ok()) << d3.status().to_string();
+      ASSERT_EQ(first_difference(*d2, *d3), "");
+      Asset r;
+      ASSERT_TRUE(renumber_for_streaming(a, &r).ok());
+      ASSERT_EQ(check_within_bounds(r, *d3, v3), "");
+      StatusOr<FileInfo> info = read_info(f3.data(), f3.size());
+      ASSERT_TRUE(info.ok());
+      EXPECT_EQ(info->version_major, 3);
+      EXPECT_EQ(info->version_minor, 0);
+      // Writing the decoded asset again gives it back (re-saving does not drift).
+      const std::vector<uint8_t> again = encode_or_fail(*d3, v3);
+      StatusOr<Asset> d4 = decode(again.data(), again.size());
+      ASSERT_TRUE(d4.ok()) << d4.status().to_string();
+      ASSERT_EQ(first_difference(*d3, *d4), "");
+    }
+  }
+}
+
+TEST(Compact, RefusesWhatItCannotHold) {
+  const Asset a = make_synthetic({.nx = 4, .ny = 3});
+  std::vector<uint8_t> out;
+  EncodeOptions o;
+  o.compact = true;
+  o.quantize = false;
+  EXPECT_EQ(encode(without_journal(a), o, &out).code(), StatusCode::kInvalidArgument);
+  o.quantize = true;
+  o.layout = Layout::kFlat;
+  EXPECT_EQ(encode(without_journal(a), o, &out).code(), StatusCode::kInvalidArgument);
+  o.layout = Layout::kPacked;
+  EXPECT_EQ(encode(a, o, &out).code(), StatusCode::kInvalidArgument) << "a journal names node ids";
+  EXPECT_TRUE(encode(without_journal(a), o, &out).ok());
+  // The compact flag in a 2.0 file is an unknown flag there.
+  std::vector<uint8_t> f = out;
+  const uint16_t two = 2;
+  std::memcpy(f.data() + 8, &two, 2);
+  const uint32_t crc = crc32c(f.data(), 60);
+  std::memcpy(f.data() + 60, &crc, 4);
+  const Status s = decode(f.data(), f.size()).status();
+  EXPECT_EQ(s.code(), StatusCode::kMalformed);
+  EXPECT_NE(s.message().find("unknown file flags"), std::string::npos) << s.message();
+}
+
+TEST(Compact, AParentAtAChildsPositionCostsAFlag) {
+  // The same hierarchy with every interior node moved onto one child's position (what
+  // BuildOptions::placement = kEndpoint builds): the compact file shrinks by far more
+  // than the 2.0 file, since each such position is one adaptive flag.
+  SyntheticOptions so;
+  so.nx = 24;
+  so.ny = 20;
+  so.attributes = 0;
+  so.extras = false;
+  so.quadrics = false;
+  Asset a = make_synthetic(so);
+  // Spheres centred on their nodes in both assets, so that only the positions differ.
+  auto centre_spheres = [](Asset* x) {
+    Hierarchy& h = x->hierarchy;
+    for (uint32_t n = 0; n < h.node_count; ++n)
+      for (int k = 0; k < 3; ++k) h.spheres[4 * size_t(n) + k] = h.positions[3 * size_t(n) + k];
+  };
+  Asset half = a;
+  Hierarchy& h = half.hierarchy;
+  // Children before parents (the order list), so a parent copies its child's final position.
+  for (uint32_t n : h.order) {
+    const uint32_t c = h.children[2 * size_t(n) + (n % 2)];
+    for (int k = 0; k < 3; ++k) h.positions[3 * size_t(n) + k] = h.positions[3 * size_t(c) + k];
+  }
+  centre_spheres(&a);
+  centre_spheres(&half);
+  ASSERT_TRUE(validate(half).ok()) << validate(half).to_string();
+  EncodeOptions v2, v3;
+  v2.renumber = true;
+  v3.compact = true;
+  const size_t full2 = encode_or_fail(a, v2).size(), half2 = encode_or_fail(half, v2).size();
+  const std::vector<uint8_t> f3 = encode_or_fail(half, v3);
+  const size_t full3 = encode_or_fail(a, v3).size();
+  const uint32_t I = h.node_count - h.leaf_count;
+  EXPECT_LT(f3.size(), full3) << "2.0: " << full2 << " -> " << half2;
+  // About one position in two is gone: at least a third of the positions' bytes (10+ bits each).
+  EXPECT_GT(full3 - f3.size(), size_t(I) * 10 / 8);
+  StatusOr<Asset> d = decode(f3.data(), f3.size());
+  ASSERT_TRUE(d.ok()) << d.status().to_string();
+  Asset r;
+  ASSERT_TRUE(renumber_for_streaming(half, &r).ok());
+  EXPECT_EQ(check_within_bounds(r, *d, v3), "");
+  // And the decoded parents sit exactly on a child.
+  const Hierarchy& dh = d->hierarchy;
+  for (uint32_t n = dh.leaf_count; n < dh.node_count; ++n) {
+    const float* p = &dh.positions[3 * size_t(n)];
+    const float* c0 = &dh.positions[3 * size_t(dh.children[2 * size_t(n)])];
+    const float* c1 = &dh.positions[3 * size_t(dh.children[2 * size_t(n) + 1])];
+    ASSERT_TRUE(std::memcmp(p, c0, 12) == 0 || std::memcmp(p, c1, 12) == 0) << n;
+  }
+}
+
+TEST(Compact, EmptyAndLeafOnlyAssets) {
+  for (uint32_t collapses : {0u, 1u}) {
+    SyntheticOptions so;
+    so.nx = 2;
+    so.ny = 2;
+    so.max_collapses = collapses;
+    const Asset a = without_journal(make_synthetic(so));
+    EncodeOptions o;
+    o.compact = true;
+    const std::vector<uint8_t> f = encode_or_fail(a, o);
+    StatusOr<Asset> d = decode(f.data(), f.size());
+    ASSERT_TRUE(d.ok()) << d.status().to_string();
+    Asset r;
+    ASSERT_TRUE(renumber_for_streaming(a, &r).ok());
+    EXPECT_EQ(check_within_bounds(r, *d, o), "");
+  }
+  EncodeOptions o;
+  o.compact = true;
+  const std::vector<uint8_t> f = encode_or_fail(Asset(), o);
+  EXPECT_TRUE(decode(f.data(), f.size()).ok());
+}
+
+/// Offset and size of a section's stored bytes.
+bool find_section(const std::vector<uint8_t>& f, const char* type, uint64_t* at, uint64_t* size) {
+  uint32_t count;
+  std::memcpy(&count, f.data() + 20, 4);
+  for (uint32_t i = 0; i < count; ++i) {
+    const uint8_t* e = f.data() + 64 + 32 * size_t(i);
+    if (std::memcmp(e, type, 4) != 0) continue;
+    std::memcpy(at, e + 8, 8);
+    std::memcpy(size, e + 16, 8);
+    return true;
+  }
+  return false;
+}
+
+TEST(Compact, CorruptStreamsAreRefusedCleanlyWithChecksumsOff) {
+  // Every byte of SKEL and STRM changed in turn, checksums not verified: each decode ends
+  // in a valid asset or a clear error, never a crash or an invalid asset (ASan/UBSan in the
+  // fuzz target cover the same code).
+  const Asset a = without_journal(make_synthetic({.nx = 6, .ny = 5}));
+  EncodeOptions o;
+  o.compact = true;
+  o.first_chunk_collapses = 2;
+  const std::vector<uint8_t> f = encode_or_fail(a, o);
+  DecodeOptions unchecked;
+  unchecked.verify_checksums = false;
+  uint32_t refused = 0, total = 0;
+  for (const char* type : {"SKEL", "STRM"}) {
+    uint64_t at = 0, size = 0;
+    ASSERT_TRUE(find_section(f, type, &at, &size)) << type;
+    for (uint64_t i = at; i < at + size; ++i)
+      for (uint8_t x : {uint8_t(0x01), uint8_t(0x80), uint8_t(0xFF)}) {
+        std::vector<uint8_t> g = f;
+        g[size_t(i)] ^= x;
+        StatusOr<Asset> d = decode(g.data(), g.size(), unchecked);
+        ++total;
+        if (!d.ok()) {
+          ++refused;
+          EXPECT_FALSE(d.status().message().empty());
+        } else {
+          EXPECT_TRUE(validate(*d).ok());
+        }
+      }
+  }
+  EXPECT_GT(refused, total / 2) << "most changes of coded bytes must be caught without checksums";
+}
+
+TEST(Compact, CountsBeyondWhatTheCodedBytesHoldAreRefusedBeforeAllocating) {
+  const Asset a = without_journal(make_synthetic({.nx = 6, .ny = 5}));
+  EncodeOptions o;
+  o.compact = true;
+  const std::vector<uint8_t> file = encode_or_fail(a, o);
+  // INFO (8 × u32: L, N, Wm, W, F, M, mask, 0) claiming many more nodes or faces; the
+  // section checksums are rewritten by join_file, so only the count checks can refuse.
+  for (uint32_t field : {1u, 4u})
+    for (uint32_t extra : {100000u, 10000000u, 0x7FFFFFFFu}) {
+      RawFile raw = split_file(file);
+      std::vector<uint8_t> info = payload(*find_section(raw, "INFO"));
+      const uint64_t v = uint64_t(get_u32(info, 4 * field)) + extra;
+      put_u32(info, 4 * field, uint32_t(std::min<uint64_t>(v, 0xFFFFFFFFu)));
+      set_payload(*find_section(raw, "INFO"), info);
+      const std::vector<uint8_t> bad = join_file(raw);
+      const Status st = decode(bad.data(), bad.size()).status();
+      EXPECT_FALSE(st.ok()) << field << " +" << extra;
+      EXPECT_NE(st.code(), StatusCode::kOk);
+    }
+  // SKEL whose coded-shape length runs past the section.
+  RawFile raw = split_file(file);
+  std::vector<uint8_t> skel = payload(*find_section(raw, "SKEL"));
+  size_t at = 0;
+  get_varint(skel, &at);  // leaf roots
+  get_varint(skel, &at);  // interior roots
+  std::vector<uint8_t> patched(skel.begin(), skel.begin() + long(at));
+  put_varint(patched, skel.size());  // more than is left
+  size_t rest = at;
+  get_varint(skel, &rest);
+  patched.insert(patched.end(), skel.begin() + long(rest), skel.end());
+  set_payload(*find_section(raw, "SKEL"), patched);
+  const std::vector<uint8_t> bad = join_file(raw);
+  const Status st = decode(bad.data(), bad.size()).status();
+  EXPECT_EQ(st.code(), StatusCode::kMalformed) << st.to_string();
+  EXPECT_NE(st.message().find("SKEL"), std::string::npos) << st.message();
+}
+
+}  // namespace
+}  // namespace semisimp::format::test

@@ -509,6 +509,17 @@ class PackedEncoder {
 
   /// Corner k of face f: its leaf's depth-first index and its rank among the leaf's wedges.
   uint32_t dfs_of(uint32_t w) const { return sk_.lo[h_.wedge_node[w]]; }
+  // Which of a face's corners w[0..2] lie in the leaf ranges of children a and b of the node
+  // whose split returns it: the last such corner (ia, ib) and how many (na, nb).
+  void corners_in_children(const uint32_t* w, uint32_t a, uint32_t b, int* ia, int* ib, int* na, int* nb) const {
+    *ia = *ib = -1;
+    *na = *nb = 0;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t d = dfs_of(w[k]);
+      if (d >= sk_.lo[a] && d < sk_.hi[a]) *ia = k, ++*na;
+      if (d >= sk_.lo[b] && d < sk_.hi[b]) *ib = k, ++*nb;
+    }
+  }
 
   /// The first face of a group is predicted from its first corner: meshes list faces and
   /// vertices in a similar order, at about F/W faces per wedge; later faces of a group (the
@@ -541,12 +552,8 @@ class PackedEncoder {
     };
     if (split != kNone) {
       const uint32_t a = h_.children[2 * size_t(split)], b = h_.children[2 * size_t(split) + 1];
-      int ia = -1, ib = -1, na = 0, nb = 0;
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t d = dfs_of(w[k]);
-        if (d >= sk_.lo[a] && d < sk_.hi[a]) { ia = k; ++na; }
-        if (d >= sk_.lo[b] && d < sk_.hi[b]) { ib = k; ++nb; }
-      }
+      int ia, ib, na, nb;
+      corners_in_children(w, a, b, &ia, &ib, &na, &nb);
       if (na == 1 && nb == 1) {
         const int io = 3 - ia - ib;
         symbol(uint32_t(ia * 2 + (ib == (ia + 1) % 3 ? 0 : 1)));
@@ -606,12 +613,8 @@ class PackedEncoder {
     ByteWriter& deltas = s_[stream_ids_ ? kStreamCornerDelta : kStreamFaceCorner];
     if (split != kNone) {
       const uint32_t a = h_.children[2 * size_t(split)], b = h_.children[2 * size_t(split) + 1];
-      int ia = -1, ib = -1, na = 0, nb = 0;
-      for (int k = 0; k < 3; ++k) {
-        const uint32_t d = dfs_of(w[k]);
-        if (d >= sk_.lo[a] && d < sk_.hi[a]) { ia = k; ++na; }
-        if (d >= sk_.lo[b] && d < sk_.hi[b]) { ib = k; ++nb; }
-      }
+      int ia, ib, na, nb;
+      corners_in_children(w, a, b, &ia, &ib, &na, &nb);
       if (na == 1 && nb == 1) {
         const int io = 3 - ia - ib;
         s_[kStreamFaceSymbol].u8(uint8_t(ia * 2 + (ib == (ia + 1) % 3 ? 0 : 1)));

@@ -33,7 +33,15 @@
 // 1M-triangle mesh is left out); --frames=N fly-through length (default 300); --streaming-ids
 // writes the file with LodhWriteOptions::renumber (format 2.0 streaming ids: interior nodes
 // numbered by order-list place, wedges by node, faces by the collapse removing them);
-// --dfs-ids renumbers mesh and hierarchy depth-first before writing (renumber_depth_first);
+// --dfs-ids renumbers mesh and hierarchy depth-first before writing (authoring's
+// renumber_depth_first, what `semisimp build --dfs-ids` writes); --dfs-build-order the same
+// with DepthFirstOptions::interior_post_order off (leaves, wedges, faces depth-first,
+// interior nodes in build order);
+// --visit-fraction=F runs the fly-through amortized (SelectOptions::visit_fraction; with
+// --probe-pass, pass_changes then counts the operations the amortized frame left to a full pass);
+// --no-screen turns SelectOptions::screen_full_pass off (fly-through and probe pass);
+// --tau-audit counts, after each frame (untimed), the visible interior front nodes whose
+// projected error is above tau (left by fold-over refusals or an amortized pass) and the largest;
 // --probe-pass times, after each fly-through frame, a second full-pass select() on the same
 // camera (the pure cost of the pass; printed as pass_ms / pass_changes by the fly cases);
 // --report-only
@@ -72,7 +80,11 @@ bool g_quick = false;
 bool g_streaming_ids = false;  // --streaming-ids: the file is written renumbered (format 2.0 ids)
 bool g_probe_pass = false;     // --probe-pass: time a second full-pass select after each frame
 bool g_dfs_ids = false;        // --dfs-ids: mesh and hierarchy renumbered depth-first before writing
+bool g_dfs_build_order = false;  // --dfs-build-order: the same with interior nodes in build order
 uint32_t g_frames = 300;
+bool g_no_screen = false;        // --no-screen: SelectOptions::screen_full_pass off (A/B of the screen)
+bool g_tau_audit = false;        // --tau-audit: per frame (untimed), visible front nodes above tau
+float g_visit_fraction = 1.0f;   // --visit-fraction=F: SelectOptions::visit_fraction of the fly-through
 const char* kBigMesh = "bunny-loop2";
 
 double thread_cpu() {
@@ -83,104 +95,6 @@ double thread_cpu() {
 double wall() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 std::string short_name(const std::string& file) { return file.substr(0, file.find('.')); }
-
-/// --dfs-ids: renumbers mesh and hierarchy in depth-first memory order, so that one
-/// subtree's leaves (vertices), nodes, wedges and faces are contiguous: leaves in the order
-/// a depth-first walk from the roots (child 0 first) meets them, interior nodes in that
-/// walk's post-order (so parents stay after children and above every leaf), wedges by
-/// their new node, faces by their new death node (ties by old id). The same mesh and
-/// hierarchy up to that permutation; an experiment on the cache behaviour of the cut
-/// operations (an engine would get it from the writer).
-void renumber_depth_first(Mesh& m, Hierarchy& h) {
-  const uint32_t L = h.leaf_count, N = h.node_count(), W = h.wedge_count(), LW = h.leaf_wedge_count,
-                 F = h.face_count;
-  std::vector<uint32_t> nid(N, ~0u), stack;
-  uint32_t next_leaf = 0, next_interior = L;
-  for (uint32_t r = 0; r < N; ++r) {
-    if (h.parent[r].valid()) continue;
-    stack.push_back(r);
-    while (!stack.empty()) {  // post-order: a node is numbered once both children are
-      const uint32_t n = stack.back();
-      if (n < L) {
-        nid[n] = next_leaf++;
-        stack.pop_back();
-        continue;
-      }
-      const uint32_t a = h.children[2 * size_t(n)].value, b = h.children[2 * size_t(n) + 1].value;
-      if (nid[a] == ~0u) {
-        stack.push_back(a);
-      } else if (nid[b] == ~0u) {
-        stack.push_back(b);
-      } else {
-        nid[n] = next_interior++;
-        stack.pop_back();
-      }
-    }
-  }
-  auto sorted_by = [](uint32_t first, uint32_t count, auto key) {
-    std::vector<uint32_t> ids(count), out(count);
-    for (uint32_t i = 0; i < count; ++i) ids[i] = first + i;
-    std::stable_sort(ids.begin(), ids.end(), [&](uint32_t x, uint32_t y) { return key(x) < key(y); });
-    for (uint32_t i = 0; i < count; ++i) out[ids[i] - first] = first + i;  // old → new
-    return out;
-  };
-  auto wnode = [&](uint32_t w) { return nid[h.wedge_node[w].value]; };
-  std::vector<uint32_t> wid = sorted_by(0, LW, wnode), wint = sorted_by(LW, W - LW, wnode);
-  wid.insert(wid.end(), wint.begin(), wint.end());
-  std::vector<uint32_t> fid = sorted_by(0, F, [&](uint32_t f) {
-    const NodeId d = h.face_death[f];
-    return d.valid() ? nid[d.value] : N;
-  });
-  auto permute = [](auto& v, size_t width, const std::vector<uint32_t>& to, size_t first = 0) {
-    if (v.empty()) return;
-    auto old = v;
-    for (size_t i = 0; i < to.size(); ++i)
-      std::copy_n(&old[width * (first + i)], width, &v[width * (first + to[i])]);
-  };
-  const std::vector<uint32_t> leaf_map(nid.begin(), nid.begin() + L);
-  // Mesh.
-  permute(m.positions, 3, leaf_map);
-  for (auto& v : m.wedge_vertex) v = VertexId(nid[v.value]);
-  permute(m.wedge_vertex, 1, std::vector<uint32_t>(wid.begin(), wid.begin() + LW));
-  const std::vector<uint32_t> mesh_wedges(wid.begin(), wid.begin() + LW);
-  permute(m.normals, 3, mesh_wedges);
-  permute(m.uv0, 2, mesh_wedges);
-  permute(m.uv1, 2, mesh_wedges);
-  permute(m.colors, 4, mesh_wedges);
-  permute(m.joints, 4, mesh_wedges);
-  permute(m.weights, 4, mesh_wedges);
-  for (auto& c : m.corners) c = WedgeId(wid[c.value]);
-  permute(m.corners, 3, fid);
-  permute(m.face_material, 1, fid);
-  // Hierarchy.
-  auto map_node = [&](NodeId x) { return x.valid() ? NodeId(nid[x.value]) : x; };
-  for (auto& c : h.children) c = map_node(c);
-  for (auto& p : h.parent) p = map_node(p);
-  permute(h.children, 2, nid);
-  permute(h.parent, 1, nid);
-  permute(h.position, 3, nid);
-  if (!h.quadric.empty()) permute(h.quadric, 10, nid);
-  permute(h.qslim_error, 1, nid);
-  permute(h.error_bound, 1, nid);
-  permute(h.sphere, 4, nid);
-  permute(h.cone, 4, nid);
-  permute(h.faces_removed, 1, nid);
-  for (auto& d : h.face_death) d = map_node(d);
-  permute(h.face_death, 1, fid);
-  for (auto& n : h.wedge_node) n = map_node(n);
-  permute(h.wedge_node, 1, wid);
-  for (auto& w : h.wedge_parent) w = w.valid() ? WedgeId(wid[w.value]) : w;
-  permute(h.wedge_parent, 1, wid);
-  permute(h.normals, 3, wid);
-  permute(h.uv0, 2, wid);
-  permute(h.uv1, 2, wid);
-  permute(h.colors, 4, wid);
-  permute(h.joints, 4, wid);
-  permute(h.weights, 4, wid);
-  for (auto& n : h.order) n = map_node(n);
-  const std::string e = check_hierarchy(h);
-  if (!e.empty()) throw std::runtime_error("renumber_depth_first: " + e);
-}
 
 /// A model ready for the runtime: hierarchy built, written flat, mapped.
 struct Model {
@@ -208,11 +122,13 @@ const Model& model(const std::string& name) {
   Hierarchy built = build_hierarchy(m.mesh);
   md->build_seconds = thread_cpu() - t0;
   Mesh dfs_mesh;
-  if (g_dfs_ids) {
+  if (g_dfs_ids || g_dfs_build_order) {
     dfs_mesh = m.mesh;
-    renumber_depth_first(dfs_mesh, built);
+    DepthFirstOptions dfo;
+    dfo.interior_post_order = !g_dfs_build_order;
+    renumber_depth_first(dfs_mesh, built, dfo);
   }
-  const Mesh& source = g_dfs_ids ? dfs_mesh : m.mesh;
+  const Mesh& source = g_dfs_ids || g_dfs_build_order ? dfs_mesh : m.mesh;
   const std::string path =
       (std::filesystem::temp_directory_path() / ("semisimp_bench_runtime_" + std::to_string(getpid()) + "_" +
                                                  md->name + ".lodh"))
@@ -329,6 +245,8 @@ struct FlyResult {
   double faces = 0, vertices = 0, changes = 0, refused = 0, skipped = 0, front = 0;  // means per frame
   double checks = 0, remembered = 0;  // fold-over checks run, refusals answered from memory (per frame)
   double probe_ms = 0, probe_changes = 0;  // --probe-pass: the same camera again, full pass (means per frame)
+  double screened = 0, probe_screened = 0;  // visits the full pass's screen passed over (per frame)
+  double over_tau = 0, max_px = 0;  // --tau-audit: visible front nodes above tau (mean per frame), largest error
   double mean(const std::vector<double>& v) const {
     double s = 0;
     for (double x : v) s += x;
@@ -347,6 +265,8 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
   rt::SelectOptions opt;
   opt.tau_pixels = 1.0f;
   opt.skip_settled = skip;
+  opt.visit_fraction = g_visit_fraction;
+  opt.screen_full_pass = !g_no_screen;
   const uint32_t roots = inst.hierarchy().interior_count();
   inst.set_lod_position(roots);
   for (int k = 0; k < 4; ++k) inst.select(camera_at(m, 0, frames), opt);
@@ -369,6 +289,16 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
     r.cpu_ms.push_back(1e3 * (thread_cpu() - c0));
     r.wall_ms.push_back(1e3 * (wall() - w0));
     changes += uint64_t(st.splits) + st.collapses;
+    if (g_tau_audit) {  // what the cut leaves above tau (fold-over refusals, or an amortized pass)
+      for (uint32_t n : inst.front()) {
+        const rt::NodeView v = inst.view_of(cam, rt::NodeId(n), opt);
+        if (!v.outside_frustum && !v.back_facing && v.error_pixels > opt.tau_pixels &&
+            n >= inst.hierarchy().leaf_count()) {
+          r.over_tau += 1;
+          r.max_px = std::max(r.max_px, double(v.error_pixels));
+        }
+      }
+    }
     if (g_probe_pass) {
       rt::SelectOptions full = opt;
       full.skip_settled = false;
@@ -376,6 +306,7 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
       const rt::SelectStats again = inst.select(cam, full);
       r.probe_ms += 1e3 * (thread_cpu() - p0);
       r.probe_changes += double(again.splits) + again.collapses;
+      r.probe_screened += again.screened;
       (void)inst.refresh();
     }
     r.faces += st.faces;
@@ -383,10 +314,14 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
     r.changes += double(changes);
     r.refused += st.refused_foldovers;
     r.skipped += st.skipped;
+    r.screened += st.screened;
     r.front += st.front_nodes;
   }
   r.faces /= frames;
   r.skipped /= frames;
+  r.screened /= frames;
+  r.over_tau /= frames;
+  r.probe_screened /= frames;
   r.front /= frames;
   r.vertices /= frames;
   r.changes /= frames;
@@ -406,11 +341,17 @@ void set_fly_counters(benchmark::State& state, const FlyResult& r) {
   state.counters["changes"] = r.changes;
   state.counters["refused"] = r.refused;
   state.counters["skipped"] = r.skipped;
+  state.counters["screened"] = r.screened;
+  if (g_tau_audit) {
+    state.counters["over_tau"] = r.over_tau;
+    state.counters["max_px"] = r.max_px;
+  }
   state.counters["checks"] = r.checks;
   state.counters["remembered"] = r.remembered;
   if (g_probe_pass) {
     state.counters["pass_ms"] = r.probe_ms;
     state.counters["pass_changes"] = r.probe_changes;
+    state.counters["pass_screened"] = r.probe_screened;
   }
 }
 
@@ -693,10 +634,10 @@ void run_report() {
       FlyResult r = fly(m, *inst, scratch, g_frames, mode == 0);
       const double mean = r.mean(r.cpu_ms);
       std::printf("(b) fly %-11s mean %7.3f ms  p99 %7.3f ms  (wall mean %7.3f p99 %7.3f)  faces %9.0f  "
-                  "vertices %9.0f  changes %8.1f  refused %6.1f  front %8.0f  skipped %8.0f /frame",
+                  "vertices %9.0f  changes %8.1f  refused %6.1f  front %8.0f  skipped %8.0f  screened %8.0f /frame",
                   mode == 0 ? "incremental" : mode == 1 ? "full-pass" : "scratch", mean, FlyResult::p99(r.cpu_ms),
                   r.mean(r.wall_ms), FlyResult::p99(r.wall_ms), r.faces, r.vertices, r.changes, r.refused, r.front,
-                  r.skipped);
+                  r.skipped, r.screened);
       std::printf("  fold checks %7.1f  remembered %6.1f", r.checks, r.remembered);
       if (mode == 0) std::printf("  (target 1 ms: %.3fx %s)", mean / 1.0, mean <= 1.0 ? "met" : "NOT met");
       std::printf("\n");
@@ -748,6 +689,14 @@ int main(int argc, char** argv) {
       g_frames = uint32_t(std::max(10, std::atoi(argv[i] + 9)));
     } else if (std::strcmp(argv[i], "--dfs-ids") == 0) {
       g_dfs_ids = true;
+    } else if (std::strcmp(argv[i], "--no-screen") == 0) {
+      g_no_screen = true;
+    } else if (std::strcmp(argv[i], "--tau-audit") == 0) {
+      g_tau_audit = true;
+    } else if (std::strncmp(argv[i], "--visit-fraction=", 17) == 0) {
+      g_visit_fraction = float(std::atof(argv[i] + 17));
+    } else if (std::strcmp(argv[i], "--dfs-build-order") == 0) {
+      g_dfs_build_order = true;
     } else if (std::strcmp(argv[i], "--probe-pass") == 0) {
       g_probe_pass = true;
     } else if (std::strcmp(argv[i], "--streaming-ids") == 0) {

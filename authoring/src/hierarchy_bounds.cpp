@@ -120,7 +120,15 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
   std::vector<double> fn(3 * size_t(h.face_count), 0.0);
   std::vector<double> sum(3 * size_t(L), 0.0);
   std::vector<uint8_t> has(L, 0);
+  // The corners' positions and sums are scattered: request those of a face a few ahead.
+  constexpr uint32_t kFaceAhead = 16;
   for (uint32_t f = 0; f < h.face_count; ++f) {
+    if (f + kFaceAhead < h.face_count)
+      for (int k = 0; k < 3; ++k) {
+        uint32_t x = mesh.corner_vertex(FaceId(f + kFaceAhead), k).value;
+        __builtin_prefetch(&mesh.positions[3 * size_t(x)]);
+        __builtin_prefetch(&sum[3 * size_t(x)], 1);
+      }
     uint32_t c[3];
     for (int k = 0; k < 3; ++k) c[k] = mesh.corner_vertex(FaceId(f), k).value;
     if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) continue;
@@ -147,16 +155,24 @@ void compute_bounds(Hierarchy& h, const Mesh& mesh) {
       for (int k = 0; k < 3; ++k) c.axis[k] = sum[3 * v + k] / l;
     else if (has[v])
       c.angle = kPi;
+    // The axis again in the compact array, for the pass below (24 bytes a leaf, not 80).
+    for (int k = 0; k < 3; ++k) sum[3 * v + k] = c.axis[k];
   });
   // Widest normal from each leaf's axis, as the smallest cosine (one acos per leaf after).
   std::vector<double> min_dot(L, 1.0);
   for (uint32_t f = 0; f < h.face_count; ++f) {
+    if (f + kFaceAhead < h.face_count)
+      for (int k = 0; k < 3; ++k) {
+        uint32_t x = mesh.corner_vertex(FaceId(f + kFaceAhead), k).value;
+        __builtin_prefetch(&sum[3 * size_t(x)]);
+        __builtin_prefetch(&min_dot[x], 1);
+      }
     const double* n = &fn[3 * f];
     if (n[0] == 0 && n[1] == 0 && n[2] == 0) continue;
     for (int j = 0; j < 3; ++j) {
       uint32_t v = mesh.corner_vertex(FaceId(f), j).value;
-      const Cone& c = nb[v].cone;
-      min_dot[v] = std::min(min_dot[v], c.axis[0] * n[0] + c.axis[1] * n[1] + c.axis[2] * n[2]);
+      const double* axis = &sum[3 * size_t(v)];
+      min_dot[v] = std::min(min_dot[v], axis[0] * n[0] + axis[1] * n[1] + axis[2] * n[2]);
     }
   }
   for_each_index(0, L, [&](uint32_t v) {

@@ -115,9 +115,20 @@ inline void eval_pair(const Quadric& q, const double u[3], const double v[3], do
 /// its reciprocal (when that is a normal number), and adding and subtracting 2^52 rounds a
 /// magnitude below 2^52 to an integer in the current rounding mode, as nearbyint does
 /// (larger magnitudes are integers already; copysign keeps the sign of -0 results).
-inline void round_to_grid(double x[3], double grid) {
-  const double inv = 1.0 / grid;
-  if (!(std::isnormal(grid) && std::isnormal(inv))) {
+///
+/// Grid holds the step with its reciprocal and the normality test, made once per build: the
+/// division and the two tests cost more than the rest of the rounding, and place() rounds
+/// several million times per large build.
+struct Grid {
+  double step = 0, inv = 0;
+  bool fast = false;  // step and inv both normal: multiplying by inv divides exactly
+  Grid() = default;
+  explicit Grid(double s) : step(s), inv(1.0 / s), fast(std::isnormal(s) && std::isnormal(1.0 / s)) {}
+};
+
+inline void round_to_grid(double x[3], const Grid& g) {
+  const double grid = g.step, inv = g.inv;
+  if (!g.fast) {
     for (int k = 0; k < 3; ++k) x[k] = std::nearbyint(x[k] / grid) * grid;
     return;
   }
@@ -147,6 +158,8 @@ inline void round_to_grid(double x[3], double grid) {
 #endif
 }
 
+inline void round_to_grid(double x[3], double grid) { round_to_grid(x, Grid(grid)); }
+
 /// Where to put the node of a collapse of the edge (u, v) with quadric q, and its error.
 /// Candidates: the minimiser of q when it is well conditioned and not absurdly far from
 /// the edge, else the minimiser along the segment uv; and both endpoints. An endpoint wins
@@ -156,7 +169,7 @@ inline void round_to_grid(double x[3], double grid) {
 /// model's size): where planes meet at an original vertex, the solve's last-bit noise
 /// would otherwise leave 1e-17 where the input had exactly 0, and the exact copy made
 /// later by another collapse would lose the tie against it.
-inline double place(const Quadric& q, const double u[3], const double v[3], double out[3], double grid) {
+inline double place(const Quadric& q, const double u[3], const double v[3], double out[3], const Grid& grid) {
   double eu, ev;
   eval_pair(q, u, v, &eu, &ev);
   double d[3] = {v[0] - u[0], v[1] - u[1], v[2] - u[2]};
@@ -195,6 +208,127 @@ inline double place(const Quadric& q, const double u[3], const double v[3], doub
   const double* best = take_x ? x : end;
   out[0] = best[0], out[1] = best[1], out[2] = best[2];
   return take_x ? ex : e_end;
+}
+
+#if defined(__SSE2__)
+/// The body of place2: the two quadrics and the edges' endpoints already in lanes (lane 0
+/// the first edge), the grid's fast rounding applicable. Always inlined: as a call, its
+/// sixteen register arguments go through the stack (callgrind: +2% instructions per build).
+[[gnu::always_inline]] inline void place2_lanes(__m128d a00, __m128d a01, __m128d a02, __m128d a11, __m128d a12,
+                                                __m128d a22, __m128d b0, __m128d b1, __m128d b2, __m128d c, __m128d ux,
+                                                __m128d uy, __m128d uz, __m128d vx, __m128d vy, __m128d vz,
+                                                double out0[3], double out1[3], double* e0, double* e1,
+                                                const Grid& grid) {
+  using V = __m128d;
+  auto sel = [](V mask, V a, V b) { return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b)); };
+  auto add = [](V a, V b) { return _mm_add_pd(a, b); };
+  auto sub = [](V a, V b) { return _mm_sub_pd(a, b); };
+  auto mul = [](V a, V b) { return _mm_mul_pd(a, b); };
+  const V zero = _mm_setzero_pd();
+  const V two = _mm_set1_pd(2.0);
+  const V b0x2 = mul(two, b0), b1x2 = mul(two, b1), b2x2 = mul(two, b2);
+  // Quadric::eval, per lane.
+  auto eval = [&](V x0, V x1, V x2) {
+    V ax0 = add(add(mul(a00, x0), mul(a01, x1)), mul(a02, x2));
+    V ax1 = add(add(mul(a01, x0), mul(a11, x1)), mul(a12, x2));
+    V ax2 = add(add(mul(a02, x0), mul(a12, x1)), mul(a22, x2));
+    V e = add(add(add(mul(x0, add(ax0, b0x2)), mul(x1, add(ax1, b1x2))), mul(x2, add(ax2, b2x2))), c);
+    return _mm_and_pd(_mm_cmpgt_pd(e, zero), e);
+  };
+  const V eu = eval(ux, uy, uz), ev = eval(vx, vy, vz);
+  const V dx = sub(vx, ux), dy = sub(vy, uy), dz = sub(vz, uz);
+  const V len2 = add(add(mul(dx, dx), mul(dy, dy)), mul(dz, dz));
+  const V trace = add(add(a00, a11), a22);
+  const V tol = mul(mul(_mm_set1_pd(1e-9), trace), len2);
+  const V take_v = _mm_cmplt_pd(ev, sub(eu, tol));
+  const V endx = sel(take_v, vx, ux), endy = sel(take_v, vy, uy), endz = sel(take_v, vz, uz);
+  const V e_end = sel(take_v, ev, eu);
+
+  // Quadric::solve(x, 1e-7).
+  const V m00 = sub(mul(a11, a22), mul(a12, a12));
+  const V m01 = sub(mul(a02, a12), mul(a01, a22));
+  const V m02 = sub(mul(a01, a12), mul(a02, a11));
+  const V det = add(add(mul(a00, m00), mul(a01, m01)), mul(a02, m02));
+  const V t = _mm_div_pd(trace, _mm_set1_pd(3.0));
+  const V absdet = _mm_andnot_pd(_mm_set1_pd(-0.0), det);
+  V ok = _mm_and_pd(_mm_cmpgt_pd(t, zero), _mm_cmpgt_pd(absdet, mul(mul(mul(_mm_set1_pd(1e-7), t), t), t)));
+  const V m11 = sub(mul(a00, a22), mul(a02, a02));
+  const V m12 = sub(mul(a01, a02), mul(a00, a12));
+  const V m22 = sub(mul(a00, a11), mul(a01, a01));
+  const V inv = _mm_div_pd(_mm_set1_pd(-1.0), det);
+  V x0 = mul(inv, add(add(mul(m00, b0), mul(m01, b1)), mul(m02, b2)));
+  V x1 = mul(inv, add(add(mul(m01, b0), mul(m11, b1)), mul(m12, b2)));
+  V x2 = mul(inv, add(add(mul(m02, b0), mul(m12, b1)), mul(m22, b2)));
+  // isfinite: |x| <= DBL_MAX (false for inf and NaN).
+  const V big = _mm_set1_pd(1.7976931348623157e308), sign = _mm_set1_pd(-0.0);
+  auto finite = [&](V x) { return _mm_cmple_pd(_mm_andnot_pd(sign, x), big); };
+  ok = _mm_and_pd(ok, _mm_and_pd(finite(x0), _mm_and_pd(finite(x1), finite(x2))));
+  const V half = _mm_set1_pd(0.5);
+  const V mx = sub(x0, mul(half, add(ux, vx))), my = sub(x1, mul(half, add(uy, vy)));
+  const V mz = sub(x2, mul(half, add(uz, vz)));
+  ok = _mm_and_pd(ok, _mm_cmple_pd(add(add(mul(mx, mx), mul(my, my)), mul(mz, mz)), mul(_mm_set1_pd(16.0), len2)));
+  if (_mm_movemask_pd(ok) != 3) {
+    // The segment's best point, E(u + t d) minimised over t in [0, 1].
+    const V ad0 = add(add(mul(a00, dx), mul(a01, dy)), mul(a02, dz));
+    const V ad1 = add(add(mul(a01, dx), mul(a11, dy)), mul(a12, dz));
+    const V ad2 = add(add(mul(a02, dx), mul(a12, dy)), mul(a22, dz));
+    const V dad = add(add(mul(dx, ad0), mul(dy, ad1)), mul(dz, ad2));
+    const V lin =
+        add(add(add(mul(ux, ad0), mul(uy, ad1)), mul(uz, ad2)), add(add(mul(b0, dx), mul(b1, dy)), mul(b2, dz)));
+    V r = _mm_div_pd(_mm_xor_pd(lin, sign), dad);  // -lin / dad
+    const V one = _mm_set1_pd(1.0);
+    r = sel(_mm_cmplt_pd(r, zero), zero, r);  // std::clamp(r, 0, 1) = min(max(r, 0), 1)
+    r = sel(_mm_cmplt_pd(one, r), one, r);
+    r = sel(_mm_cmpgt_pd(dad, zero), r, half);
+    x0 = sel(ok, x0, add(ux, mul(r, dx)));
+    x1 = sel(ok, x1, add(uy, mul(r, dy)));
+    x2 = sel(ok, x2, add(uz, mul(r, dz)));
+  }
+  // round_to_grid, per lane.
+  const V vinv = _mm_set1_pd(grid.inv), vgrid = _mm_set1_pd(grid.step), two52 = _mm_set1_pd(4503599627370496.0);
+  auto round = [&](V xv) {
+    V y = mul(xv, vinv);
+    V a = _mm_andnot_pd(sign, y);
+    V small = _mm_cmplt_pd(a, two52);
+    V rr = _mm_or_pd(sub(add(a, two52), two52), _mm_and_pd(sign, y));
+    return mul(sel(small, rr, y), vgrid);
+  };
+  x0 = round(x0), x1 = round(x1), x2 = round(x2);
+  const V ex = eval(x0, x1, x2);
+  const V take_x = _mm_cmplt_pd(ex, sub(e_end, tol));
+  const V ox = sel(take_x, x0, endx), oy = sel(take_x, x1, endy), oz = sel(take_x, x2, endz);
+  const V e = sel(take_x, ex, e_end);
+  _mm_storel_pd(&out0[0], ox), _mm_storeh_pd(&out1[0], ox);
+  _mm_storel_pd(&out0[1], oy), _mm_storeh_pd(&out1[1], oy);
+  _mm_storel_pd(&out0[2], oz), _mm_storeh_pd(&out1[2], oz);
+  _mm_storel_pd(e0, e), _mm_storeh_pd(e1, e);
+}
+#endif
+
+/// place() for two edges at once, (q0, u0, v0) in one SSE2 lane and (q1, u1, v1) in the
+/// other: out0/out1 and the returned costs *e0/*e1 are bit for bit place()'s. Each lane does
+/// place()'s IEEE operations in place()'s order, and its choices (endpoint, optimum or
+/// segment point) become lane masks; the solve and the segment fallback are both computed
+/// and one is kept per lane. This halves the arithmetic of the queue's cost evaluations,
+/// which come several to a collapse (every neighbour of the new node) and are independent.
+inline void place2(const Quadric& q0, const double u0[3], const double v0[3], const Quadric& q1, const double u1[3],
+                   const double v1[3], double out0[3], double out1[3], double* e0, double* e1, const Grid& grid) {
+#if defined(__SSE2__)
+  if (grid.fast) {
+    auto set = [](double lane0, double lane1) { return _mm_set_pd(lane1, lane0); };
+    place2_lanes(set(q0.a00, q1.a00), set(q0.a01, q1.a01), set(q0.a02, q1.a02), set(q0.a11, q1.a11),
+                 set(q0.a12, q1.a12), set(q0.a22, q1.a22), set(q0.b0, q1.b0), set(q0.b1, q1.b1), set(q0.b2, q1.b2),
+                 set(q0.c, q1.c), set(u0[0], u1[0]), set(u0[1], u1[1]), set(u0[2], u1[2]), set(v0[0], v1[0]),
+                 set(v0[1], v1[1]), set(v0[2], v1[2]), out0, out1, e0, e1, grid);
+    return;
+  }
+#endif
+  *e0 = place(q0, u0, v0, out0, grid);
+  *e1 = place(q1, u1, v1, out1, grid);
+}
+
+inline double place(const Quadric& q, const double u[3], const double v[3], double out[3], double grid) {
+  return place(q, u, v, out, Grid(grid));
 }
 
 }  // namespace semisimp::detail

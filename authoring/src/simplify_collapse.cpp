@@ -42,14 +42,17 @@
 // misses: callgrind counted ~16k instructions and ~150 mispredicted branches per collapse
 // before the hot loops were rewritten with selects (heap child choice, boundary test,
 // neighbour union, survivor faces, list merge, placement; eval at both endpoints in one
-// SSE2 register). Where a collapse touches a few dozen nodes scattered over arrays of
-// hundreds of megabytes, the misses come on top: so the data is also laid out to touch as
-// few lines as possible: a node's hot fields (position, list
-// spans, wedge span, marks) share one line (NodeHot), a face's corner nodes and wedges
-// share half a line (FaceHot), a neighbour entry keeps its edge id beside it (Nbr), and
-// dead faces are told apart by their corners, not by a flag array. Besides: the indexed
-// heap (no stale entries to sift through) with its grandchildren prefetched, prefetches
-// issued as soon as the addresses are known, and huge pages for the big arrays
+// SSE2 register). Independent evaluations run two to an SSE2 register, one per lane with
+// the scalar operations, so the bits do not change: the queue's costs (detail::place2,
+// about nine in ten placements) and the flip test's faces. Where a collapse touches a few
+// dozen nodes scattered over arrays of hundreds of megabytes, the misses come on top: so
+// the data is also laid out to touch as few lines as possible: a node's hot fields
+// (position, list spans, wedge span, marks, dead flag) share one line (NodeHot), a face's
+// corner nodes and wedges share half a line (FaceHot), a neighbour entry keeps its edge id
+// beside it (Nbr), dead faces are told apart by their corners, not by a flag array, and
+// the set-up counts list sizes in 4-byte cursors rather than in the 64-byte nodes.
+// Besides: the indexed heap (no stale entries to sift through), prefetches issued as soon
+// as the addresses are known, and huge pages for the big arrays
 // (simplify_memory.h). The working arrays are freed before the output's quadrics and
 // bounds are made, which lowers the peak. When TBB allows more than one thread, the work
 // outside the loop that splits into independent pieces runs in parallel (the initial costs
@@ -65,6 +68,10 @@
 #include <tbb/blocked_range.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "quadric.h"
 #include "simplify_memory.h"
@@ -277,21 +284,44 @@ class EdgeHeap {
   }
 
   // The least of e_[c..end) in the (cost, u, v) order. The entries' integer order is (cost,
-  // id), which agrees with it unless two of them have the same cost, so the minimum is taken
-  // without branches on the integers (the compare outcome is a coin flip that a branch would
-  // mispredict half the time) and re-taken exactly only when its cost occurs twice.
+  // id), which agrees with it unless another entry has the same cost as the integer minimum:
+  // so the minimum is taken without branches on the integers (the compare outcome is a coin
+  // flip that a branch would mispredict half the time), the entries sharing its cost are
+  // counted in a second branch-free pass (cheaper than tracking ties while scanning), and it
+  // is re-taken exactly only when that count exceeds one.
   size_t min_child(size_t c, size_t end) const {
     size_t best = c;
-    uint64_t k = e_[c];
-    bool tie = false;  // the running minimum's cost is shared by another entry seen
-    for (size_t j = c + 1; j < end; ++j) {
-      uint64_t y = e_[j];
-      bool lt = y < k, same = (y >> 32) == (k >> 32);
-      tie = same | (tie & !lt);
-      k = lt ? y : k;
-      best = lt ? j : best;
+    uint32_t shared = 0;
+#if defined(__SSE2__)
+    if (end == c + 8) {  // a full node (all but the last): a tournament, then the cost words compared at once
+      const uint64_t* e = e_ + c;
+      auto pick = [e](size_t i, size_t j) { return e[j] < e[i] ? j : i; };  // keys are unique
+      const size_t m = pick(pick(pick(0, 1), pick(2, 3)), pick(pick(4, 5), pick(6, 7)));
+      best = c + m;
+      const __m128i cost = _mm_set1_epi32(int(uint32_t(e[m] >> 32)));
+      uint32_t bits = 0;
+      for (int q = 0; q < 4; ++q) {
+        __m128i y = _mm_loadu_si128(reinterpret_cast<const __m128i*>(e + 2 * q));
+        bits |= uint32_t(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(y, cost)))) << (4 * q);
+      }
+      // The odd dwords are the cost words; only "more than one shares it" matters (x & (x - 1)
+      // instead of a popcount: the x86-64 baseline has no popcnt, GCC would call libgcc).
+      const uint32_t odd = bits & 0xaaaau;
+      shared = (odd & (odd - 1)) != 0 ? 2u : uint32_t(odd != 0);
+    } else
+#endif
+    {
+      uint64_t k = e_[c];
+      for (size_t j = c + 1; j < end; ++j) {
+        uint64_t y = e_[j];
+        bool lt = y < k;
+        k = lt ? y : k;
+        best = lt ? j : best;
+      }
+      const uint32_t cost = uint32_t(k >> 32);
+      for (size_t j = c; j < end; ++j) shared += uint32_t(e_[j] >> 32) == cost;
     }
-    if (tie) {
+    if (shared > 1) {
       best = c;
       for (size_t j = c + 1; j < end; ++j)
         if (less(e_[j], e_[best])) best = j;
@@ -337,6 +367,8 @@ struct alignas(64) NodeHot {
   uint32_t woff = 0, wcnt = 0;   // its wedges: wlist_[woff..+wcnt]
   uint32_t mark = 0, count = 0;  // scratch: stamp and counter (next_stamp)
   uint8_t deferred = 0;          // some neighbour entry carries kDeferred
+  uint8_t dead = 0;              // collapsed into a parent (h_.parent set): the pop's check reads
+                                 // this line, which is fetched anyway, not the parent array
 };
 static_assert(sizeof(NodeHot) == 64);
 
@@ -409,7 +441,8 @@ struct Channel {
 // BuildOptions::placement == kEndpoint: a half-edge collapse. The node keeps the endpoint
 // with the smaller quadric error (u on a tie, as detail::place prefers endpoints), never a
 // new point, so a compact .lodh stores a flag instead of its position.
-double place_node(const Quadric& q, const double u[3], const double v[3], double out[3], double grid, Placement placement) {
+double place_node(const Quadric& q, const double u[3], const double v[3], double out[3], const detail::Grid& grid,
+                  Placement placement) {
   if (placement == Placement::kOptimal) return detail::place(q, u, v, out, grid);
   const double eu = q.eval(u), ev = q.eval(v);
   const double* best = ev < eu ? v : u;
@@ -436,6 +469,7 @@ class Builder {
   uint32_t find(uint32_t i);
   double evaluate(uint32_t u, uint32_t v, double p[3], bool* seam_veto);
   double estimate(uint32_t u, uint32_t v);
+  void estimate_many(uint32_t a, const uint32_t* b, size_t n, double* cost);
   bool legal(uint32_t u, uint32_t v, const double p[3], bool seam_veto, int level);
   bool on_boundary(uint32_t n);
   bool flips(uint32_t n, uint32_t other, const double p[3]);
@@ -462,7 +496,7 @@ class Builder {
   bool merging_ = false;
   double center_[3] = {0, 0, 0};
   double diag_ = 1;
-  double grid_ = 0;  // placement rounding step (see detail::place)
+  detail::Grid grid_;  // placement rounding step (see detail::place)
 
   std::vector<NodeHot> node_;                  // per node: its hot fields (position, list spans, marks)
   std::vector<Quadric> qg_, qc_;               // per node: geometric; geometric + wedge attribute terms
@@ -490,7 +524,7 @@ class Builder {
   // Scratch, reused by every evaluation and collapse.
   std::vector<EdgeFace> ef_;
   std::vector<uint32_t> uf_, cu_, cv_, live_, newid_, tmp_faces_, tmp_corner_, tmp_nbrs_, tmp_ids_;
-  std::vector<double> block_;
+  std::vector<double> block_, tmp_cost_;
   uint32_t stamp_ = 0;
 };
 
@@ -580,7 +614,7 @@ void Builder::setup() {
     d2 += (double(hi[k]) - lo[k]) * (double(hi[k]) - lo[k]);
   }
   diag_ = d2 > 0 ? std::sqrt(d2) : 1.0;
-  grid_ = std::ldexp(1.0, std::ilogb(diag_) - 36);
+  grid_ = detail::Grid(std::ldexp(1.0, std::ilogb(diag_) - 36));
 
   const uint32_t max_nodes = V_ ? 2 * V_ - 1 : 0;
   assign_huge(node_, max_nodes, NodeHot{});
@@ -617,21 +651,27 @@ void Builder::setup() {
     }
   }
 
-  // Vertex -> faces (the leaves' face lists), in the pool.
+  // Vertex -> faces (the leaves' face lists), in the pool. Counted and filled through a
+  // compact array of 4 bytes per vertex (a cursor: count, then running offset) rather than
+  // the 64-byte NodeHot records, so the scattered increments hit a few MB instead of tens:
+  // the spans are copied into the nodes in one sequential pass at the end.
+  std::vector<uint32_t> cursor(size_t(V_) + 1, 0);
   for (uint32_t f = 0; f < F_; ++f)
     if (falive_[f])
-      for (int k = 0; k < 3; ++k) faces_.cnt(face_[f].node[k])++;
+      for (int k = 0; k < 3; ++k) cursor[face_[f].node[k]]++;
   size_t total = 0;
-  for (uint32_t v = 0; v < V_; ++v) faces_.off(v) = uint32_t(total), total += faces_.cnt(v);
+  for (uint32_t v = 0; v < V_; ++v) {
+    uint32_t c = cursor[v];
+    faces_.off(v) = uint32_t(total), faces_.cnt(v) = c;
+    cursor[v] = uint32_t(total);
+    total += c;
+  }
   assign_huge(faces_.data, 2 * total + 1024, 0);
   faces_.used = total;
-  std::vector<uint32_t> fill(V_, 0);
   for (uint32_t f = 0; f < F_; ++f)
     if (falive_[f])
-      for (int k = 0; k < 3; ++k) {
-        uint32_t v = face_[f].node[k];
-        faces_.data[faces_.off(v) + fill[v]++] = f;
-      }
+      for (int k = 0; k < 3; ++k) faces_.data[cursor[face_[f].node[k]]++] = f;
+  std::vector<uint32_t> fill(V_, 0);
 
   // Vertex -> wedges.
   for (uint32_t w = 0; w < W; ++w) node_[m_.wedge_vertex[w].value].wcnt++;
@@ -702,7 +742,16 @@ void Builder::setup() {
 // attribute fits into the corner wedges' blocks (Hoppe 1999 §4).
 void Builder::add_face_quadrics() {
   std::vector<double> fb(K_);
+  // The corners' positions and quadrics are scattered over the vertex arrays: request those
+  // of a face a few ahead (faces are read in order, so its corners are known early).
+  constexpr uint32_t kAhead = 8;
   for (uint32_t f = 0; f < F_; ++f) {
+    if (f + kAhead < F_)
+      for (uint32_t x : face_[f + kAhead].node) {
+        __builtin_prefetch(&node_[x]);
+        __builtin_prefetch(&qg_[x], 1);
+        __builtin_prefetch(reinterpret_cast<const char*>(&qg_[x]) + 72, 1);
+      }
     if (!falive_[f]) continue;
     const uint32_t* c = face_[f].node;
     const double* p0 = pos(c[0]);
@@ -816,7 +865,14 @@ void Builder::add_edge_constraints_and_neighbours() {
   // Seams need a second material or a mapped attribute: without either, skip their test.
   const bool seams = m_.materials.size() > 1 ||
                      (m_.attributes & (kAttrUV0 | kAttrUV1 | kAttrColor | kAttrJoints | kAttrWeights));
+  // Neighbour counts, then cursors, in a compact array (as for the face lists in setup).
+  std::vector<uint32_t> cursor(size_t(V_) + 1, 0);
+  constexpr uint32_t kAhead = 8;  // the faces of a vertex this far ahead are requested early
   for (uint32_t lo = 0; lo < V_; ++lo) {
+    if (lo + kAhead < V_) {
+      const uint32_t* al = faces_.at(lo + kAhead);
+      for (uint32_t i = 0, n = faces_.cnt(lo + kAhead); i < n; ++i) __builtin_prefetch(&face_[al[i]]);
+    }
     edges.clear();
     const uint32_t* fl = faces_.at(lo);
     for (uint32_t i = 0, nf = faces_.cnt(lo); i < nf; ++i) {
@@ -864,21 +920,25 @@ void Builder::add_edge_constraints_and_neighbours() {
         for (size_t k = i; k < j; ++k) constraint(edges[k], weight);
       pairs.push_back(edges[i].lo);
       pairs.push_back(edges[i].hi);
-      nbrs_.cnt(edges[i].lo)++;
-      nbrs_.cnt(edges[i].hi)++;
+      cursor[edges[i].lo]++;
+      cursor[edges[i].hi]++;
       i = j;
     }
   }
   live_edges_ = pairs.size() / 2;
   size_t total = 0;
-  for (uint32_t v = 0; v < V_; ++v) nbrs_.off(v) = uint32_t(total), total += nbrs_.cnt(v);
+  for (uint32_t v = 0; v < V_; ++v) {
+    uint32_t c = cursor[v];
+    nbrs_.off(v) = uint32_t(total), nbrs_.cnt(v) = c;
+    cursor[v] = uint32_t(total);
+    total += c;
+  }
   assign_huge(nbrs_.data, 2 * total + 1024, Nbr{0, 0});
   nbrs_.used = total;
-  std::vector<uint32_t> fill(V_, 0);
   for (size_t i = 0; i < pairs.size(); i += 2) {
     uint32_t a = pairs[i], b = pairs[i + 1], id = uint32_t(i / 2);
-    nbrs_.data[nbrs_.off(a) + fill[a]++] = Nbr{b, id};
-    nbrs_.data[nbrs_.off(b) + fill[b]++] = Nbr{a, id};
+    nbrs_.data[cursor[a]++] = Nbr{b, id};
+    nbrs_.data[cursor[b]++] = Nbr{a, id};
   }
 }
 
@@ -916,6 +976,15 @@ uint32_t Builder::find(uint32_t i) {
 // face of the edge join. Fills uf_, cu_/cv_ (per root: members from u / from v).
 void Builder::group_wedges(uint32_t u, uint32_t v) {
   uint32_t nu = node_[u].wcnt, n = nu + node_[v].wcnt;
+  if (n == 2) {  // one wedge each (most nodes): they join exactly when the edge has a face
+    const uint32_t root = ef_.empty() ? 1 : 0;
+    uf_.resize(2), cu_.resize(2), cv_.resize(2);
+    uf_[0] = 0, uf_[1] = root;
+    cu_[0] = 1, cu_[1] = 0;
+    cv_[0] = 0, cv_[1] = 0;
+    cv_[root] = 1;
+    return;
+  }
   uf_.resize(n);
   std::iota(uf_.begin(), uf_.end(), 0u);
   for (const EdgeFace& e : ef_) {
@@ -981,6 +1050,29 @@ double Builder::estimate(uint32_t u, uint32_t v) {
   return evaluate(u, v, p, &veto);
 }
 
+// cost[i] = estimate(a, b[i]) for i < n. The edges that take estimate()'s shortest path (one
+// wedge at each end, no attribute channels, optimal placement) are placed two at a time, one
+// per SSE2 lane (detail::place2: the same bits as one at a time).
+void Builder::estimate_many(uint32_t a, const uint32_t* b, size_t n, double* cost) {
+  const bool pairs = comps_ == 0 && opt_.placement == Placement::kOptimal && node_[a].wcnt == 1;
+  size_t held = n;  // an edge of the short path waiting for a partner
+  for (size_t i = 0; i < n; ++i) {
+    if (!pairs || node_[b[i]].wcnt != 1) {
+      cost[i] = estimate(a, b[i]);
+      continue;
+    }
+    if (held == n) {
+      held = i;
+      continue;
+    }
+    double p0[3], p1[3];
+    detail::place2(qcost_[a] + qcost_[b[held]], pos(a), pos(b[held]), qcost_[a] + qcost_[b[i]], pos(a), pos(b[i]), p0,
+                   p1, &cost[held], &cost[i], grid_);
+    held = n;
+  }
+  if (held != n) cost[held] = estimate(a, b[held]);
+}
+
 // An edge of a live face with a face count other than 2 makes the node a boundary node.
 // The nf faces name each neighbour x in them count(x) times, 2 nf in all; so every count is
 // 2 exactly when none exceeds 2 and there are nf distinct neighbours. That needs one pass,
@@ -1005,17 +1097,16 @@ bool Builder::on_boundary(uint32_t n) {
   return over || distinct != nf;
 }
 
-// Would moving node n (collapsing with `other`) to p turn a surviving face too far?
+// Would moving node n (collapsing with `other`) to p turn a surviving face too far? A face
+// flips when its normal after the move is degenerate or within flip_min_dot of reversing.
+// With SSE2 the faces are tested two at a time, one per lane, each lane with the scalar
+// test's operations: the answer (some face flips) is the same, only found with fewer
+// instructions; the odd face left over takes the scalar test.
 bool Builder::flips(uint32_t n, uint32_t other, const double p[3]) {
   const uint32_t* fl = faces_.at(n);
-  double min_dot = opt_.flip_min_dot;
-  for (uint32_t i = 0, nf = faces_.cnt(n); i < nf; ++i) {
-    const uint32_t* c = face_[fl[i]].node;
-    if (c[0] == other || c[1] == other || c[2] == other) continue;  // dies
-    int k = c[0] == n ? 0 : c[1] == n ? 1 : 2;
-    const double* a = pos(c[(k + 1) % 3]);
-    const double* b = pos(c[(k + 2) % 3]);
-    const double* o = pos(n);
+  const double min_dot = opt_.flip_min_dot;
+  const double* o = pos(n);
+  auto flips_one = [&](const double* a, const double* b) {
     double ea[3] = {a[0] - o[0], a[1] - o[1], a[2] - o[2]};
     double eb[3] = {b[0] - o[0], b[1] - o[1], b[2] - o[2]};
     double n0[3] = {ea[1] * eb[2] - ea[2] * eb[1], ea[2] * eb[0] - ea[0] * eb[2], ea[0] * eb[1] - ea[1] * eb[0]};
@@ -1023,12 +1114,58 @@ bool Builder::flips(uint32_t n, uint32_t other, const double p[3]) {
     double fb[3] = {b[0] - p[0], b[1] - p[1], b[2] - p[2]};
     double n1[3] = {fa[1] * fb[2] - fa[2] * fb[1], fa[2] * fb[0] - fa[0] * fb[2], fa[0] * fb[1] - fa[1] * fb[0]};
     double l0 = n0[0] * n0[0] + n0[1] * n0[1] + n0[2] * n0[2];
-    if (!(l0 > 0)) continue;  // already degenerate: it has no orientation to lose
+    if (!(l0 > 0)) return false;  // already degenerate: it has no orientation to lose
     double l1 = n1[0] * n1[0] + n1[1] * n1[1] + n1[2] * n1[2];
     double dot = n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2];
-    if (!(l1 > 0) || dot <= min_dot * std::sqrt(l0 * l1)) return true;
+    return !(l1 > 0) || dot <= min_dot * std::sqrt(l0 * l1);
+  };
+#if defined(__SSE2__)
+  const double* held_a = nullptr;
+  const double* held_b = nullptr;
+  for (uint32_t i = 0, nf = faces_.cnt(n); i < nf; ++i) {
+    const uint32_t* c = face_[fl[i]].node;
+    if (c[0] == other || c[1] == other || c[2] == other) continue;  // dies
+    int k = c[0] == n ? 0 : c[1] == n ? 1 : 2;
+    const double* a = pos(c[(k + 1) % 3]);
+    const double* b = pos(c[(k + 2) % 3]);
+    if (!held_a) {
+      held_a = a, held_b = b;
+      continue;
+    }
+    auto mul = [](__m128d x, __m128d y) { return _mm_mul_pd(x, y); };
+    auto sub = [](__m128d x, __m128d y) { return _mm_sub_pd(x, y); };
+    auto add = [](__m128d x, __m128d y) { return _mm_add_pd(x, y); };
+    const __m128d ax = _mm_set_pd(a[0], held_a[0]), ay = _mm_set_pd(a[1], held_a[1]), az = _mm_set_pd(a[2], held_a[2]);
+    const __m128d bx = _mm_set_pd(b[0], held_b[0]), by = _mm_set_pd(b[1], held_b[1]), bz = _mm_set_pd(b[2], held_b[2]);
+    held_a = nullptr;
+    const __m128d ox = _mm_set1_pd(o[0]), oy = _mm_set1_pd(o[1]), oz = _mm_set1_pd(o[2]);
+    const __m128d px = _mm_set1_pd(p[0]), py = _mm_set1_pd(p[1]), pz = _mm_set1_pd(p[2]);
+    const __m128d eax = sub(ax, ox), eay = sub(ay, oy), eaz = sub(az, oz);
+    const __m128d ebx = sub(bx, ox), eby = sub(by, oy), ebz = sub(bz, oz);
+    const __m128d n0x = sub(mul(eay, ebz), mul(eaz, eby)), n0y = sub(mul(eaz, ebx), mul(eax, ebz)),
+                  n0z = sub(mul(eax, eby), mul(eay, ebx));
+    const __m128d fax = sub(ax, px), fay = sub(ay, py), faz = sub(az, pz);
+    const __m128d fbx = sub(bx, px), fby = sub(by, py), fbz = sub(bz, pz);
+    const __m128d n1x = sub(mul(fay, fbz), mul(faz, fby)), n1y = sub(mul(faz, fbx), mul(fax, fbz)),
+                  n1z = sub(mul(fax, fby), mul(fay, fbx));
+    const __m128d l0 = add(add(mul(n0x, n0x), mul(n0y, n0y)), mul(n0z, n0z));
+    const __m128d l1 = add(add(mul(n1x, n1x), mul(n1y, n1y)), mul(n1z, n1z));
+    const __m128d dot = add(add(mul(n0x, n1x), mul(n0y, n1y)), mul(n0z, n1z));
+    const __m128d zero = _mm_setzero_pd();
+    const __m128d limit = mul(_mm_set1_pd(min_dot), _mm_sqrt_pd(mul(l0, l1)));
+    const __m128d bad = _mm_or_pd(_mm_cmpngt_pd(l1, zero), _mm_cmple_pd(dot, limit));
+    if (_mm_movemask_pd(_mm_and_pd(_mm_cmpgt_pd(l0, zero), bad))) return true;
+  }
+  return held_a && flips_one(held_a, held_b);
+#else
+  for (uint32_t i = 0, nf = faces_.cnt(n); i < nf; ++i) {
+    const uint32_t* c = face_[fl[i]].node;
+    if (c[0] == other || c[1] == other || c[2] == other) continue;  // dies
+    int k = c[0] == n ? 0 : c[1] == n ? 1 : 2;
+    if (flips_one(pos(c[(k + 1) % 3]), pos(c[(k + 2) % 3]))) return true;
   }
   return false;
+#endif
 }
 
 // Collapse legality, by level (what each level still checks):
@@ -1112,6 +1249,7 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   NodeId P(p);
   h_.parent[u] = P;
   h_.parent[v] = P;
+  node_[u].dead = node_[v].dead = 1;
   h_.children[2 * p] = NodeId(u);
   h_.children[2 * p + 1] = NodeId(v);
   h_.qslim_error[p] = float(cost);
@@ -1148,10 +1286,14 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   // and, per edge of u and v, its heap entry: all at addresses far apart, mostly known now.
   // Requesting them here, and the lists once their offsets have arrived, overlaps the cache
   // misses with the work on faces and wedges instead of taking them one after another.
+  // The neighbours' hot fields are in cache already (the union above read their marks), so
+  // their lists, which the merge below walks, can be requested at once, first and last entry.
   for (uint32_t x : tmp_nbrs_) {
-    __builtin_prefetch(&node_[x]);
     __builtin_prefetch(&qcost_[x]);
     __builtin_prefetch(reinterpret_cast<const char*>(&qcost_[x]) + 72);
+    const Nbr* l = nbrs_.at(x);
+    __builtin_prefetch(l);
+    __builtin_prefetch(l + nbrs_.cnt(x) - 1);
   }
   for (int side = 0; side < 2; ++side) {
     uint32_t n = side ? v : u;
@@ -1207,10 +1349,7 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   tmp_faces_.resize(ns);
   tmp_corner_.resize(ns);
 
-  // Stage two of the prefetch: the lists, whose offsets have arrived by now.
-  for (uint32_t x : tmp_nbrs_) {
-    __builtin_prefetch(nbrs_.at(x));
-  }
+  // Stage two of the prefetch: the next edge's lists, whose offsets have arrived by now.
   if (next_u != kNone)
     for (uint32_t x : {next_u, next_v}) {
       __builtin_prefetch(faces_.at(x));
@@ -1357,7 +1496,13 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
 
   for (uint32_t x : tmp_nbrs_)
     if (node_[x].deferred) retry_deferred(x);
-  for (size_t i = 0; i < tmp_nbrs_.size(); ++i) queue(tmp_ids_[i], p, tmp_nbrs_[i]);
+  // The new edges (p, x), costed together (estimate_many), then queued.
+  tmp_cost_.resize(tmp_nbrs_.size());
+  estimate_many(p, tmp_nbrs_.data(), tmp_nbrs_.size(), tmp_cost_.data());
+  for (size_t i = 0; i < tmp_nbrs_.size(); ++i) {
+    uint32_t x = tmp_nbrs_[i];
+    heap_.set(tmp_ids_[i], tmp_cost_[i], std::min(p, x), std::max(p, x));
+  }
 }
 
 Hierarchy Builder::run() {
@@ -1400,6 +1545,7 @@ Hierarchy Builder::run() {
   tmp_corner_.reserve(64);
   tmp_nbrs_.reserve(64);
   tmp_ids_.reserve(64);
+  tmp_cost_.reserve(64);
   ef_.reserve(8);
   // Initial costs, vertex by vertex. Each reads the far endpoint's quadric and hot fields,
   // scattered over the mesh: request those of a vertex a few ahead while costing this one.
@@ -1455,8 +1601,13 @@ Hierarchy Builder::run() {
       }
     }
     const Nbr* l = nbrs_.at(v);
+    tmp_nbrs_.clear();
+    tmp_ids_.clear();
     for (uint32_t i = 0; i < nbrs_.cnt(v); ++i)
-      if (l[i].node > v) heap_.append(l[i].edge, estimate(v, l[i].node), v, l[i].node);
+      if (l[i].node > v) tmp_nbrs_.push_back(l[i].node), tmp_ids_.push_back(l[i].edge);
+    tmp_cost_.resize(tmp_nbrs_.size());
+    estimate_many(v, tmp_nbrs_.data(), tmp_nbrs_.size(), tmp_cost_.data());
+    for (size_t i = 0; i < tmp_nbrs_.size(); ++i) heap_.append(tmp_ids_[i], tmp_cost_[i], v, tmp_nbrs_[i]);
   }
   heap_.heapify();
 
@@ -1467,7 +1618,7 @@ Hierarchy Builder::run() {
   int level = kNoFlip;
   bool forced_progress = true, forced_filled = false;
   uint64_t done = 0;
-  auto dead = [&](uint32_t u, uint32_t v) { return h_.parent[u].valid() || h_.parent[v].valid(); };
+  auto dead = [&](uint32_t u, uint32_t v) { return (node_[u].dead | node_[v].dead) != 0; };
   while (live_edges_ > 0) {
     uint32_t u, v;
     bool from_forced = false;

@@ -1,17 +1,24 @@
-// The 3.0 "compact" coding's contexts, shared by the packed encoder and decoder so that
-// both pick the same model for every value (not installed; docs/format.md "Compact").
+// The "compact" coding's contexts (3.0 and 3.1), shared by the packed encoder and decoder
+// so that both pick the same model for every value (not installed; docs/format.md "Compact").
 //
 // What the contexts condition on, and why (measured on the builder's hierarchies):
 //  * positions: the child's kind (first or second child, leaf or interior, and whether the
 //    first child kept the parent's position, which makes the second the collapsed edge's
-//    other end); axis x on the size of the parent's subtree (an edge's length grows with
-//    its level in the hierarchy), y and z on the residual lengths of the axes before;
+//    other end); 3.0: axis x on the size of the parent's subtree (an edge's length grows
+//    with its level in the hierarchy), y and z on the residual lengths of the axes before;
+//    3.1, for a child with a ring: each axis on the ring's mean distance from the parent
+//    along it (the local edge length; bunny, endpoint placement: positions 31.7 -> 31.3
+//    bits/V; conditioning on the axis before as well diluted the contexts and cost more);
 //  * a position equal to its parent's is one adaptive flag (half-edge collapses make one
 //    child per split such a copy; with optimal placement the flag costs almost nothing);
 //  * error bounds of interior children: the parent's code minus the child's, on the
 //    child's subtree size; leaves and roots apart;
 //  * face corners: offsets in a child's leaf range on that range's size, third-corner
-//    depth-first deltas on the split node's range size, wedge ranks per corner;
+//    depth-first deltas on the split node's range size, wedge ranks per corner; 3.1: a
+//    corner first as one of its node's leaves already sharing a face with the wing, and a
+//    face's symbol on the symbol of the group's previous face (the two faces of a split
+//    lie on either side of its edge: bunny, endpoint placement, faces 6.7 -> 4.8 bits/V),
+//    and the wing among two candidates as the one on the face's side (4.8 -> 3.8);
 //  * tree shape on the split node's depth; the split node as a uniform rank among the
 //    splittable nodes (interior, introduced, not yet split), found with a Fenwick tree.
 #pragma once
@@ -31,18 +38,30 @@ inline uint32_t bit_length(uint64_t v) { return uint32_t(std::bit_width(v)); }
 inline uint32_t bucket(uint64_t v, uint32_t top) { return std::min(bit_length(v), top); }
 
 inline constexpr uint32_t kSizeBuckets = 33;
+/// 3.1 position contexts: the bit length (capped) of the ring's mean absolute distance from
+/// the parent along the axis.
+inline constexpr uint32_t kSpreadBuckets = 20;
 
 struct CompactModels {
   // Node data (STRM chunks).
   BitModel same_as_parent[2][2];            ///< [second child][leaf]
   UintModel root_position;
   UintModel position[12][3][kSizeBuckets];  ///< [kind][axis][bucket]
+  /// 3.1: residuals of a child with a ring, [kind - 6][axis][ring spread bucket].
+  UintModel position_ring[6][3][kSpreadBuckets];
   UintModel error_leaf, error_root, error_child[2][kSizeBuckets];
   // Faces.
   UintModel group[2];                       ///< [removed by a collapse]
   BitModel symbol[2][8];                    ///< 3-bit tree, [removed by a collapse]
+  /// 3.1: [removed by a collapse][the group's previous face's symbol, 7 for the first]
+  BitModel symbol31[2][8][8];
   UintModel offset[3][kSizeBuckets], third[kSizeBuckets], raw_delta, rank[3];
   BitModel wing_found[3];                   ///< [no, one, several candidates]
+  /// 3.1: the face's wing is the candidate on its side of the split's edge (when one is)
+  BitModel wing_side;
+  /// 3.1: a corner is one of its node's leaves already sharing a face with the wing
+  /// (CutTracker::corner_leaves), [a, b, wing][one, two, more candidates].
+  BitModel leaf_known[3][3];
   // SKEL: the tree's shape.
   BitModel shape[3][kSizeBuckets];          ///< [0: bit 0; 1, 2: bit 1 after bit 0 = 0, 1][depth]
 };
@@ -52,6 +71,8 @@ struct CompactModels {
 inline uint32_t position_kind(bool second, bool leaf, bool other_end, bool ring) {
   return (other_end ? 4 : second ? 2 : 0) + (leaf ? 1 : 0) + (ring ? 6 : 0);
 }
+/// 3.1: the position context of a ring's axis from its summed distances from the parent.
+inline uint32_t spread_bucket(uint64_t spread, uint32_t count) { return bucket((spread + count / 2) / count, kSpreadBuckets - 1); }
 /// Ring corners needed to predict a child from its ring's mean instead of its parent.
 inline constexpr uint32_t kMinRing = 2;
 
@@ -168,18 +189,47 @@ class CutTracker {
         }
     if (stopped_) out->clear();
   }
+  /// 3.1: the distinct depth-first indices (ascending) of n's corners in faces that also
+  /// have a corner filed under o1 or o2 (kNoneId: none), into *out — the leaves of n that
+  /// already share a face with o1 or o2, where a face the split of n's parent brings back
+  /// between n and a wing o1 usually has its corner.
+  void corner_leaves(uint32_t n, uint32_t o1, uint32_t o2, std::vector<uint32_t>* out) {
+    out->clear();
+    for (uint32_t c = head_[n]; c != kNoneId && charge(); c = next_[c])
+      for (uint32_t o : others(c))
+        if (o != kNoneId && (o == o1 || o == o2)) {
+          out->push_back(dfs_[c]);
+          break;
+        }
+    if (stopped_) out->clear();
+    std::sort(out->begin(), out->end());
+    out->erase(std::unique(out->begin(), out->end()), out->end());
+  }
+  /// 3.1: whether a loaded face has a corner filed under n followed (corner k + 1) by one
+  /// filed under w — the face on that side of the edge n-w, which tells on which side of a
+  /// split's edge a wing candidate lies.
+  bool follows(uint32_t n, uint32_t w) {
+    bool found = false;
+    for (uint32_t c = head_[n]; c != kNoneId && !found && charge(); c = next_[c]) found = others(c)[0] == w;
+    return found && !stopped_;
+  }
   /// Sum of the codes of n's ring (the other corners of its faces, with multiplicity) and
   /// their count.
-  /// `skip` (not decoded yet) is left out.
+  /// `skip` (not decoded yet) is left out. With `centre`, also the sums of the ring's
+  /// absolute distances from it per axis into `spread` (3.1: the ring's scale).
   template <class Codes>
-  uint32_t ring_sum(uint32_t n, uint32_t skip, const Codes& codes, int64_t sum[3]) {
+  uint32_t ring_sum(uint32_t n, uint32_t skip, const Codes& codes, int64_t sum[3], const uint32_t* centre = nullptr,
+                    uint64_t* spread = nullptr) {
     uint32_t count = 0;
     sum[0] = sum[1] = sum[2] = 0;
+    if (spread) spread[0] = spread[1] = spread[2] = 0;
     for (uint32_t c = head_[n]; c != kNoneId && charge(); c = next_[c])
       for (uint32_t o : others(c)) {
         if (o == kNoneId || o == n || o == skip) continue;
         const auto* q = codes(o);
         for (int k = 0; k < 3; ++k) sum[k] += q[k];
+        if (spread)
+          for (int k = 0; k < 3; ++k) spread[k] += uint64_t(q[k] > centre[k] ? q[k] - centre[k] : centre[k] - q[k]);
         ++count;
       }
     return stopped_ ? 0 : count;

@@ -27,7 +27,7 @@ T load(const uint8_t* p) {
 }  // namespace
 
 void write_container(uint32_t file_flags, const std::vector<SectionOut>& sections, uint32_t alignment,
-                     std::vector<uint8_t>* out) {
+                     std::vector<uint8_t>* out, uint16_t minor) {
   const uint64_t table_end = kHeaderSize + uint64_t(kTableEntrySize) * sections.size();
   std::vector<uint64_t> offsets(sections.size());
   uint64_t end = table_end;
@@ -52,7 +52,7 @@ void write_container(uint32_t file_flags, const std::vector<SectionOut>& section
   ByteWriter h;
   h.raw(kMagic, 8);
   h.u16((file_flags & kFileCompact) ? 3 : (file_flags & kFileStreamIds) ? 2 : 1);
-  h.u16(0);
+  h.u16(minor);
   h.u32(kHeaderSize);
   h.u32(file_flags);
   h.u32(uint32_t(sections.size()));

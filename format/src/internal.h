@@ -231,8 +231,11 @@ struct Container {
 
 /// Lays out header, table and sections (each aligned to `alignment`, zero padding). The
 /// version is the oldest that holds the flags: 2.0 with kFileStreamIds, else 1.0.
+/// `minor`: the minor version to stamp (compact files: the compact coding's, kCompactMinor).
 void write_container(uint32_t file_flags, const std::vector<SectionOut>& sections, uint32_t alignment,
-                     std::vector<uint8_t>* out);
+                     std::vector<uint8_t>* out, uint16_t minor = 0);
+/// The minor version of the compact coding this build writes (3.1); it reads 3.0 and 3.1.
+inline constexpr uint16_t kCompactMinor = 1;
 
 /// Parses and checks the header and table. With `allow_prefix`, `size` may be shorter than
 /// the declared file (sections then report how much of them is available); otherwise the

@@ -20,7 +20,10 @@
 // coder never reads past its bytes (a read past the end gives zeros and is reported once),
 // every decoded value is range-checked as in 2.0, and a coded stream must be consumed
 // exactly. Compact counts are bounded too: a node takes >= 8 stream bytes, a face >= 1, a
-// split >= 2 adaptive bits of SKEL (kMaxAdaptiveBitsPerByte).
+// split >= 2 adaptive bits of SKEL (max_adaptive_bits_per_byte). The compact coding is the
+// file's minor version's: 3.0 or 3.1 (15-bit probabilities, ring-scale position contexts,
+// symbols on the previous symbol, the wing on the face's side of the edge, corners among the
+// leaves already sharing a face with the wing); a newer one is refused.
 //
 // Streaming: chunks decode in file order, each needing only SKEL and earlier chunks (a
 // child is predicted from its parent, introduced earlier). A prefix decode stops at the
@@ -105,6 +108,12 @@ class PackedDecoder {
     quantized_ = (c.file_flags & kFileQuantized) != 0;
     stream_ids_ = (c.file_flags & kFileStreamIds) != 0;
     compact_ = (c.file_flags & kFileCompact) != 0;
+    if (compact_ && c.minor > kCompactMinor)
+      return make_error(StatusCode::kUnsupportedVersion,
+                        "header: file is .lodh version 3.%u with the compact coding of that version; this reader (%u.%u) "
+                        "reads compact files 3.0 to 3.%u only (a newer semisimp is needed)",
+                        c.minor, kVersionMajor, kVersionMinor, kCompactMinor);
+    v31_ = compact_ && c.minor >= 1;
     if (compact_) m_ = std::make_unique<CompactModels>();
     if (!c.find(kSecInfo)) return make_error(StatusCode::kMalformed, "packed file lacks its INFO section");
     std::vector<uint8_t> scratch;
@@ -190,16 +199,16 @@ class PackedDecoder {
     // Every node takes at least 12 bytes of stream (52 exact), every face at least 4.
     // Every interior node takes at least 3 bytes of SKEL (with streaming ids: its shape, and
     // the low byte and at least one more of its split) and every wedge 2.
-    // Compact files (3.0) range-code positions, error bounds and faces: a node still takes
+    // Compact files range-code positions, error bounds and faces: a node still takes
     // 8 stream bytes (quadric error, sphere, cone), a face 1 (its material), and a split at
-    // least two adaptive bits of SKEL (its shape), so at most kMaxAdaptiveBitsPerByte / 2
-    // splits per byte.
+    // least two adaptive bits of SKEL (its shape), so at most max_adaptive_bits_per_byte / 2
+    // splits per byte (184 in 3.0, 2940 with 3.1's finer probabilities).
     const uint64_t per_node = compact_ ? 8 : quantized_ ? 12 : 52, per_interior = 3, per_face = compact_ ? 1 : 4;
     if (uint64_t(i.node_count) * per_node > total_raw_ || uint64_t(i.face_count) * per_face > total_raw_)
       return make_error(StatusCode::kMalformed, "INFO declares %u nodes and %u faces, more than %llu stream bytes can hold",
                         i.node_count, i.face_count, (unsigned long long)total_raw_);
     const uint64_t interior = i.node_count - i.leaf_count;
-    const bool skeleton_fits = compact_ ? interior <= (skeleton_.size() + 8) * (kMaxAdaptiveBitsPerByte / 2) &&
+    const bool skeleton_fits = compact_ ? interior <= (skeleton_.size() + 8) * (max_adaptive_bits_per_byte(prob_bits()) / 2) &&
                                               2 * uint64_t(i.wedge_count) <= skeleton_.size()
                                         : per_interior * interior + 2 * uint64_t(i.wedge_count) <= skeleton_.size();
     if (!skeleton_fits)
@@ -337,7 +346,7 @@ class PackedDecoder {
     if (r.failed() || size > r.remaining())
       return make_error(StatusCode::kMalformed, "section SKEL: the coded tree shape (%llu bytes) does not fit in the %zu bytes left",
                         (unsigned long long)size, r.remaining());
-    RangeDecoder ac(r.take(size_t(size)), size_t(size));
+    RangeDecoder ac(r.take(size_t(size)), size_t(size), prob_bits());
     h.children.assign(2 * size_t(N), kNone);
     h.order.assign(I, 0);
     Fenwick front(I);
@@ -500,7 +509,7 @@ class PackedDecoder {
     }
     if (compact_) {
       const size_t n = s_[kStreamCompact].remaining();
-      ac_ = RangeDecoder(s_[kStreamCompact].take(n), n);
+      ac_ = RangeDecoder(s_[kStreamCompact].take(n), n, prob_bits());
     }
     faces_in_chunk_ = 0;
     face_base_ = c ? chunks_[c - 1].face_end : 0;
@@ -686,7 +695,9 @@ class PackedDecoder {
     // A first child's kept sibling is at the parent's position (its codes are not set yet).
     const uint32_t skip = second || second_kept_parent_ ? kNone : sibling;
     int64_t sum[3];
-    const uint32_t count = cut_.ring_sum(x, skip, [&](uint32_t n) { return n == sibling && !second ? qp : codes_[n].pos; }, sum);
+    uint64_t spread[3];
+    const uint32_t count = cut_.ring_sum(x, skip, [&](uint32_t n) { return n == sibling && !second ? qp : codes_[n].pos; }, sum,
+                                         qp, v31_ ? spread : nullptr);
     const bool ring = count >= kMinRing;
     // Not the moved end of a half-edge collapse: halfway between the parent-based
     // prediction and the ring's mean (each alone is worse on the builder's hierarchies).
@@ -695,9 +706,13 @@ class PackedDecoder {
         const int64_t mean = (sum[k] + count / 2) / count;
         pred[k] = other_end ? mean : (pred[k] + mean) >> 1;
       }
+    const uint32_t kind = position_kind(second, leaf, other_end, ring);
+    if (v31_ && ring) {
+      for (int k = 0; k < 3; ++k) q[k] = pred[k] + ac_.sint(m.position_ring[kind - 6][k][spread_bucket(spread[k], count)]);
+      return;
+    }
     uint32_t b[3];
     b[0] = bucket(sk_.hi[p] - sk_.lo[p], kSizeBuckets - 1);
-    const uint32_t kind = position_kind(second, leaf, other_end, ring);
     for (int k = 0; k < 3; ++k) {
       const int64_t r = ac_.sint(m.position[kind][k][b[k]]);
       q[k] = pred[k] + r;
@@ -810,10 +825,11 @@ class PackedDecoder {
     CompactModels* m = m_.get();
     uint32_t symbol;
     if (compact_) {
-      BitModel* t = m->symbol[split != kNone];
+      BitModel* t = v31_ ? m->symbol31[split != kNone][prev_symbol_] : m->symbol[split != kNone];
       uint32_t node = 1;
       for (int i = 0; i < 3; ++i) node = 2 * node + ac_.bit(t[node]);
       symbol = node - 8;
+      prev_symbol_ = symbol;
     } else {
       symbol = s_[kStreamFaceSymbol].u8();
     }
@@ -829,7 +845,46 @@ class PackedDecoder {
       uint64_t oa, ra, ob, rb, ro;
       int64_t delta;
       uint32_t wing = kNone;
-      if (compact_) {
+      if (compact_ && v31_) {
+        // 3.1: the wing first, then the corners as leaves of their nodes (read_compact_leaf).
+        const bool in_wing = ac_.bit(m->wing_found[wings_.empty() ? 0 : wings_.size() == 1 ? 1 : 2]) != 0;
+        if (in_wing) {
+          if (wings_.empty())
+            return make_error(StatusCode::kInvalidData, "section STRM: chunk %u: a face removed by node %u names a wing, there is none",
+                              c, split);
+          // The first candidate on the face's side of the split's edge, predicted (the
+          // encoder's write_wing_index).
+          const uint32_t n = uint32_t(wings_.size());
+          uint32_t pred = kNone;
+          for (uint32_t k = 0; n >= 2 && k < n && pred == kNone; ++k)
+            if (cut_.follows(a, wings_[k]) == (ib == (ia + 1) % 3)) pred = k;
+          uint32_t i;
+          if (pred == kNone) {
+            i = ac_.uniform(n);
+          } else if (ac_.bit(m->wing_side)) {
+            i = pred;
+          } else {
+            i = ac_.uniform(n - 1);
+            i += i >= pred ? 1 : 0;
+          }
+          wing = wings_[i];
+          wings_.erase(wings_.begin() + i);
+        }
+        oa = read_compact_leaf(0, a, wing, b);
+        ra = ac_.uint(m->rank[0]);
+        ob = read_compact_leaf(1, b, wing, a);
+        rb = ac_.uint(m->rank[1]);
+        if (in_wing) {
+          const uint64_t offset = read_compact_leaf(2, wing, a, b);
+          if (offset >= sk_.hi[wing] - sk_.lo[wing])
+            return make_error(StatusCode::kInvalidData,
+                              "section STRM: chunk %u: a face removed by node %u has a corner outside its wing's subtree", c, split);
+          delta = int64_t(sk_.lo[wing] + offset) - int64_t(sk_.lo[a] + oa);
+        } else {
+          delta = ac_.sint(m->third[bucket(sk_.hi[split] - sk_.lo[split], kSizeBuckets - 1)]);
+        }
+        ro = ac_.uint(m->rank[2]);
+      } else if (compact_) {
         oa = ac_.uint(m->offset[0][bucket(sk_.hi[a] - sk_.lo[a], kSizeBuckets - 1)]);
         ra = ac_.uint(m->rank[0]);
         ob = ac_.uint(m->offset[1][bucket(sk_.hi[b] - sk_.lo[b], kSizeBuckets - 1)]);
@@ -894,8 +949,22 @@ class PackedDecoder {
                       c, split, symbol, kSymbolRaw, split == kNone ? " (only 6 for faces no collapse removes)" : "");
   }
 
+  /// 3.1: the offset in node n's leaf range of a corner's leaf (write_compact_leaf):
+  /// nothing for a leaf, else one of n's leaves already sharing a face with o1 or o2, or
+  /// the offset itself (unchecked; the caller range-checks).
+  uint64_t read_compact_leaf(uint32_t k, uint32_t n, uint32_t o1, uint32_t o2) {
+    CompactModels& m = *m_;
+    const uint32_t size = sk_.hi[n] - sk_.lo[n];
+    if (size == 1) return 0;
+    cut_.corner_leaves(n, o1, o2, &known_);
+    if (!known_.empty() && ac_.bit(m.leaf_known[k][std::min<size_t>(known_.size(), 3) - 1]))
+      return uint64_t(known_[ac_.uniform(uint32_t(known_.size()))]) - sk_.lo[n];
+    return ac_.uint(m.offset[k][bucket(size, kSizeBuckets - 1)]);
+  }
+
   Status read_group(uint32_t c, uint32_t split, int64_t* prev_id) {
     const uint64_t count = compact_ ? ac_.uint(m_->group[split != kNone]) : s_[kStreamFaceGroup].varint();
+    prev_symbol_ = 7;
     if (s_[kStreamFaceGroup].failed() || (compact_ && ac_.overrun())) return stream_error(c, "group of collapse", split);
     if (count > face_budget_ - faces_in_chunk_)
       return make_error(StatusCode::kMalformed, "section STRM: chunk %u: collapse of node %u removes %llu faces, at most %u remain",
@@ -1011,12 +1080,16 @@ class PackedDecoder {
   std::vector<uint8_t> unshuffled_[kStreamCount3];
   ByteReader s_[kStreamCount3];
   bool compact_ = false;              ///< 3.0: core values range-coded (kStreamCompact)
+  bool v31_ = false;                  ///< compact coding 3.1 (minor version 1; docs/format.md "Compact 3.1")
+  uint32_t prob_bits() const { return v31_ ? kProbBits31 : kProbBits; }
+  uint32_t prev_symbol_ = 7;          ///< 3.1: the group's previous face's symbol (7: none)
   std::unique_ptr<CompactModels> m_;  ///< compact contexts, carried from SKEL through the chunks
   RangeDecoder ac_;                   ///< the current chunk's compact stream
   bool first_kept_parent_ = false;    ///< compact: the current pair's first child = parent
   bool second_kept_parent_ = false;   ///< compact: the current pair's second child = parent
   CutTracker cut_;                    ///< compact: the cut's faces, coarse to fine
   std::vector<uint32_t> wings_;       ///< compact: wing candidates of the current split
+  std::vector<uint32_t> known_;       ///< compact 3.1: a node's leaves already sharing a face with the wing
   uint32_t faces_in_chunk_ = 0, face_budget_ = 0, face_base_ = 0;
   bool stream_ids_ = false;  ///< 2.0 streaming ids: tree shape in SKEL, no face ids
 };

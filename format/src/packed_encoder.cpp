@@ -43,6 +43,12 @@
 // third corner as an index among the nodes adjacent to both children), the children's data
 // (a copy of the parent's position as one flag, as half-edge collapses make; otherwise
 // predicted by the mean of the child's ring in the cut).
+// It writes the 3.1 coding (kCompactMinor; the decoder still reads 3.0): 15-bit
+// probabilities whose adaptation slows as a model ages, position residuals on the ring's
+// scale along each axis, face symbols on the group's previous symbol, the wing coded first
+// and predicted as the candidate on the face's side of the split's edge
+// (CutTracker::follows), and a corner first looked up among its node's leaves that already
+// share a face with the wing (CutTracker::corner_leaves).
 #include <algorithm>
 #include <cmath>
 
@@ -91,7 +97,7 @@ class PackedEncoder {
       SEMISIMP_RETURN_IF_ERROR(add(kSecQuadrics, shuffled, true));
     }
     write_container((quantized_ ? kFileQuantized : 0) | (stream_ids_ ? kFileStreamIds : 0) | (compact_ ? kFileCompact : 0),
-                    sections, kPackedAlignment, out);
+                    sections, kPackedAlignment, out, compact_ ? kCompactMinor : 0);
     return Status::Ok();
   }
 
@@ -202,7 +208,7 @@ class PackedEncoder {
     std::vector<uint32_t> depth(I, 0);
     for (uint32_t r = 0; r < interior_roots; ++r) front.add(r, 1);
     uint32_t splittable = interior_roots;
-    RangeEncoder ac;
+    RangeEncoder ac(kProbBits31);
     CompactModels& m = *m_;
     for (uint32_t s = 0; s < I; ++s) {
       const uint32_t x = sk_.step_node(h_.order, s), xi = x - L;
@@ -395,7 +401,8 @@ class PackedEncoder {
     // known: at the parent's position).
     const uint32_t skip = second || second_kept_parent_ ? kNone : sibling;
     int64_t sum[3];
-    const uint32_t count = cut_.ring_sum(x, skip, [&](uint32_t n) { return &qpos_[3 * size_t(n)]; }, sum);
+    uint64_t spread[3];
+    const uint32_t count = cut_.ring_sum(x, skip, [&](uint32_t n) { return &qpos_[3 * size_t(n)]; }, sum, qp, spread);
     const bool ring = count >= kMinRing;
     // Not the moved end of a half-edge collapse: halfway between the parent-based
     // prediction and the ring's mean (each alone is worse on the builder's hierarchies).
@@ -404,7 +411,14 @@ class PackedEncoder {
         const int64_t mean = (sum[k] + count / 2) / count;
         pred[k] = other_end ? mean : (pred[k] + mean) >> 1;
       }
-    code_residuals(position_kind(second, leaf, other_end, ring), sk_.hi[p] - sk_.lo[p], qx, pred);
+    const uint32_t kind = position_kind(second, leaf, other_end, ring);
+    if (ring) {
+      // 3.1: each axis on the ring's scale along it.
+      for (int k = 0; k < 3; ++k)
+        ac_.sint(m.position_ring[kind - 6][k][spread_bucket(spread[k], count)], int64_t(qx[k]) - pred[k]);
+      return;
+    }
+    code_residuals(kind, sk_.hi[p] - sk_.lo[p], qx, pred);
   }
 
   void code_residuals(uint32_t kind, uint32_t parent_size, const uint32_t* q, const int64_t* pred) {
@@ -542,13 +556,14 @@ class PackedEncoder {
   void write_compact_corners(const uint32_t* w, uint32_t split) {
     CompactModels& m = *m_;
     auto symbol = [&](uint32_t v) {
-      BitModel* t = m.symbol[split != kNone];
+      BitModel* t = m.symbol31[split != kNone][prev_symbol_];
       uint32_t node = 1;
       for (int i = 2; i >= 0; --i) {
         const uint32_t b = (v >> i) & 1;
         ac_.bit(t[node], b);
         node = 2 * node + b;
       }
+      prev_symbol_ = v;
     };
     if (split != kNone) {
       const uint32_t a = h_.children[2 * size_t(split)], b = h_.children[2 * size_t(split) + 1];
@@ -557,13 +572,9 @@ class PackedEncoder {
       if (na == 1 && nb == 1) {
         const int io = 3 - ia - ib;
         symbol(uint32_t(ia * 2 + (ib == (ia + 1) % 3 ? 0 : 1)));
-        ac_.uint(m.offset[0][bucket(sk_.hi[a] - sk_.lo[a], kSizeBuckets - 1)], dfs_of(w[ia]) - sk_.lo[a]);
-        ac_.uint(m.rank[0], sk_.wedge_rank[w[ia]]);
-        ac_.uint(m.offset[1][bucket(sk_.hi[b] - sk_.lo[b], kSizeBuckets - 1)], dfs_of(w[ib]) - sk_.lo[b]);
-        ac_.uint(m.rank[1], sk_.wedge_rank[w[ib]]);
-        // The third corner: in one of the wing candidates (nodes adjacent to both children
-        // in the cut), as the candidate's index and the offset in its leaf range; else as
-        // a depth-first delta. A used candidate is dropped (a split's faces have distinct wings).
+        // The third corner first: in one of the wing candidates (nodes adjacent to both
+        // children in the cut), as the candidate's index; else (below) as a depth-first
+        // delta. A used candidate is dropped (a split's faces have distinct wings).
         const uint32_t d_o = dfs_of(w[io]);
         uint32_t found = uint32_t(wings_.size());
         for (uint32_t i = 0; i < wings_.size(); ++i)
@@ -573,12 +584,22 @@ class PackedEncoder {
         uint32_t node[3];
         node[ia] = a;
         node[ib] = b;
+        node[io] = kNone;
         if (in_wing) {
-          const uint32_t wn = wings_[found];
-          ac_.uniform(found, uint32_t(wings_.size()));
-          ac_.uint(m.offset[2][bucket(sk_.hi[wn] - sk_.lo[wn], kSizeBuckets - 1)], d_o - sk_.lo[wn]);
+          node[io] = wings_[found];
+          write_wing_index(found, a, ib == (ia + 1) % 3);
           wings_.erase(wings_.begin() + found);
-          node[io] = wn;
+        }
+        // Then the corners in a and b (and in the wing) as leaves of their node: one of the
+        // node's leaves already sharing a face with the wing or the other child (the
+        // split's earlier faces), or an offset in the node's leaf range.
+        const uint32_t wn = node[io];
+        write_compact_leaf(0, a, dfs_of(w[ia]), wn, b);
+        ac_.uint(m.rank[0], sk_.wedge_rank[w[ia]]);
+        write_compact_leaf(1, b, dfs_of(w[ib]), wn, a);
+        ac_.uint(m.rank[1], sk_.wedge_rank[w[ib]]);
+        if (in_wing) {
+          write_compact_leaf(2, wn, d_o, a, b);
         } else {
           ac_.sint(m.third[bucket(sk_.hi[split] - sk_.lo[split], kSizeBuckets - 1)], int64_t(d_o) - int64_t(dfs_of(w[ia])));
           node[io] = cut_.find(h_.wedge_node[w[io]], sk_.parent.data());
@@ -601,6 +622,48 @@ class PackedEncoder {
       node[k] = cut_.find(h_.wedge_node[w[k]], sk_.parent.data());
     }
     cut_.add_face(face_, dfs, node);
+  }
+
+  /// 3.1: the index of a face's wing among the candidates: the first candidate on the
+  /// face's side of the split's edge is predicted (a face a -> b -> w has its neighbour
+  /// across w-a running a -> w, CutTracker::follows(a, w); a face a -> w -> b the other way),
+  /// one flag when it is right; otherwise (or with no such candidate) uniform among the rest.
+  void write_wing_index(uint32_t found, uint32_t a, bool a_then_b) {
+    const uint32_t n = uint32_t(wings_.size());
+    const uint32_t pred = predicted_wing(a, a_then_b);
+    if (pred < n) {
+      ac_.bit(m_->wing_side, found == pred ? 1 : 0);
+      if (found == pred) return;
+      ac_.uniform(found - (found > pred ? 1 : 0), n - 1);
+      return;
+    }
+    ac_.uniform(found, n);
+  }
+  uint32_t predicted_wing(uint32_t a, bool a_then_b) {
+    if (wings_.size() < 2) return kNone;
+    for (uint32_t i = 0; i < wings_.size(); ++i)
+      if (cut_.follows(a, wings_[i]) == a_then_b) return i;
+    return kNone;
+  }
+
+  /// 3.1: the leaf (depth-first index d) of a corner in node n's subtree: nothing when n is
+  /// a leaf; else whether it is one of n's leaves that already share a face with o1 or o2
+  /// (and which), or its offset in n's leaf range. `k`: 0, 1 for the children, 2 the wing.
+  void write_compact_leaf(uint32_t k, uint32_t n, uint32_t d, uint32_t o1, uint32_t o2) {
+    CompactModels& m = *m_;
+    const uint32_t size = sk_.hi[n] - sk_.lo[n];
+    if (size == 1) return;
+    cut_.corner_leaves(n, o1, o2, &known_);
+    if (!known_.empty()) {
+      const auto it = std::lower_bound(known_.begin(), known_.end(), d);
+      const bool hit = it != known_.end() && *it == d;
+      ac_.bit(m.leaf_known[k][std::min<size_t>(known_.size(), 3) - 1], hit ? 1 : 0);
+      if (hit) {
+        ac_.uniform(uint32_t(it - known_.begin()), uint32_t(known_.size()));
+        return;
+      }
+    }
+    ac_.uint(m.offset[k][bucket(size, kSizeBuckets - 1)], d - sk_.lo[n]);
   }
 
   void write_corners(const uint32_t* w, uint32_t split) {
@@ -650,6 +713,7 @@ class PackedEncoder {
       // its children's data (predicted from their rings). Other streams keep their order.
       auto group = [&](uint32_t g, uint32_t split) {
         ac_.uint(m_->group[split != kNone], group_first_[g + 1] - group_first_[g]);
+        prev_symbol_ = 7;
         for (uint32_t i = group_first_[g]; i < group_first_[g + 1]; ++i)
           write_face(group_faces_[i], split, i == group_first_[g], &prev_id);
       };
@@ -704,12 +768,14 @@ class PackedEncoder {
   const bool stream_ids_;  ///< 2.0 streaming ids: the asset is renumbered, ids are implied
   const bool compact_;     ///< 3.0: core values range-coded into kStreamCompact
   std::unique_ptr<CompactModels> m_;  ///< compact contexts, carried from chunk to chunk
-  RangeEncoder ac_;                   ///< the current chunk's compact stream
+  RangeEncoder ac_{kProbBits31};      ///< the current chunk's compact stream (3.1 precision)
   bool first_kept_parent_ = false;    ///< compact: the current pair's first child = parent
   bool second_kept_parent_ = false;   ///< compact: the current pair's second child = parent
   CutTracker cut_;                    ///< compact: the cut's faces, coarse to fine
   std::vector<uint32_t> wings_;       ///< compact: wing candidates of the current split
+  std::vector<uint32_t> known_;       ///< compact 3.1: a node's leaves already sharing a face with the wing
   uint32_t face_ = 0;                 ///< the face being written
+  uint32_t prev_symbol_ = 7;          ///< compact 3.1: the group's previous face's symbol (7: none)
   Skeleton sk_;
   Quant q_;
   std::vector<uint32_t> qpos_, qnormal_, quv_[2];

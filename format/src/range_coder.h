@@ -3,9 +3,12 @@
 //
 // The coder is the carry-less-by-caching range coder of LZMA (Pavlov; the scheme of
 // Schindler's and Subbotin's range coders, after Martin 1979 "Range encoding"): a 32-bit
-// range, 11-bit probabilities adapted by 1/32 of the error after every bit, bytes emitted
-// high first with one cached byte to absorb carries. Uniform values in [0, n) take
-// log2(n) bits by dividing the range (n <= 2^16 per call; larger n in two parts).
+// range, 11-bit probabilities adapted by 1/32 of the error after every bit (LZMA's; compact
+// 3.0) or 15-bit ones adapted faster while a model is young and slower once it is not
+// (compact 3.1: a near-certain bit then costs 0.0014-0.003 bits instead of 0.022, which is
+// most of what the many almost-deterministic decisions of the integer binarization cost),
+// bytes emitted high first with one cached byte to absorb carries. Uniform values in
+// [0, n) take log2(n) bits by dividing the range (n <= 2^16 per call; larger n in two parts).
 //
 // Integers are binarized Elias-gamma style: the bit length n of the value (0 for 0) as a
 // 6-bit binary tree of adaptive bits, then the bit below the leading one adaptively (per
@@ -26,15 +29,32 @@
 
 namespace semisimp::format::detail {
 
-inline constexpr uint32_t kProbBits = 11, kProbOne = 1u << kProbBits, kProbShift = 5, kRangeTop = 1u << 24;
-/// Every adaptive bit costs at least -log2(2017 / 2048) > 1/46 bit (the probability stops
-/// 31/2048 short of 1), so n adaptive decisions take at least n / 46 bits of stream. A
-/// decoder bounds counts with this before allocating.
-inline constexpr uint64_t kMaxAdaptiveBitsPerByte = 8 * 46;
+/// Probability precisions: LZMA's 11 bits (compact 3.0) and 15 bits (3.1).
+inline constexpr uint32_t kProbBits = 11, kProbBits31 = 15;
+inline constexpr uint32_t kProbShift = 5, kRangeTop = 1u << 24;
+/// Every adaptive bit costs at least -log2(1 - 31 / 2^bits) (the probability stops 31/2^bits
+/// short of 1 at rate 1/32; at 1/64 it stops 63/2^bits short, and 3.1's 1/16 phase is too
+/// short to come near it): > 1/46 bit at 11 bits, > 1/735 bit at 15, so n adaptive
+/// decisions take at least n / 46 (n / 735) bits of stream. A decoder bounds counts with
+/// this before allocating.
+inline constexpr uint64_t max_adaptive_bits_per_byte(uint32_t prob_bits) { return prob_bits <= kProbBits ? 8 * 46 : 8 * 735; }
+inline constexpr uint64_t kMaxAdaptiveBitsPerByte = max_adaptive_bits_per_byte(kProbBits);
 
+/// An adaptive bit's probability of 0, kept at 16 bits (the coder uses its top prob_bits).
 struct BitModel {
-  uint16_t p = kProbOne / 2;
+  uint16_t p = 1u << 15;
+  uint16_t seen = 0;  ///< 3.1: decisions coded so far (capped), which sets the adaptation rate
 };
+/// 3.1's adaptation rate (the 1/2^shift of the error a probability moves by): fast while a
+/// model is young, slower once it has seen enough (measured on the builder's hierarchies,
+/// endpoint placement: 0.6 % smaller files than 1/32 throughout on the bunny, 1.9 % on the
+/// cow; 1/16 or 1/64 throughout are worse on one of them).
+inline constexpr uint32_t kYoungDecisions = 32, kGrownDecisions = 256;
+inline uint32_t adapt_shift(BitModel& m) {
+  const uint32_t s = m.seen < kYoungDecisions ? 4 : m.seen < kGrownDecisions ? 5 : 6;
+  if (m.seen < 0xFFFF) ++m.seen;
+  return s;
+}
 
 /// The adaptive integer model (see above): 64 tree nodes for the bit length (lengths 0-32
 /// are valid), one model per length for the bit below the leading one, and the sign.
@@ -47,16 +67,19 @@ inline constexpr uint32_t kMaxValueBits = 32;
 
 class RangeEncoder {
  public:
+  explicit RangeEncoder(uint32_t prob_bits = kProbBits) : bits_(prob_bits) {}
   void bit(BitModel& m, uint32_t b) {
-    const uint32_t bound = (range_ >> kProbBits) * m.p;
+    uint32_t p = uint32_t(m.p) >> (16 - bits_);
+    const uint32_t bound = (range_ >> bits_) * p, shift = bits_ == kProbBits ? kProbShift : adapt_shift(m);
     if (!b) {
       range_ = bound;
-      m.p = uint16_t(m.p + ((kProbOne - m.p) >> kProbShift));
+      p += ((1u << bits_) - p) >> shift;
     } else {
       low_ += bound;
       range_ -= bound;
-      m.p = uint16_t(m.p - (m.p >> kProbShift));
+      p -= p >> shift;
     }
+    m.p = uint16_t(p << (16 - bits_));
     normalize();
   }
   /// `count` bits of v, high first, at probability 1/2.
@@ -99,7 +122,7 @@ class RangeEncoder {
   std::vector<uint8_t> finish() {
     for (int i = 0; i < 5; ++i) shift_low();
     std::vector<uint8_t> out = std::move(out_);
-    *this = RangeEncoder();
+    *this = RangeEncoder(bits_);
     return out;
   }
 
@@ -134,13 +157,14 @@ class RangeEncoder {
   uint32_t range_ = 0xFFFFFFFFu;
   uint8_t cache_ = 0;
   uint64_t cache_size_ = 1;
+  uint32_t bits_ = kProbBits;
   std::vector<uint8_t> out_;
 };
 
 class RangeDecoder {
  public:
   RangeDecoder() = default;
-  RangeDecoder(const uint8_t* data, size_t size) : p_(data), end_(data + size) {
+  RangeDecoder(const uint8_t* data, size_t size, uint32_t prob_bits = kProbBits) : p_(data), end_(data + size), bits_(prob_bits) {
     first_ = next();
     for (int i = 0; i < 4; ++i) code_ = code_ << 8 | next();
   }
@@ -149,18 +173,20 @@ class RangeDecoder {
   bool finish() const { return !overrun_ && !bad_ && first_ == 0 && p_ == end_; }
 
   uint32_t bit(BitModel& m) {
-    const uint32_t bound = (range_ >> kProbBits) * m.p;
+    uint32_t p = uint32_t(m.p) >> (16 - bits_);
+    const uint32_t bound = (range_ >> bits_) * p, shift = bits_ == kProbBits ? kProbShift : adapt_shift(m);
     uint32_t b;
     if (code_ < bound) {
       range_ = bound;
-      m.p = uint16_t(m.p + ((kProbOne - m.p) >> kProbShift));
+      p += ((1u << bits_) - p) >> shift;
       b = 0;
     } else {
       code_ -= bound;
       range_ -= bound;
-      m.p = uint16_t(m.p - (m.p >> kProbShift));
+      p -= p >> shift;
       b = 1;
     }
+    m.p = uint16_t(p << (16 - bits_));
     normalize();
     return b;
   }
@@ -237,6 +263,7 @@ class RangeDecoder {
   const uint8_t* p_ = nullptr;
   const uint8_t* end_ = nullptr;
   uint32_t range_ = 0xFFFFFFFFu, code_ = 0;
+  uint32_t bits_ = kProbBits;
   uint8_t first_ = 0;
   bool overrun_ = false, bad_ = false;
 };

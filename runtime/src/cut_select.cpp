@@ -27,6 +27,16 @@
 // operation has changed a face around the node (InstanceData::nbr_stamp): the check would
 // read the same faces at the same positions, so the refusal still holds.
 //
+// The full pass four slots at a time. Most front nodes neither split nor collapse in a
+// frame, so without skip_settled the pass first screens four consecutive slots with SSE2:
+// the same sphere transform, projected error, plane and cone tests as below, lane by lane
+// (FrontInfo read as five 16-byte rows per slot and transposed), each comparison shifted
+// by a small relative slack toward "might act". A block none of whose four slots might
+// split or coarsen is passed over; otherwise the scalar code takes over at the first slot
+// that might. So the screen never decides anything: the operations, their order and every
+// counter are those of the scalar pass (tested against it), and a slot the screen flags
+// needlessly only costs its scalar tests.
+//
 // Settled nodes (SelectOptions::skip_settled). A node whose split test and whose parent's
 // collapse test both fail is given a margin: how far its eye-space sphere centre q may move
 // before either answer can change (the error bound re-evaluated at the worst q + Δq, the
@@ -48,8 +58,13 @@
 // projected error among cuts within the budget (up to fold-over refusals).
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "internal.h"
 
@@ -223,6 +238,144 @@ struct Eval {
   }
 };
 
+#if defined(__SSE2__)
+// The full pass's four-slot screen (see the head comment). Each quantity is computed with
+// the scalar code's operations in its order; kSlack then moves every threshold toward
+// "might act" by a relative 1e-5 of the compared magnitudes, so the screen stays on the
+// safe side even where a compiler contracts the scalar code's products into FMAs.
+// Screen::flags reads FrontInfo's 20 floats from `sphere` to `psin` as five rows of four.
+constexpr size_t front_info_float(size_t offset) {
+  return (offset - offsetof(InstanceData::FrontInfo, sphere)) / sizeof(float);
+}
+static_assert(front_info_float(offsetof(InstanceData::FrontInfo, error)) == 4 &&
+                  front_info_float(offsetof(InstanceData::FrontInfo, axis)) == 5 &&
+                  front_info_float(offsetof(InstanceData::FrontInfo, cos)) == 8 &&
+                  front_info_float(offsetof(InstanceData::FrontInfo, sin)) == 9 &&
+                  front_info_float(offsetof(InstanceData::FrontInfo, psphere)) == 10 &&
+                  front_info_float(offsetof(InstanceData::FrontInfo, perror)) == 14 &&
+                  front_info_float(offsetof(InstanceData::FrontInfo, paxis)) == 15 &&
+                  front_info_float(offsetof(InstanceData::FrontInfo, pcos)) == 18 &&
+                  front_info_float(offsetof(InstanceData::FrontInfo, psin)) == 19,
+              "Screen::flags reads FrontInfo from `sphere` to `psin` as five rows of four floats");
+
+struct Screen {
+  static constexpr float kSlack = 1e-5f;
+  // FrontInfo as the screen reads it: rows of four floats from `sphere` to `psin`.
+  using FI = InstanceData::FrontInfo;
+  __m128 m[15], plane[5][4], pslack[5];
+  __m128 K, tanx, tany, scale, tau_hi, low_hi, grow1, one, zero, inf, eps, cmin, sign;
+  bool frustum, backface;
+
+  Screen(const Eval& ev, float tau, float low, float grow) {
+    for (int k = 0; k < 15; ++k) m[k] = _mm_set1_ps(ev.mv[k]);
+    for (int p = 0; p < 5; ++p) {
+      for (int k = 0; k < 4; ++k) plane[p][k] = _mm_set1_ps(ev.planes[p][k]);
+      pslack[p] = _mm_set1_ps(kSlack * std::fabs(ev.planes[p][3]));
+    }
+    K = _mm_set1_ps(ev.K);
+    tanx = _mm_set1_ps(ev.tan_x);
+    tany = _mm_set1_ps(ev.tan_y);
+    scale = _mm_set1_ps(ev.scale);
+    tau_hi = _mm_set1_ps(tau - kSlack * std::fabs(tau));  // error > tau_hi: might split
+    low_hi = _mm_set1_ps(low + kSlack * std::fabs(low));  // error < low_hi: might coarsen
+    grow1 = _mm_set1_ps(1 + grow);
+    one = _mm_set1_ps(1.0f);
+    zero = _mm_setzero_ps();
+    inf = _mm_set1_ps(kInf);
+    eps = _mm_set1_ps(kSlack);
+    cmin = _mm_set1_ps(1e-6f);
+    sign = _mm_set1_ps(-0.0f);
+    frustum = ev.frustum;
+    backface = ev.backface;
+  }
+  __m128 abs(__m128 x) const { return _mm_andnot_ps(sign, x); }
+  // Eval::sphere_of, four lanes.
+  void transform(const __m128 sp[4], __m128 c[3], __m128* r) const {
+    for (int k = 0; k < 3; ++k)
+      c[k] = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(m[k], sp[0]), _mm_mul_ps(m[4 + k], sp[1])),
+                                   _mm_mul_ps(m[8 + k], sp[2])),
+                        m[12 + k]);
+    *r = _mm_mul_ps(sp[3], scale);
+  }
+  // Eval::error_of, four lanes.
+  __m128 error(__m128 bound, const __m128 c[3], __m128 r) const {
+    const __m128 zmin = _mm_sub_ps(_mm_xor_ps(c[2], sign), r);
+    const __m128 e = _mm_mul_ps(bound, scale);
+    const __m128 inv = _mm_div_ps(one, zmin);
+    const __m128 tx = _mm_min_ps(_mm_mul_ps(_mm_add_ps(abs(c[0]), r), inv), tanx);
+    const __m128 ty = _mm_min_ps(_mm_mul_ps(_mm_add_ps(abs(c[1]), r), inv), tany);
+    const __m128 err = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(e, K), inv),
+                                  _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(one, _mm_mul_ps(tx, tx)), _mm_mul_ps(ty, ty))));
+    const __m128 behind = _mm_cmple_ps(zmin, zero);
+    const __m128 special = _mm_and_ps(_mm_cmpgt_ps(e, zero), inf);  // e > 0 ? inf : 0
+    return _mm_or_ps(_mm_andnot_ps(behind, err), _mm_and_ps(behind, special));
+  }
+  // Eval::outside: `sure` lanes certainly outside (some plane distance < -rg - slack),
+  // otherwise lanes possibly outside (< -rg + slack).
+  __m128 outside(const __m128 c[3], __m128 rg, bool sure) const {
+    if (!frustum) return zero;
+    const __m128 mag = _mm_mul_ps(eps, _mm_add_ps(_mm_add_ps(_mm_add_ps(abs(c[0]), abs(c[1])), abs(c[2])), rg));
+    const __m128 neg_rg = _mm_xor_ps(rg, sign);
+    __m128 out = zero;
+    for (int p = 0; p < 5; ++p) {
+      const __m128 d = _mm_add_ps(
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(plane[p][0], c[0]), _mm_mul_ps(plane[p][1], c[1])), _mm_mul_ps(plane[p][2], c[2])),
+          plane[p][3]);
+      const __m128 slack = _mm_add_ps(mag, pslack[p]);
+      out = _mm_or_ps(out, _mm_cmplt_ps(d, sure ? _mm_sub_ps(neg_rg, slack) : _mm_add_ps(neg_rg, slack)));
+    }
+    return out;
+  }
+  // Eval::cone_away with the cone's cosine and sine given; `sure` as for outside().
+  __m128 away(const __m128 axis[3], __m128 cs, __m128 sn, const __m128 c[3], __m128 rg, bool sure) const {
+    if (!backface) return zero;
+    __m128 a[3];
+    for (int k = 0; k < 3; ++k)
+      a[k] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(m[k], axis[0]), _mm_mul_ps(m[4 + k], axis[1])), _mm_mul_ps(m[8 + k], axis[2]));
+    const __m128 al = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], a[0]), _mm_mul_ps(a[1], a[1])), _mm_mul_ps(a[2], a[2])));
+    const __m128 dist =
+        _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(c[0], c[0]), _mm_mul_ps(c[1], c[1])), _mm_mul_ps(c[2], c[2])));
+    const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], c[0]), _mm_mul_ps(a[1], c[1])), _mm_mul_ps(a[2], c[2]));
+    const __m128 rhs = _mm_mul_ps(al, _mm_add_ps(_mm_mul_ps(sn, dist), _mm_mul_ps(rg, _mm_add_ps(one, sn))));
+    const __m128 slack = _mm_mul_ps(eps, _mm_mul_ps(al, _mm_add_ps(dist, _mm_add_ps(rg, rg))));
+    const __m128 hit = _mm_cmpge_ps(dot, sure ? _mm_add_ps(rhs, slack) : _mm_sub_ps(rhs, slack));
+    return _mm_and_ps(_mm_and_ps(_mm_cmpgt_ps(cs, cmin), _mm_cmpgt_ps(al, zero)), hit);
+  }
+
+  // Bit j set when slot j of f[0..3] might split (its error above τ, not surely culled) or
+  // might coarsen (its parent's error below τ(1 − h), or the grown parent possibly culled).
+  int flags(const InstanceData::FrontInfo* f) const {
+    __m128 row[5][4];  // row[k][slot]: floats 4k..4k+3 from `sphere`
+    for (int j = 0; j < 4; ++j) {
+      const float* base = reinterpret_cast<const float*>(reinterpret_cast<const char*>(f + j) + offsetof(FI, sphere));
+      for (int k = 0; k < 5; ++k) row[k][j] = _mm_loadu_ps(base + 4 * k);
+    }
+    for (int k = 0; k < 5; ++k) _MM_TRANSPOSE4_PS(row[k][0], row[k][1], row[k][2], row[k][3]);
+    // After the transposes row[k][l] holds float 4k + l of the four slots.
+    const __m128 sphere[4] = {row[0][0], row[0][1], row[0][2], row[0][3]};
+    const __m128 error_b = row[1][0], axis[3] = {row[1][1], row[1][2], row[1][3]};
+    const __m128 cs = row[2][0], sn = row[2][1];
+    const __m128 psphere[4] = {row[2][2], row[2][3], row[3][0], row[3][1]};
+    const __m128 perror_b = row[3][2], paxis[3] = {row[3][3], row[4][0], row[4][1]};
+    const __m128 pcs = row[4][2], psn = row[4][3];
+
+    __m128 c[3], r;
+    transform(sphere, c, &r);
+    __m128 split = _mm_cmpgt_ps(error(error_b, c, r), tau_hi);
+    if (_mm_movemask_ps(split)) {
+      const __m128 culled = _mm_or_ps(outside(c, r, true), away(axis, cs, sn, c, r, true));
+      split = _mm_andnot_ps(culled, split);
+    }
+    __m128 pc[3], pr;
+    transform(psphere, pc, &pr);
+    const __m128 prg = _mm_mul_ps(pr, grow1);
+    const __m128 coarsen = _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(error(perror_b, pc, pr), low_hi), outside(pc, prg, false)),
+                                     away(paxis, pcs, psn, pc, prg, false));
+    return _mm_movemask_ps(_mm_or_ps(split, coarsen));
+  }
+};
+#endif
+
 inline bool culled(const NodeView& v) { return v.outside_frustum || v.back_facing; }
 
 void finish_stats(const InstanceData& s, SelectStats& st, uint64_t refused_before) {
@@ -316,15 +469,41 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
   // collapse test both fail with margins; it is tested again once the motion bound
   // accumulated since then reaches the smaller margin (less a relative allowance for
   // rounding), so every test it skips would have failed too and the pass is unchanged.
-  const bool track = o.skip_settled && update_motion(s, ev, camera, o);
+  // Amortized (SelectOptions::visit_fraction < 1): this call visits the slots from the
+  // instance's cursor on, about that fraction of the front, and the next call goes on from
+  // where it stopped (Hoppe 1997 §5); settled-node skipping is not used then.
+  const bool amortized = o.visit_fraction > 0 && o.visit_fraction < 1;
+  size_t stop = std::numeric_limits<size_t>::max();
+  if (amortized) {
+    const size_t n = s.front.size();
+    const size_t from = s.visit_cursor < n ? s.visit_cursor : 0;
+    stop = from + std::max<size_t>(1, size_t(std::ceil(double(o.visit_fraction) * double(n))));
+    s.visit_cursor = uint32_t(from);
+  }
+  const bool track = !amortized && o.skip_settled && update_motion(s, ev, camera, o);
   const double ma = s.motion_a, mb = s.motion_b, me = s.motion_e;
   const float tau_in = tau * (1 - 1e-4f), low_in = low * (1 + 1e-4f);
   const float rounding = 2e-5f * (std::fabs(ev.mv[12]) + std::fabs(ev.mv[13]) + std::fabs(ev.mv[14]) +
                                   ev.scale * (std::fabs(s.motion_c0[0]) + std::fabs(s.motion_c0[1]) +
                                               std::fabs(s.motion_c0[2])));
   constexpr double kNever = -std::numeric_limits<double>::infinity();
-  size_t i = 0;
-  while (i < s.front.size() && budget > 0) {
+#if defined(__SSE2__)
+  const bool screen = !track && o.screen_full_pass;
+  const Screen sc(ev, tau, low, grow);
+#endif
+  size_t i = amortized ? s.visit_cursor : 0;
+  while (i < std::min(stop, s.front.size()) && budget > 0) {
+#if defined(__SSE2__)
+    if (screen) {  // pass over blocks of four quiet slots; the scalar tests start at the first flagged one
+      const size_t end = std::min(stop, s.front.size());
+      int bits = 0;
+      const size_t from = i;
+      while (i + 4 <= end && (bits = sc.flags(&s.finfo[i])) == 0) i += 4;
+      if (bits) i += size_t(__builtin_ctz(unsigned(bits)));
+      st.screened += uint32_t(i - from);
+      if (i >= end) break;
+    }
+#endif
     if (track) {
       const InstanceData::Settled& k = s.skip[i];
       if (k.until > ma * k.rho + mb + me) {
@@ -398,6 +577,7 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
     }
     ++i;
   }
+  if (amortized) s.visit_cursor = uint32_t(i < s.front.size() ? i : 0);
   finish_stats(s, st, refused);
   return st;
 }

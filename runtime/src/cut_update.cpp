@@ -31,11 +31,38 @@
 #include <cstring>
 #include <limits>
 #include <new>
+#include <type_traits>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 #include "internal.h"
 
 namespace semisimp::runtime {
 namespace {
+
+// The per-instance arrays are read at random (a few lines per corner moved) and span a few
+// hundred MB on a 1M-face model: with 4 KB pages nearly every such read also misses the TLB.
+// Arrays of 4 MB or more are therefore reserved first and marked for transparent huge pages
+// before their first write (Linux madvise; a hint, ignored where unsupported), then filled.
+template <class T>
+void reserve_huge(std::vector<T>& v, size_t n) {
+  v.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  const size_t bytes = n * sizeof(T);
+  if (bytes >= (size_t(4) << 20)) {
+    const uintptr_t page = 4096, lo = (reinterpret_cast<uintptr_t>(v.data()) + page - 1) & ~(page - 1),
+                    hi = (reinterpret_cast<uintptr_t>(v.data()) + bytes) & ~(page - 1);
+    if (hi > lo) madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+  }
+#endif
+}
+template <class T>
+void assign_huge(std::vector<T>& v, size_t n, const std::type_identity_t<T>& value) {
+  reserve_huge(v, n);
+  v.assign(n, value);
+}
 
 inline void mark_vertex(InstanceData& s, uint32_t slot) {
   if (!s.vdirty[slot]) {
@@ -92,12 +119,18 @@ void unlink_wedge(InstanceData& s, uint32_t w) {
 
 inline void write_index(InstanceData& s, uint32_t c) {
   const uint32_t slot = s.face_slot[c / 3];
-  s.indices[3 * size_t(slot) + c % 3] = s.wedge_slot[s.corner_wedge[c]];
+  s.indices[3 * size_t(slot) + c % 3] = s.wedge_slot[s.corner[c].wedge];
   mark_face(s, slot);
 }
 
 void alloc_vertex(InstanceData& s, uint32_t w, uint32_t cutnode) {
-  const uint32_t slot = s.vertex_count++;
+  uint32_t slot;
+  if (!s.vholes.empty()) {
+    slot = s.vholes.back();
+    s.vholes.pop_back();
+  } else {
+    slot = s.vertex_count++;
+  }
   s.wedge_slot[w] = slot;
   s.slot_wedge[slot] = w;
   s.slot_node[slot] = cutnode;
@@ -105,37 +138,67 @@ void alloc_vertex(InstanceData& s, uint32_t w, uint32_t cutnode) {
   write_vertex(s, slot);
 }
 
+// The vertex in slot `from` moves to slot `to` (free): its data, and the indices of the
+// corners drawn with it.
+void move_vertex(InstanceData& s, uint32_t from, uint32_t to) {
+  const uint32_t moved = s.slot_wedge[from], stride = s.h->stride;
+  s.slot_wedge[to] = moved;
+  s.slot_node[to] = s.slot_node[from];
+  s.wedge_slot[moved] = to;
+  std::memcpy(&s.vertices[size_t(to) * stride], &s.vertices[size_t(from) * stride], stride * sizeof(float));
+  mark_vertex(s, to);
+  for (uint32_t c = s.wedge_head[moved]; c != kNone; c = s.corner[c].next) write_index(s, c);
+}
+
+// Inside a batch (s.batch_active) a freed slot is left as a hole for the
+// next allocation (a split frees its node's vertices and allocates its children's: no
+// vertex has to move), and fill_vertex_holes() closes the holes left at the end by moving
+// the last slots in; otherwise the last slot fills the freed one at once.
 void free_vertex(InstanceData& s, uint32_t w) {
-  const uint32_t slot = s.wedge_slot[w], last = --s.vertex_count;
+  const uint32_t slot = s.wedge_slot[w];
   unlink_wedge(s, w);
   s.wedge_slot[w] = kNone;
-  if (slot == last) return;
-  const uint32_t moved = s.slot_wedge[last], stride = s.h->stride;
-  s.slot_wedge[slot] = moved;
-  s.slot_node[slot] = s.slot_node[last];
-  s.wedge_slot[moved] = slot;
-  std::memcpy(&s.vertices[size_t(slot) * stride], &s.vertices[size_t(last) * stride], stride * sizeof(float));
-  mark_vertex(s, slot);
-  for (uint32_t c = s.wedge_head[moved]; c != kNone; c = s.corner_next[c]) write_index(s, c);
+  if (s.batch_active) {
+    s.slot_wedge[slot] = kNone;
+    s.vholes.push_back(slot);  // within the capacity reserved at create (one per slot)
+    return;
+  }
+  const uint32_t last = --s.vertex_count;
+  if (slot != last) move_vertex(s, last, slot);
+}
+
+void fill_vertex_holes(InstanceData& s) {
+  if (s.vholes.empty()) return;
+  std::sort(s.vholes.begin(), s.vholes.end());
+  const uint32_t live = s.vertex_count - uint32_t(s.vholes.size());
+  uint32_t from = s.vertex_count;
+  for (uint32_t hole : s.vholes) {
+    if (hole >= live) break;
+    do --from;
+    while (s.slot_wedge[from] == kNone);
+    move_vertex(s, from, hole);
+  }
+  s.vertex_count = live;
+  s.vholes.clear();
 }
 
 void attach(InstanceData& s, uint32_t c, uint32_t w, uint32_t cutnode) {
-  s.corner_wedge[c] = w;
-  s.leaf_hint[s.h->corners[c]] = w;
-  s.corner_prev[c] = kNone;
-  s.corner_next[c] = s.wedge_head[w];
-  if (s.wedge_head[w] != kNone) s.corner_prev[s.wedge_head[w]] = c;
+  s.corner[c].wedge = w;
+  s.leaf_hint[s.corner[c].leaf] = w;
+  s.corner[c].prev = kNone;
+  s.corner[c].next = s.wedge_head[w];
+  if (s.wedge_head[w] != kNone) s.corner[s.wedge_head[w]].prev = c;
   s.wedge_head[w] = c;
   if (s.wedge_slot[w] == kNone) alloc_vertex(s, w, cutnode);
   write_index(s, c);
 }
 
 void detach(InstanceData& s, uint32_t c) {
-  const uint32_t w = s.corner_wedge[c], p = s.corner_prev[c], n = s.corner_next[c];
-  if (p != kNone) s.corner_next[p] = n;
+  const uint32_t w = s.corner[c].wedge, p = s.corner[c].prev, n = s.corner[c].next;
+  if (p != kNone) s.corner[p].next = n;
   else s.wedge_head[w] = n;
-  if (n != kNone) s.corner_prev[n] = p;
-  s.corner_wedge[c] = kNone;
+  if (n != kNone) s.corner[n].prev = p;
+  s.corner[c].wedge = kNone;
   if (s.wedge_head[w] == kNone) free_vertex(s, w);
 }
 
@@ -144,10 +207,12 @@ void detach(InstanceData& s, uint32_t c) {
 // holding the leaf wedge while its node is not applied, then up while the parent's node
 // is. A face a split adds usually shares its corners' leaf wedges with faces in the cut,
 // so the walk is a step or two rather than the depth of the tree.
-void walk_corner(const InstanceData& s, uint32_t c, uint32_t* wedge, uint32_t* node) {
+// `from`, when not kNone, is a wedge known to be on the chain (the corner's previous cut
+// wedge), used instead of the hint.
+void walk_corner(const InstanceData& s, uint32_t c, uint32_t* wedge, uint32_t* node, uint32_t from = kNone) {
   const HierarchyData& h = *s.h;
-  const uint32_t leaf = h.corners[c];
-  uint32_t w = s.leaf_hint[leaf] != kNone ? s.leaf_hint[leaf] : leaf;
+  const uint32_t leaf = s.corner[c].leaf;
+  uint32_t w = from != kNone ? from : s.leaf_hint[leaf] != kNone ? s.leaf_hint[leaf] : leaf;
   while (!s.applied[h.wedge_node[w]]) {
     uint32_t down = leaf;
     for (uint32_t i = h.wchild_offset[w]; i < h.wchild_offset[w + 1]; ++i)
@@ -252,7 +317,7 @@ bool collapse_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
   };
   for (uint32_t x : {a, b})
     for (uint32_t w = s.node_whead[x]; w != kNone; w = s.wedge_wnext[w])
-      for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner_next[c])
+      for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner[c].next)
         if (h.face_death[c / 3] != n && folds(s, c / 3, moved)) return true;
   return false;
 }
@@ -261,10 +326,10 @@ bool split_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
   const HierarchyData& h = *s.h;
   auto moved = [&](uint32_t node, uint32_t corner) -> const float* {
     if (node != n) return nullptr;
-    return node_position(s, h.node_contains(a, h.wedge_node[h.corners[corner]]) ? a : b);
+    return node_position(s, h.node_contains(a, h.wedge_node[s.corner[corner].leaf]) ? a : b);
   };
   for (uint32_t w = s.node_whead[n]; w != kNone; w = s.wedge_wnext[w])
-    for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner_next[c])
+    for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner[c].next)
       if (folds(s, c / 3, moved)) return true;
   return false;
 }
@@ -281,7 +346,7 @@ void next_serial(InstanceData& s) noexcept {
 }
 void stamp_faces_at(InstanceData& s, uint32_t node) noexcept {
   for (uint32_t w = s.node_whead[node]; w != kNone; w = s.wedge_wnext[w])
-    for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner_next[c]) stamp_face(s, s.face_slot[c / 3]);
+    for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner[c].next) stamp_face(s, s.face_slot[c / 3]);
 }
 
 void forget_refusals(InstanceData& s) noexcept {
@@ -346,7 +411,7 @@ bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
     if (h.wedge_node[w] == n) {
       uint32_t c;
       while ((c = s.wedge_head[w]) != kNone) {
-        const uint32_t leaf = h.corners[c];
+        const uint32_t leaf = s.corner[c].leaf;
         uint32_t to = kNone;
         for (uint32_t i = h.wchild_offset[w]; i < h.wchild_offset[w + 1]; ++i)
           if (h.wedge_contains(h.wchild[i], leaf)) {
@@ -419,6 +484,178 @@ bool op_collapse(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
   return true;
 }
 
+// ---------------------------------------------------------------------------------------
+// Batches (Instance::apply): the net change of many operations, each corner moved once
+// ---------------------------------------------------------------------------------------
+//
+// A corner's cut wedge and vertex depend only on its cut node, the front node above its
+// leaf wedge (the applied nodes of its chain are those up to it). So after any sequence of
+// operations the corners that change are exactly those drawn at a front node that left
+// the front, plus the corners of the faces the sequence adds; the faces that change are
+// those whose death node changed state. A batch therefore (1) plays the operations'
+// legality on a shadow of `applied` (marks only; nothing else is written, so a failed
+// allocation can still fall back to single operations), then (2) commits: applied, front,
+// removed faces; for each front node that left, its corners detached and walked again
+// from their previous cut wedge under the final cut (one node at a time, so its corners
+// stay in cache between the passes); added faces. Freed vertex slots stay holes for the
+// next allocations and are closed at the end. One operation serial stamps every leaving
+// node and the cut nodes of every rewritten or added face (so a remembered refusal of a
+// node whose faces changed is dropped, as after single operations). Splitting then
+// collapsing n in one batch costs nothing; a corner under a chain of d collapses moves
+// once instead of d times.
+
+namespace {
+
+constexpr uint8_t kTouched = 1, kWasApplied = 2, kIsApplied = 4, kCandidate = 8;
+
+inline bool was_applied(const InstanceData& s, uint32_t n) {
+  const uint8_t m = s.batch_mark[n];
+  return m & kTouched ? (m & kWasApplied) != 0 : s.applied[n] != 0;
+}
+inline bool is_applied(const InstanceData& s, uint32_t n) {
+  const uint8_t m = s.batch_mark[n];
+  return m & kTouched ? (m & kIsApplied) != 0 : s.applied[n] != 0;
+}
+
+uint32_t apply_one_by_one(InstanceData& s, std::span<const uint32_t> splits, std::span<const uint32_t> collapses) {
+  uint32_t done = 0;
+  for (uint32_t n : splits) done += op_split(s, n, false);
+  for (uint32_t n : collapses) done += op_collapse(s, n, false);
+  return done;
+}
+
+}  // namespace
+
+uint32_t op_apply(InstanceData& s, std::span<const uint32_t> splits, std::span<const uint32_t> collapses) noexcept {
+  const HierarchyData& h = *s.h;
+  const size_t ops = splits.size() + collapses.size();
+  try {
+    if (s.batch_mark.size() != h.N) s.batch_mark.assign(h.N, 0);
+    s.batch_nodes.reserve(ops);
+    s.batch_leave.reserve(3 * ops);
+    s.batch_enter.reserve(3 * ops);
+    s.batch_corners.reserve(3 * size_t(s.face_count));  // bounds the corners at any one node below
+    s.batch_from.reserve(3 * size_t(s.face_count));
+  } catch (...) {
+    return apply_one_by_one(s, splits, collapses);
+  }
+  s.batch_nodes.clear();
+  s.batch_leave.clear();
+  s.batch_enter.clear();
+  s.batch_corners.clear();
+  uint32_t position = s.position, done = 0, nsplits = 0;
+  bool is_position = s.is_position;
+  auto set = [&](uint32_t n, bool applied) {
+    uint8_t& m = s.batch_mark[n];
+    if (!(m & kTouched)) {
+      m = uint8_t(kTouched | (s.applied[n] ? kWasApplied : 0));
+      s.batch_nodes.push_back(n);  // within the capacity reserved above: one entry per operation
+    }
+    m = uint8_t((m & ~kIsApplied) | (applied ? kIsApplied : 0));
+  };
+  // (1) Legality, as op_split / op_collapse test it (front = applied nodes whose parent is not).
+  for (uint32_t n : splits) {
+    if (n >= h.N || n < h.L || !is_applied(s, n)) continue;
+    const uint32_t p = h.parent[n];
+    if (p != kNone && is_applied(s, p)) continue;
+    set(n, false);
+    if (is_position && position > 0 && h.order[position - 1] == n) position--;
+    else is_position = false;
+    ++done, ++nsplits;
+  }
+  for (uint32_t n : collapses) {
+    if (n >= h.N || n < h.L || is_applied(s, n)) continue;
+    if (!is_applied(s, h.children[2 * size_t(n)]) || !is_applied(s, h.children[2 * size_t(n) + 1])) continue;
+    set(n, true);
+    if (is_position && position < h.order.size() && h.order[position] == n) position++;
+    else is_position = false;
+    ++done;
+  }
+  // Front changes: only a changed node and its children can enter or leave.
+  auto was_front = [&](uint32_t x) {
+    const uint32_t p = h.parent[x];
+    return was_applied(s, x) && (p == kNone || !was_applied(s, p));
+  };
+  auto is_front = [&](uint32_t x) {
+    const uint32_t p = h.parent[x];
+    return is_applied(s, x) && (p == kNone || !is_applied(s, p));
+  };
+  for (uint32_t n : s.batch_nodes) {
+    if (was_applied(s, n) == is_applied(s, n)) continue;
+    for (uint32_t x : {n, h.children[2 * size_t(n)], h.children[2 * size_t(n) + 1]}) {
+      if (s.batch_mark[x] & kCandidate) continue;
+      s.batch_mark[x] |= kCandidate;
+      const bool was = was_front(x), is = is_front(x);
+      if (was && !is) s.batch_leave.push_back(x);
+      else if (!was && is) s.batch_enter.push_back(x);
+    }
+  }
+  // (2) Commit: the state, the front, the faces that leave; then, one leaving node at a
+  // time (its corners stay in cache between their three passes), its corners detached and
+  // walked again from their previous cut wedges under the final cut; then the faces that
+  // enter.
+  // A corner can land on a retired wedge still listed at a leaving node not yet visited
+  // (its cut node moves too): that node's visit walks it again. Stamps: every leaving
+  // node, and the cut nodes of every rewritten face after its corners were rewritten.
+  next_serial(s);
+  s.batch_active = true;
+  for (uint32_t n : s.batch_nodes) s.applied[n] = is_applied(s, n);
+  for (uint32_t x : s.batch_leave) front_remove(s, x);
+  for (uint32_t x : s.batch_enter) front_add(s, x);
+  for (uint32_t n : s.batch_nodes)
+    if (!was_applied(s, n) && s.applied[n])
+      for (uint32_t i = h.added_offset[n]; i < h.added_offset[n + 1]; ++i) remove_face(s, h.added_faces[i]);
+  const size_t leaving = s.batch_leave.size();
+  for (size_t li = 0; li < leaving; ++li) {
+    const uint32_t x = s.batch_leave[li];
+    // The leaving nodes are known in advance: their list heads, first wedges' heads and
+    // first corners are fetched a few nodes ahead (each a dependent miss otherwise).
+    if (li + 8 < leaving) __builtin_prefetch(&s.node_whead[s.batch_leave[li + 8]]);
+    if (li + 4 < leaving) {
+      const uint32_t w4 = s.node_whead[s.batch_leave[li + 4]];
+      if (w4 != kNone) __builtin_prefetch(&s.wedge_head[w4]);
+    }
+    if (li + 2 < leaving) {
+      const uint32_t w2 = s.node_whead[s.batch_leave[li + 2]];
+      if (w2 != kNone && s.wedge_head[w2] != kNone) __builtin_prefetch(&s.corner[s.wedge_head[w2]]);
+    }
+    s.nbr_stamp[x] = s.op_serial;
+    s.batch_corners.clear();
+    s.batch_from.clear();
+    for (uint32_t w = s.node_whead[x]; w != kNone; w = s.wedge_wnext[w])
+      for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner[c].next) {
+        s.batch_corners.push_back(c);
+        s.batch_from.push_back(w);
+      }
+    for (uint32_t c : s.batch_corners) detach(s, c);
+    for (size_t i = 0; i < s.batch_corners.size(); ++i) {
+      const uint32_t c = s.batch_corners[i];
+      uint32_t w, node;
+      walk_corner(s, c, &w, &node, s.batch_from[i]);
+      attach(s, c, w, node);
+    }
+    for (uint32_t c : s.batch_corners) stamp_face(s, s.face_slot[c / 3]);
+  }
+  for (uint32_t n : s.batch_nodes)
+    if (was_applied(s, n) && !s.applied[n])
+      for (uint32_t i = h.added_offset[n]; i < h.added_offset[n + 1]; ++i) {
+        add_face(s, h.added_faces[i]);
+        stamp_face(s, s.face_slot[h.added_faces[i]]);
+      }
+  s.batch_active = false;
+  fill_vertex_holes(s);
+  for (uint32_t n : s.batch_nodes) {
+    s.batch_mark[n] = 0;
+    s.batch_mark[h.children[2 * size_t(n)]] = 0;
+    s.batch_mark[h.children[2 * size_t(n) + 1]] = 0;
+  }
+  s.position = position;
+  s.is_position = is_position;
+  s.counters.splits += nsplits;
+  s.counters.collapses += done - nsplits;
+  return done;
+}
+
 void init_roots(InstanceData& s) {
   const HierarchyData& h = *s.h;
   std::fill(s.applied.begin(), s.applied.end(), uint8_t(1));
@@ -451,40 +688,40 @@ Status Instance::create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_
     // wedge in use, so at most LW are; while one wedge's corners move to its parent or
     // children, it and its successors coexist for a moment: one slot of headroom.
     const size_t LW = size_t(h.LW) + 1;
-    d->applied.assign(N, 1);
+    assign_huge(d->applied, N, 1);
     d->front.reserve(std::max<size_t>(h.L, 1));
-    d->finfo.reserve(std::max<size_t>(h.L, 1));
-    d->skip.reserve(std::max<size_t>(h.L, 1));
-    d->nbr_stamp.assign(N, 1);
-    d->refused_key.assign(N, 0);
-    d->front_pos.assign(N, kNone);
-    d->corner_wedge.assign(3 * F, kNone);
-    d->corner_next.assign(3 * F, kNone);
-    d->corner_prev.assign(3 * F, kNone);
-    d->wedge_head.assign(W, kNone);
-    d->leaf_hint.assign(h.LW, kNone);
-    d->node_whead.assign(N, kNone);
-    d->wedge_wnext.assign(W, kNone);
-    d->wedge_wprev.assign(W, kNone);
-    d->wedge_cutnode.assign(W, kNone);
-    d->wedge_slot.assign(W, kNone);
-    d->slot_wedge.assign(LW, kNone);
-    d->slot_node.assign(LW, kNone);
-    d->vertices.assign(LW * h.stride, 0.0f);
-    d->face_slot.assign(F, kNone);
-    d->slot_face.assign(F, kNone);
-    d->indices.assign(3 * F, 0);
-    d->vdirty.assign(LW, 0);
-    d->fdirty.assign(F, 0);
+    reserve_huge(d->finfo, std::max<size_t>(h.L, 1));
+    reserve_huge(d->skip, std::max<size_t>(h.L, 1));
+    assign_huge(d->nbr_stamp, N, 1);
+    assign_huge(d->refused_key, N, 0);
+    assign_huge(d->front_pos, N, kNone);
+    assign_huge(d->corner, 3 * F, InstanceData::CornerLink{kNone, kNone, kNone, kNone});
+    for (size_t c = 0; c < 3 * F; ++c) d->corner[c] = InstanceData::CornerLink{kNone, kNone, kNone, h.corners[c]};
+    assign_huge(d->wedge_head, W, kNone);
+    assign_huge(d->leaf_hint, h.LW, kNone);
+    assign_huge(d->node_whead, N, kNone);
+    assign_huge(d->wedge_wnext, W, kNone);
+    assign_huge(d->wedge_wprev, W, kNone);
+    assign_huge(d->wedge_cutnode, W, kNone);
+    assign_huge(d->wedge_slot, W, kNone);
+    assign_huge(d->slot_wedge, LW, kNone);
+    assign_huge(d->slot_node, LW, kNone);
+    assign_huge(d->vertices, LW * h.stride, 0.0f);
+    assign_huge(d->face_slot, F, kNone);
+    assign_huge(d->slot_face, F, kNone);
+    assign_huge(d->indices, 3 * F, 0);
+    assign_huge(d->vdirty, LW, 0);
+    assign_huge(d->fdirty, F, 0);
     d->vblock.assign(LW / 64 + 1, 0);
     d->fblock.assign(F / 64 + 1, 0);
     d->vdirty_list.reserve(LW);
+    d->vholes.reserve(LW);  // one per vertex slot: free_vertex never reallocates
     d->fdirty_list.reserve(F);
     d->vranges.reserve(LW);
     d->iranges.reserve(F);
     d->heap_a.reserve(2 * N + 16);
     d->heap_b.reserve(2 * N + 16);
-    d->morph.assign(4 * LW, 0.0f);
+    assign_huge(d->morph, 4 * LW, 0.0f);
     {  // the roots' centre: the reference point of select()'s motion bound
       double c[3] = {0, 0, 0};
       uint32_t roots = 0;
@@ -519,6 +756,10 @@ bool Instance::split(NodeId n, bool check) noexcept {
 bool Instance::collapse(NodeId n, bool check) noexcept {
   ensure_general(*d_);
   return op_collapse(*d_, n.value, check);
+}
+uint32_t Instance::apply(std::span<const uint32_t> splits, std::span<const uint32_t> collapses) noexcept {
+  ensure_general(*d_);
+  return op_apply(*d_, splits, collapses);
 }
 std::span<const uint8_t> Instance::applied() const noexcept { return d_->applied; }
 std::span<const uint32_t> Instance::front() const noexcept { return d_->front; }

@@ -113,6 +113,7 @@ struct InstanceData {
   float motion_key[40] = {};
   bool motion_valid = false;
   float finfo_grow = 0.25f;  // hysteresis the cached widened cones were computed for
+  uint32_t visit_cursor = 0;  // front slot where the next amortized select() starts (SelectOptions::visit_fraction)
   uint32_t position = 0;             // LOD position when `is_position`
   bool is_position = true;
   // The buffers, applied and front are in the slider layout of HierarchyData::pt at
@@ -121,8 +122,13 @@ struct InstanceData {
   bool slider = false;
 
   // Corners (3 per original face): the cut wedge of every corner of an alive face, and an
-  // intrusive doubly-linked list of the corners using each wedge.
-  std::vector<uint32_t> corner_wedge, corner_next, corner_prev;
+  // intrusive doubly-linked list of the corners using each wedge. One 16-byte record per
+  // corner (its links, its wedge and a copy of its leaf wedge, h.corners[c]): walking a
+  // wedge's list and moving a corner then touch one line per corner instead of four.
+  struct CornerLink {
+    uint32_t wedge, next, prev, leaf;
+  };
+  std::vector<CornerLink> corner;
   std::vector<uint32_t> wedge_head;  // per wedge: first corner using it
   std::vector<uint32_t> leaf_hint;   // per leaf wedge: the last cut wedge given to one of its corners
   // Wedges with a vertex slot, listed per cut node (intrusive list).
@@ -162,6 +168,17 @@ struct InstanceData {
 
   Counters counters;
 
+  // Scratch of apply() (cut_update.cpp), allocated at its first call and reused: per node
+  // the batch's marks (touched, applied before, applied now, front candidate), the nodes
+  // it touched, the front nodes leaving and entering, the corners it walks again and their
+  // previous cut wedges.
+  std::vector<uint8_t> batch_mark;
+  std::vector<uint32_t> batch_nodes, batch_leave, batch_enter, batch_corners, batch_from;
+  // While a batch runs (batch_active), freed vertex slots are kept as holes (vholes,
+  // reserved at create) for its allocations.
+  std::vector<uint32_t> vholes;
+  bool batch_active = false;
+
   // Position overrides (Instance::set_position_overrides; position_overrides.cpp): per node
   // the index of its override in ovr_xyz, or kNone; empty until the first override. Every
   // vertex written for a cut node reads node_position(), which checks them only while
@@ -190,6 +207,8 @@ inline const float* node_position(const InstanceData& s, uint32_t n) noexcept {
 /// Operations of cut_update.cpp used by selection (cut_select.cpp).
 bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept;
 bool op_collapse(InstanceData& s, uint32_t n, bool check_foldover) noexcept;
+/// Instance::apply: the splits, then the collapses, as one net change (cut_update.cpp).
+uint32_t op_apply(InstanceData& s, std::span<const uint32_t> splits, std::span<const uint32_t> collapses) noexcept;
 inline bool in_front(const InstanceData& s, uint32_t n) noexcept { return s.front_pos[n] != kNone; }
 /// Forgets every remembered refusal (after the arrays were changed without stamping).
 void forget_refusals(InstanceData& s) noexcept;

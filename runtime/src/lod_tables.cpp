@@ -535,11 +535,8 @@ void slider_set_position(InstanceData& s, uint32_t k, SelectStats& st) noexcept 
 
 void ensure_general(InstanceData& s) noexcept {
   if (!s.slider) return;
-  const HierarchyData& h = *s.h;
   std::fill(s.face_slot.begin(), s.face_slot.end(), kNone);
-  std::fill(s.corner_wedge.begin(), s.corner_wedge.end(), kNone);
-  std::fill(s.corner_next.begin(), s.corner_next.end(), kNone);
-  std::fill(s.corner_prev.begin(), s.corner_prev.end(), kNone);
+  for (InstanceData::CornerLink& c : s.corner) c.wedge = c.next = c.prev = kNone;
   std::fill(s.wedge_head.begin(), s.wedge_head.end(), kNone);
   std::fill(s.leaf_hint.begin(), s.leaf_hint.end(), kNone);
   std::fill(s.node_whead.begin(), s.node_whead.end(), kNone);
@@ -567,11 +564,11 @@ void ensure_general(InstanceData& s) noexcept {
     s.face_slot[f] = i;
     for (uint32_t j = 0; j < 3; ++j) {
       const uint32_t c = 3 * f + j, w = s.slot_wedge[s.indices[3 * size_t(i) + j]];
-      s.corner_wedge[c] = w;
-      s.leaf_hint[h.corners[c]] = w;
-      s.corner_prev[c] = kNone;
-      s.corner_next[c] = s.wedge_head[w];
-      if (s.wedge_head[w] != kNone) s.corner_prev[s.wedge_head[w]] = c;
+      s.corner[c].wedge = w;
+      s.leaf_hint[s.corner[c].leaf] = w;
+      s.corner[c].prev = kNone;
+      s.corner[c].next = s.wedge_head[w];
+      if (s.wedge_head[w] != kNone) s.corner[s.wedge_head[w]].prev = c;
       s.wedge_head[w] = c;
     }
   }

@@ -1,9 +1,11 @@
-// The 3.0 "compact" coding (EncodeOptions::compact, docs/format.md "Compact"): its range
-// coder on its own (every kind of value back exactly; truncated, extended and corrupt
-// streams refused by finish()), and whole files: a compact file decodes to exactly what the
+// The "compact" coding (EncodeOptions::compact, docs/format.md "Compact"; written as 3.1,
+// 3.0 still read): its range coder on its own at both probability precisions (every kind
+// of value back exactly; truncated, extended and corrupt streams refused by finish()), the
+// cut tracker's leaf lookup, and whole files: a compact file decodes to exactly what the
 // 2.0 streaming-ids file of the same asset decodes to, on every synthetic variety; it is
-// stamped 3.0; options it cannot honour are refused; half-edge hierarchies (a parent at a
-// child's position) cost one flag per collapse; crafted SKEL bytes are refused cleanly.
+// stamped 3.1 and a newer compact minor version is refused; options it cannot honour are
+// refused; half-edge hierarchies (a parent at a child's position) cost one flag per
+// collapse; crafted SKEL bytes are refused cleanly.
 // (Truncation, byte changes and checksums: Safety.*, which runs every layout including
 // this one; prefixes: Stream.*; golden files: Golden.*.)
 #include <gtest/gtest.h>
@@ -51,8 +53,8 @@ Values make_values() {
   return v;
 }
 
-std::vector<uint8_t> encode_values(const Values& v) {
-  RangeEncoder e;
+std::vector<uint8_t> encode_values(const Values& v, uint32_t prob_bits = detail::kProbBits) {
+  RangeEncoder e(prob_bits);
   BitModel bit;
   UintModel u, si;
   for (size_t i = 0; i < v.bits.size(); ++i) {
@@ -65,8 +67,9 @@ std::vector<uint8_t> encode_values(const Values& v) {
 }
 
 /// Decodes what encode_values wrote; true if every value matched.
-bool decode_values(const Values& v, const std::vector<uint8_t>& bytes, bool* finished) {
-  RangeDecoder d(bytes.data(), bytes.size());
+bool decode_values(const Values& v, const std::vector<uint8_t>& bytes, bool* finished,
+                   uint32_t prob_bits = detail::kProbBits) {
+  RangeDecoder d(bytes.data(), bytes.size(), prob_bits);
   BitModel bit;
   UintModel u, si;
   bool same = true;
@@ -91,6 +94,40 @@ TEST(RangeCoder, EveryValueComesBackAndTheStreamIsConsumedExactly) {
   BitModel m;
   for (uint32_t b : v.bits) e.bit(m, b);
   EXPECT_LT(e.finish().size() * 8, v.bits.size() * 6 / 10);
+}
+
+TEST(RangeCoder, FifteenBitProbabilitiesRoundTripAndMakeCertainBitsCheaper) {
+  const Values v = make_values();
+  const std::vector<uint8_t> bytes = encode_values(v, detail::kProbBits31);
+  bool finished = false;
+  EXPECT_TRUE(decode_values(v, bytes, &finished, detail::kProbBits31));
+  EXPECT_TRUE(finished);
+  // Read at the other precision, the same bytes do not give the same values back.
+  EXPECT_FALSE(decode_values(v, bytes, &finished, detail::kProbBits) && finished);
+  for (size_t n : {size_t(0), size_t(4), bytes.size() / 2, bytes.size() - 1}) {
+    const std::vector<uint8_t> cut(bytes.begin(), bytes.begin() + long(n));
+    decode_values(v, cut, &finished, detail::kProbBits31);
+    EXPECT_FALSE(finished) << "truncated to " << n;
+  }
+  // 100,000 zeros: at 11 bits each costs at least 1/46 bit (>= 271 bytes in all); at 15
+  // bits about 1/735 bit, and the stream must stay above that bound too (decoders size
+  // counts with it: max_adaptive_bits_per_byte).
+  for (uint32_t bits : {detail::kProbBits, detail::kProbBits31}) {
+    RangeEncoder e(bits);
+    BitModel m;
+    const uint32_t n = 100000;
+    for (uint32_t i = 0; i < n; ++i) e.bit(m, 0);
+    const std::vector<uint8_t> zeros = e.finish();
+    EXPECT_GE(zeros.size() * detail::max_adaptive_bits_per_byte(bits), n) << bits;
+    if (bits == detail::kProbBits) EXPECT_GT(zeros.size(), 270u);
+    else EXPECT_LT(zeros.size(), 40u);
+    RangeDecoder d(zeros.data(), zeros.size(), bits);
+    BitModel dm;
+    uint32_t ones = 0;
+    for (uint32_t i = 0; i < n; ++i) ones += d.bit(dm);
+    EXPECT_EQ(ones, 0u);
+    EXPECT_TRUE(d.finish());
+  }
 }
 
 TEST(RangeCoder, TruncatedExtendedAndCorruptStreamsAreRefused) {
@@ -135,6 +172,34 @@ TEST(RangeCoder, FenwickFindsTheKthSplittableNode) {
   EXPECT_EQ(f.find(2), 9u);
 }
 
+TEST(CutTracker, CornerLeavesAreTheNodesLeavesSharingAFaceWithTheOthers) {
+  // Five cut nodes; node 0 holds leaves 5 and 7 (depth-first indices), faces
+  // A (0:5, 1:1, 2:2), B (0:7, 1:1, 3:3), C (0:5, 3:3, 4:4).
+  detail::CutTracker t;
+  t.init(5, 3);
+  for (uint32_t n = 0; n < 5; ++n) t.add_root(n);
+  const uint32_t dfs[3][3] = {{5, 1, 2}, {7, 1, 3}, {5, 3, 4}}, node[3][3] = {{0, 1, 2}, {0, 1, 3}, {0, 3, 4}};
+  for (uint32_t f = 0; f < 3; ++f) t.add_face(f, dfs[f], node[f]);
+  std::vector<uint32_t> out;
+  auto leaves = [&](uint32_t n, uint32_t o1, uint32_t o2) {
+    t.corner_leaves(n, o1, o2, &out);
+    return out;
+  };
+  EXPECT_EQ(leaves(0, 2, kNone), (std::vector<uint32_t>{5}));
+  EXPECT_EQ(leaves(0, 3, kNone), (std::vector<uint32_t>{5, 7}));  // ascending, each once
+  EXPECT_EQ(leaves(0, 4, 2), (std::vector<uint32_t>{5}));
+  EXPECT_EQ(leaves(0, 1, 4), (std::vector<uint32_t>{5, 7}));
+  EXPECT_EQ(leaves(3, 0, kNone), (std::vector<uint32_t>{3}));
+  EXPECT_TRUE(leaves(0, kNone, kNone).empty());
+  EXPECT_TRUE(leaves(2, 4, kNone).empty());
+  // follows(n, w): a face with n's corner followed by w's (corner k + 1).
+  EXPECT_TRUE(t.follows(0, 1));   // A: 0 -> 1
+  EXPECT_FALSE(t.follows(1, 0));  // nowhere 1 -> 0
+  EXPECT_TRUE(t.follows(3, 4));   // C: 3 -> 4
+  EXPECT_TRUE(t.follows(4, 0));   // C: 4 -> 0 (the last corner is followed by the first)
+  EXPECT_FALSE(t.follows(0, 4));
+}
+
 Asset without_journal(Asset a) {
   a.journal.clear();
   return a;
@@ -170,7 +235,7 @@ TEST(Compact, DecodesToExactlyWhatTheStreamingIdsFileDecodesTo) {
       StatusOr<FileInfo> info = read_info(f3.data(), f3.size());
       ASSERT_TRUE(info.ok());
       EXPECT_EQ(info->version_major, 3);
-      EXPECT_EQ(info->version_minor, 0);
+      EXPECT_EQ(info->version_minor, 1);
       // Writing the decoded asset again gives it back (re-saving does not drift).
       const std::vector<uint8_t> again = encode_or_fail(*d3, v3);
       StatusOr<Asset> d4 = decode(again.data(), again.size());
@@ -178,6 +243,29 @@ TEST(Compact, DecodesToExactlyWhatTheStreamingIdsFileDecodesTo) {
       ASSERT_EQ(first_difference(*d3, *d4), "");
     }
   }
+}
+
+TEST(Compact, ANewerCompactCodingIsRefusedByName) {
+  const Asset a = without_journal(make_synthetic({.nx = 5, .ny = 4}));
+  EncodeOptions o;
+  o.compact = true;
+  const std::vector<uint8_t> file = encode_or_fail(a, o);
+  StatusOr<Asset> good = decode(file.data(), file.size());
+  ASSERT_TRUE(good.ok()) << good.status().to_string();
+  RawFile raw = split_file(file);
+  ASSERT_EQ(raw.major, 3);
+  ASSERT_EQ(raw.minor, 1);
+  raw.minor = 2;
+  const std::vector<uint8_t> newer = join_file(raw);
+  const Status st = decode(newer.data(), newer.size()).status();
+  EXPECT_EQ(st.code(), StatusCode::kUnsupportedVersion) << st.to_string();
+  EXPECT_NE(st.message().find("3.2"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("newer semisimp"), std::string::npos) << st.message();
+  // Stamped 3.0, the same bytes are read with 3.0's coding: they do not decode to the asset.
+  raw.minor = 0;
+  const std::vector<uint8_t> older = join_file(raw);
+  StatusOr<Asset> d = decode(older.data(), older.size());
+  EXPECT_FALSE(d.ok() && first_difference(*d, *good) == "");
 }
 
 TEST(Compact, RefusesWhatItCannotHold) {

@@ -1,7 +1,9 @@
-// Golden files of format versions 1.0, 2.0 and 3.0 (tests/format/golden). Every later
+// Golden files of format versions 1.0, 2.0, 3.0 and 3.1 (tests/format/golden). Every later
 // version must keep decoding them to the same assets: they are never regenerated once
 // released; a new version adds its own files beside them (2.0: the streaming-ids files,
-// v2.0_*; 3.0: the compact files, v3.0_*).
+// v2.0_*; 3.0: the compact files, v3.0_*; 3.1: the second compact coding, v3.1_*). The
+// writer of a version replaced by a newer one is gone (3.0's compact coding), so its files
+// only get checked, never written again.
 //
 // They were written by this test with (it writes those missing, then checks them all)
 //   SEMISIMP_REGENERATE_GOLDEN=1 build/tests/semisimp_format_tests --gtest_filter='Golden.*'
@@ -24,6 +26,8 @@ struct Golden {
   SyntheticOptions asset;
   EncodeOptions options;
   uint16_t major = 1;  ///< the version the writer stamps on it
+  uint16_t minor = 0;
+  bool writable = true;  ///< false: written by a coding this build no longer writes (3.0 compact)
 };
 
 /// The asset a golden file holds: the synthetic one, renumbered (and without its journal,
@@ -68,8 +72,10 @@ std::vector<Golden> goldens() {
           {"v2.0_streaming_ids_quantized.lodh", full, streaming, 2},
           {"v2.0_streaming_ids_exact.lodh", full, streaming_exact, 2},
           {"v2.0_partial_streaming_ids_quantized.lodh", partial, streaming, 2},
-          {"v3.0_compact.lodh", full, compact, 3},
-          {"v3.0_partial_compact.lodh", partial, compact, 3}};
+          {"v3.0_compact.lodh", full, compact, 3, 0, false},
+          {"v3.0_partial_compact.lodh", partial, compact, 3, 0, false},
+          {"v3.1_compact.lodh", full, compact, 3, 1},
+          {"v3.1_partial_compact.lodh", partial, compact, 3, 1}};
 }
 
 std::string golden_path(const char* name) { return std::string(SEMISIMP_SOURCE_DIR) + "/tests/format/golden/" + name; }
@@ -78,7 +84,7 @@ std::string golden_path(const char* name) { return std::string(SEMISIMP_SOURCE_D
 void regenerate_if_asked() {
   if (!std::getenv("SEMISIMP_REGENERATE_GOLDEN")) return;
   for (const Golden& g : goldens()) {
-    if (std::filesystem::exists(golden_path(g.file))) continue;
+    if (!g.writable || std::filesystem::exists(golden_path(g.file))) continue;
     std::vector<uint8_t> bytes;
     Asset a = make_synthetic(g.asset);
     if (g.options.renumber) a.journal.clear();
@@ -95,7 +101,7 @@ TEST(Golden, FilesOfEveryVersionDecodeToTheirAssets) {
     StatusOr<FileInfo> info = read_info(bytes.data(), bytes.size());
     ASSERT_TRUE(info.ok()) << info.status().to_string();
     EXPECT_EQ(info->version_major, g.major);
-    EXPECT_EQ(info->version_minor, 0);
+    EXPECT_EQ(info->version_minor, g.minor);
     StatusOr<Asset> d = decode(bytes.data(), bytes.size());
     ASSERT_TRUE(d.ok()) << d.status().to_string();
     const Asset expected = golden_asset(g);

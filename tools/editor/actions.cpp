@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <nlohmann/json.hpp>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -25,6 +26,18 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// CPU time of the calling thread (ms): on a loaded machine wall times also count the time
+// other processes held the core; this does not.
+double thread_cpu_ms() {
+#if defined(CLOCK_THREAD_CPUTIME_ID)
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+#else
+  return 0.0;
+#endif
 }
 
 std::vector<NodeId> unique_sorted(std::vector<NodeId> v) {
@@ -193,8 +206,12 @@ void EditorActions::move_display_to(uint32_t k) {
   if (display_order_current_) {
     inst.set_lod_position(k);
   } else {  // the instance's own order is stale: walk the session's
-    for (uint32_t i = display_position_; i < k; ++i) inst.collapse(rt::NodeId(order_[i].value));
-    for (uint32_t i = display_position_; i > k; --i) inst.split(rt::NodeId(order_[i - 1].value));
+    // One batch per move: consecutive order entries often collapse in chains.
+    splits_.clear();
+    collapses_.clear();
+    for (uint32_t i = display_position_; i < k; ++i) collapses_.push_back(order_[i].value);
+    for (uint32_t i = display_position_; i > k; --i) splits_.push_back(order_[i - 1].value);
+    inst.apply(splits_, collapses_);
   }
   display_position_ = k;
 }
@@ -496,18 +513,15 @@ void EditorActions::apply_session_cut(const std::vector<NodeId>& old_order, uint
   std::sort(splits_.begin(), splits_.end(), std::greater<uint32_t>());
   std::sort(collapses_.begin(), collapses_.end());
   // The first operation after slider steps makes the runtime leave its slider layout
-  // (O(nodes + wedges + faces)): timed apart.
+  // (O(nodes + wedges + faces)): timed apart, by an empty batch. The operations go as one
+  // batch (Instance::apply): each corner moves once to its new cut wedge and the vertex
+  // slots a split frees are reused, about half the cost of single calls on an elimination.
   const auto t0 = Clock::now();
-  bool first = true;
-  for (uint32_t n : splits_) {
-    inst.split(rt::NodeId(n));
-    if (first) last_timing_.first_op_ms = ms_since(t0), first = false;
-  }
-  for (uint32_t n : collapses_) {
-    inst.collapse(rt::NodeId(n));
-    if (first) last_timing_.first_op_ms = ms_since(t0), first = false;
-  }
-  last_timing_.ops = uint32_t(splits_.size() + collapses_.size());
+  inst.apply({}, {});
+  last_timing_.first_op_ms = ms_since(t0);
+  const double cpu0 = thread_cpu_ms();
+  last_timing_.ops = inst.apply(splits_, collapses_);
+  last_timing_.cut_cpu_ms = thread_cpu_ms() - cpu0;
 }
 
 void EditorActions::after_order_edit(double edit_ms) {

@@ -99,6 +99,7 @@ struct ActionTiming {
   double display_ms = 0;  ///< bringing the display instance to the new cut (split/collapse or reload)
   double cut_ms = 0;      ///< of which: the split/collapse to the new cut (order edits)
   double first_op_ms = 0; ///< of cut_ms: the first split/collapse (a runtime layout switch after slider steps)
+  double cut_cpu_ms = 0;  ///< the batch of cut_ms as CPU time of the main thread (not counting time others held the core)
   uint32_t ops = 0;       ///< splits + collapses to the new cut
   double highlight_ms = 0;  ///< of display_ms: the selection's highlight
   bool spare = false;       ///< the spare instance took the edit (see the file comment)

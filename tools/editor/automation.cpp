@@ -166,7 +166,7 @@ class Runner {
   void after_edit(const std::string& op, Clock::time_point t0, bool wait) {
     const ActionTiming t = a_.last_timing();
     json extra = {{"op", op},           {"edit_ms", t.edit_ms},   {"display_ms", t.display_ms},
-                  {"cut_ms", t.cut_ms}, {"first_op_ms", t.first_op_ms}, {"ops", t.ops},
+                  {"cut_ms", t.cut_ms}, {"first_op_ms", t.first_op_ms}, {"cut_cpu_ms", t.cut_cpu_ms}, {"ops", t.ops},
                   {"highlight_ms", t.highlight_ms}, {"spare", t.spare}};
     action_["edit"].add(t.edit_ms + t.display_ms);
     timed_frame("edit", extra, t0);

@@ -9,7 +9,7 @@ namespace semisimp::cli {
 void add_build_command(CLI::App& app, Globals& g, Action& action) {
   struct Args {
     std::string in, out;
-    bool flat = false, exact = false, quadrics = false, streaming = false, compact = false;
+    bool flat = false, exact = false, quadrics = false, streaming = false, compact = false, dfs = false;
     uint32_t position_bits = 16, error_mantissa_bits = 8;
     std::string partition, placement = "optimal";
   };
@@ -23,8 +23,11 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
   sub->add_flag("--quadrics", args->quadrics, "Also store per-node quadrics (for geometric editing)");
   sub->add_flag("--streaming-ids", args->streaming,
                 "Format 2.0: store ids in streaming order (smaller packed file; readers get children-first ids)");
+  sub->add_flag("--dfs-ids", args->dfs,
+                "Number vertices, nodes, wedges and faces in depth-first order (each subtree contiguous): faster "
+                "view-dependent cut updates in the runtime; not with --streaming-ids or --compact");
   sub->add_flag("--compact", args->compact,
-                "Format 3.0: streaming ids and range-coded positions, tree, error bounds and faces (smallest file)");
+                "Format 3.1: streaming ids and range-coded positions, tree, error bounds and faces (smallest file)");
   sub->add_option("--error-mantissa-bits", args->error_mantissa_bits,
                   "Mantissa bits kept of error bounds, rounded up (4..23; 4 makes bounds up to 6.25% looser)");
   sub->add_option("--placement", args->placement,
@@ -43,6 +46,8 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
       throw CLI::ValidationError("--position-bits", "must be in [8, 24]");
     if (args->compact && (args->flat || args->exact))
       throw CLI::ValidationError("--compact", "applies to packed quantized files, not --flat or --exact");
+    if (args->dfs && (args->streaming || args->compact))
+      throw CLI::ValidationError("--dfs-ids", "cannot be combined with --streaming-ids or --compact (they renumber again)");
     if (args->error_mantissa_bits < 4 || args->error_mantissa_bits > 23)
       throw CLI::ValidationError("--error-mantissa-bits", "must be in [4, 23]");
     action = [&g, args] {
@@ -61,7 +66,9 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
         bo.progress = bar.fn();
         input.hierarchy = build_hierarchy(input.mesh, bo);
       }
-      const Hierarchy& h = hierarchy_of(g, input);
+      (void)hierarchy_of(g, input);  // sets input.hierarchy
+      if (args->dfs) renumber_depth_first(input.mesh, *input.hierarchy);
+      const Hierarchy& h = *input.hierarchy;
       LodhWriteOptions options;
       options.flat = args->flat;
       options.exact = args->exact;
@@ -73,6 +80,7 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
       nlohmann::json build = {{"builder", "quadric edge collapse"}, {"defaults", args->partition.empty() && !endpoint}};
       if (!args->partition.empty()) build["partition"] = args->partition;
       if (endpoint) build["placement"] = "endpoint";
+      if (args->dfs) build["ids"] = "depth-first";
       options.build_options_json = build.dump();
       write_lodh(args->out, input.mesh, h, options);
       size_t bytes = read_file(args->out).size();

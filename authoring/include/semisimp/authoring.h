@@ -579,6 +579,35 @@ Mesh extract_cut(const Hierarchy& h, const Mesh& source, const AppliedSet& appli
 Mesh extract_cut_at_position(const Hierarchy& h, const Mesh& source, uint32_t k,
                              CutMapping* mapping = nullptr);
 
+/// Options of renumber_depth_first.
+struct DepthFirstOptions {
+  /// Interior nodes numbered in the depth-first walk's post-order, so every subtree's
+  /// interior nodes are one id range ending at its root (what the runtime's fly-through
+  /// measured fastest; bench/RESULTS.md). false keeps their relative build order, so
+  /// automatic_order(h) is still h.order (tools that replay journals from it need that).
+  bool interior_post_order = true;
+};
+
+/// Old id → new id of each node, wedge and face (renumber_depth_first).
+struct IdRenumbering {
+  std::vector<uint32_t> node, wedge, face;
+};
+
+/// Renumbers a mesh and its hierarchy in depth-first memory order (hierarchy_renumber.cpp):
+/// leaves (= mesh vertices) in the order a depth-first walk from the roots (child 0 first;
+/// trees by their smallest old leaf) meets them, interior nodes in the walk's post-order
+/// (see DepthFirstOptions), wedges by their new node, faces by their new death node (ties
+/// by old id). Every subtree's leaves, wedges and faces are then contiguous, which is what
+/// a view-dependent runtime touches together. The result is the same mesh and hierarchy up
+/// to the permutation: the same cuts, order list (remapped), positions and bounds; parents
+/// stay above children; check_hierarchy passes. Renumbering twice is the identity the
+/// second time. `map` (when not null) receives the permutation, e.g. to remap per-vertex
+/// partition labels or ids kept elsewhere (an edit journal names node ids: renumber before
+/// editing, not after). Throws Error{kInvalidData} when the hierarchy fails check_hierarchy
+/// or `mesh` is not its source. O(nodes + wedges + faces).
+void renumber_depth_first(Mesh& mesh, Hierarchy& h, const DepthFirstOptions& options = {},
+                          IdRenumbering* map = nullptr);
+
 
 // ---------------------------------------------------------------------------------------
 // Hierarchy manipulation (hierarchy_graft.cpp), Li & Watson §5.4 — in progress

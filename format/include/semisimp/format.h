@@ -31,16 +31,18 @@ namespace semisimp::format {
 
 /// Newest version of the .lodh layout this build reads and writes. Readers accept every
 /// file of a major version from kOldestReadableMajor to kVersionMajor, whatever its minor
-/// version (newer minor versions only add section types, which older readers skip), and
-/// refuse any other major version with kUnsupportedVersion.
+/// version (newer minor versions add section types, which older readers skip), and refuse
+/// any other major version with kUnsupportedVersion. The one exception: a minor version may
+/// change the compact coding (3.1 did), so a compact file (EncodeOptions::compact) of a
+/// newer minor version than this reader's is refused with kUnsupportedVersion too.
 ///
 /// The writer stamps each file with the oldest version whose layout holds it: 1.0 unless
 /// EncodeOptions::renumber made a packed file use the 2.0 "streaming ids" coding (ids
-/// implied by the streaming order), or 3.0 when EncodeOptions::compact asked for the
-/// "compact" coding (range-coded core values), so files a 1.0 reader can read stay
-/// readable by it.
+/// implied by the streaming order), or 3.1 when EncodeOptions::compact asked for the
+/// "compact" coding (range-coded core values; 3.0 files, its first coding, are still read),
+/// so files a 1.0 reader can read stay readable by it.
 inline constexpr uint16_t kVersionMajor = 3;
-inline constexpr uint16_t kVersionMinor = 0;
+inline constexpr uint16_t kVersionMinor = 1;
 inline constexpr uint16_t kOldestReadableMajor = 1;
 
 /// "MAJOR.MINOR" of the newest layout, for tools and diagnostics. Never null.
@@ -300,16 +302,16 @@ struct EncodeOptions {
   /// face is written sequentially. Refused (kInvalidArgument) for an asset with an edit
   /// journal, whose entries name node ids. Off by default: ids are kept as they are.
   bool renumber = false;
-  /// The 3.0 "compact" coding (docs/format.md, "Compact"): a packed, quantized file with
+  /// The "compact" coding, version 3.1 (docs/format.md, "Compact"): a packed, quantized file with
   /// streaming ids (implies `renumber`, with its conditions) whose positions, error
   /// bounds, tree shape, split order and face corners are range-coded with adaptive
   /// contexts and predicted from the cut's neighbourhood instead of zstd-compressed: the
-  /// core content (positions, connectivity, hierarchy, error bounds) 20-25 % smaller than
-  /// 2.0, about 40 % smaller when the hierarchy was built with the builder's
+  /// core content (positions, connectivity, hierarchy, error bounds) 25-30 % smaller than
+  /// 2.0, about 45 % smaller when the hierarchy was built with the builder's
   /// Placement::kEndpoint (a position equal to the parent's costs one flag); 3-5x slower
   /// to decode. Decodes to exactly what the 2.0 file of the same asset and options decodes
-  /// to. Requires kPacked and `quantize` (kInvalidArgument otherwise). Read by 3.0 readers
-  /// only.
+  /// to. Requires kPacked and `quantize` (kInvalidArgument otherwise). Read by 3.1 readers
+  /// (a 3.0 reader refuses it or fails on its streams; this reader still reads 3.0's).
   bool compact = false;
 };
 

@@ -200,6 +200,18 @@ struct SelectOptions {
   /// Used only while the view is a similarity (rotation, translation, uniform scale) and
   /// projection, viewport, transform and the other options stay the same between calls.
   bool skip_settled = true;
+  /// The full pass (skip_settled off or unusable) screens four front nodes at a time with
+  /// SIMD tests that err toward "might act" and runs the exact tests only where one might:
+  /// the same cut, operations and counters as without; false runs the exact tests on every
+  /// node (for comparisons). No effect without SSE2.
+  bool screen_full_pass = true;
+  /// Amortized selection (Hoppe 1997 §5), select() only: in (0, 1), each call visits about
+  /// this fraction of the front, going on from where the previous call stopped, so a full
+  /// round takes about 1 / visit_fraction calls. The pass costs that fraction; the price is
+  /// that a needed split or collapse may wait up to a round (bench_runtime --visit-fraction
+  /// measures the operations a full pass would still make). Settled-node skipping is off
+  /// while amortized. 1 (or any value outside (0, 1)): every call visits the whole front.
+  float visit_fraction = 1.0f;
 };
 
 /// What one selection call did.
@@ -209,6 +221,7 @@ struct SelectStats {
   uint32_t front_nodes = 0;        ///< nodes in the cut afterwards
   uint32_t faces = 0;              ///< faces in the cut afterwards
   uint32_t skipped = 0;            ///< front visits skipped as settled (SelectOptions::skip_settled)
+  uint32_t screened = 0;           ///< front visits passed over by the full pass's screen (screen_full_pass)
 };
 
 /// The projected error of a node in pixels and its visibility, as selection sees it
@@ -268,10 +281,12 @@ struct InstanceData;  // internal
 class Instance {
  public:
   /// Creates an instance; allocates every buffer it will ever need (about 53 bytes per
-  /// node, 57 per face, 20 per wedge, 37 + 4 × stride per leaf wedge and 108 per leaf for
+  /// node, 69 per face, 20 per wedge, 41 + 4 × stride per leaf wedge and 108 per leaf for
   /// the front, its selection cache and its settled-node margins). Only position overrides
   /// allocate later (set_position_overrides: 8 bytes per node at the first call, 16 per
-  /// overridden node).
+  /// overridden node), and apply() its scratch. On Linux, arrays of 4 MB or more are asked
+  /// for transparent huge pages (madvise): they are read at random, and with 4 KB pages
+  /// most such reads on a 1M-face model also miss the TLB.
   static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<Instance>* out);
   ~Instance();
   Instance(const Instance&) = delete;
@@ -320,6 +335,24 @@ class Instance {
   /// nothing) when the operation is not legal or, with `check_foldover`, would fold a face.
   bool split(NodeId n, bool check_foldover = false) noexcept;
   bool collapse(NodeId n, bool check_foldover = false) noexcept;
+
+  /// Many single operations as one change, for editors (an edit of the order list becomes
+  /// a few thousand splits and collapses): the splits in the order given, then the
+  /// collapses in the order given, each made or skipped as split() / collapse() without the
+  /// fold-over check would decide at its turn (node ids; illegal entries are skipped).
+  /// Returns the number made. Afterwards the cut, the front (as a set), counters(),
+  /// lod_position() and the buffers' contents (each face's wedges and vertices) are those
+  /// of the same calls made one by one; only slot orders may differ, and refresh()
+  /// reports what changed as usual. Cost: O(entries) for the legality, plus
+  /// O(corners whose cut node differs between the cut before and the cut after): a corner
+  /// under a chain of d collapses moves once instead of d times, and an operation undone
+  /// later in the same batch costs nothing, and the vertex slots a split frees are reused
+  /// by its children's vertices instead of being refilled from the end. The first call
+  /// allocates 1 byte per node; scratch lists grow with the batch and
+  /// the cut (24 bytes per face of the cut; if memory runs out, the operations are made one
+  /// by one). 1.6–1.9× faster than the single calls on the editor's 6,033-split elimination
+  /// on 1.11M faces (bench/RESULTS.md, "Editor").
+  uint32_t apply(std::span<const uint32_t> splits, std::span<const uint32_t> collapses) noexcept;
 
   /// How selection sees node n under `camera` with the current transform.
   NodeView view_of(const Camera& camera, NodeId n, const SelectOptions& options = {}) const noexcept;

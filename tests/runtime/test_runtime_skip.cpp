@@ -98,6 +98,7 @@ TEST(RuntimeSkip, StandingCameraSkipsSettledNodes) {
   auto inst = make(b);
   rt::SelectOptions o;
   o.prevent_foldovers = false;
+  o.skip_settled = true;  // off by default since the full pass is screened
   const rt::Camera c = camera_at(b, 2.0f);
   for (int k = 0; k < 3; ++k) inst->select(c, o);
   const rt::SelectStats st = inst->select(c, o);

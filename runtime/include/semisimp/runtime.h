@@ -199,7 +199,9 @@ struct SelectOptions {
   /// selected cut and every counter are those of a full pass; false forces the full pass.
   /// Used only while the view is a similarity (rotation, translation, uniform scale) and
   /// projection, viewport, transform and the other options stay the same between calls.
-  bool skip_settled = true;
+  /// Off by default since the full pass is screened (screen_full_pass): on the 1.11M mesh's
+  /// fly-through the screened full pass costs 11.4 ms per frame against 14.3 with skipping.
+  bool skip_settled = false;
   /// The full pass (skip_settled off or unusable) screens four front nodes at a time with
   /// SIMD tests that err toward "might act" and runs the exact tests only where one might:
   /// the same cut, operations and counters as without; false runs the exact tests on every

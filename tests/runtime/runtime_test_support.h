@@ -72,6 +72,13 @@ struct CutFace {
   bool operator==(const CutFace&) const = default;
 };
 
+// A new instance of b's runtime hierarchy, as Instance::create makes it (test failure if it cannot).
+inline std::unique_ptr<rt::Instance> make_instance(const Built& b) {
+  std::unique_ptr<rt::Instance> inst;
+  EXPECT_TRUE(rt::Instance::create(b.rh, &inst).ok());
+  return inst;
+}
+
 inline std::vector<CutFace> faces_of(const rt::Instance& inst) {
   const uint32_t stride = inst.hierarchy().vertex_stride();
   std::vector<CutFace> out(inst.hierarchy().face_count());

@@ -10,11 +10,7 @@
 namespace semisimp::test {
 namespace {
 
-std::unique_ptr<rt::Instance> make(const Built& b) {
-  std::unique_ptr<rt::Instance> inst;
-  EXPECT_TRUE(rt::Instance::create(b.rh, &inst).ok());
-  return inst;
-}
+std::unique_ptr<rt::Instance> make(const Built& b) { return make_instance(b); }
 
 TEST(RuntimeSelect, RefinesNearAndCoarsensFar) {
   const Built& b = built("spot.obj");

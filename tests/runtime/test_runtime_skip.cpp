@@ -12,11 +12,7 @@
 namespace semisimp::test {
 namespace {
 
-std::unique_ptr<rt::Instance> make(const Built& b) {
-  std::unique_ptr<rt::Instance> inst;
-  EXPECT_TRUE(rt::Instance::create(b.rh, &inst).ok());
-  return inst;
-}
+std::unique_ptr<rt::Instance> make(const Built& b) { return make_instance(b); }
 
 /// Frame i of n: an approach from 4 to 1.2 radii, then an orbit with bobbing elevation
 /// and distance (as the benchmark's fly-through, shorter).

@@ -76,6 +76,17 @@ inline uint32_t spread_bucket(uint64_t spread, uint32_t count) { return bucket((
 /// Ring corners needed to predict a child from its ring's mean instead of its parent.
 inline constexpr uint32_t kMinRing = 2;
 
+/// A child's predicted position once its ring in the cut is known (count >= kMinRing): the
+/// ring's mean for the moved end of a half-edge collapse (`other_end`), else halfway between
+/// the parent-based prediction and the ring's mean (each alone is worse on the builder's
+/// hierarchies). Encoder and decoder both call this, so they cannot drift apart.
+inline void blend_ring_prediction(int64_t pred[3], const int64_t sum[3], uint32_t count, bool other_end) {
+  for (int k = 0; k < 3; ++k) {
+    const int64_t mean = (sum[k] + count / 2) / count;
+    pred[k] = other_end ? mean : (pred[k] + mean) >> 1;
+  }
+}
+
 /// Counts of a 0/1 array with prefix sums and k-th-one search, O(log n) each.
 class Fenwick {
  public:

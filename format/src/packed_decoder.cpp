@@ -699,13 +699,7 @@ class PackedDecoder {
     const uint32_t count = cut_.ring_sum(x, skip, [&](uint32_t n) { return n == sibling && !second ? qp : codes_[n].pos; }, sum,
                                          qp, v31_ ? spread : nullptr);
     const bool ring = count >= kMinRing;
-    // Not the moved end of a half-edge collapse: halfway between the parent-based
-    // prediction and the ring's mean (each alone is worse on the builder's hierarchies).
-    if (ring)
-      for (int k = 0; k < 3; ++k) {
-        const int64_t mean = (sum[k] + count / 2) / count;
-        pred[k] = other_end ? mean : (pred[k] + mean) >> 1;
-      }
+    if (ring) blend_ring_prediction(pred, sum, count, other_end);
     const uint32_t kind = position_kind(second, leaf, other_end, ring);
     if (v31_ && ring) {
       for (int k = 0; k < 3; ++k) q[k] = pred[k] + ac_.sint(m.position_ring[kind - 6][k][spread_bucket(spread[k], count)]);

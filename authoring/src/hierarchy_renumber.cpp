@@ -22,6 +22,7 @@
 #include <algorithm>
 
 #include "semisimp/authoring.h"
+#include "hierarchy_renumber.h"
 
 namespace semisimp {
 namespace {
@@ -51,6 +52,45 @@ void permute(std::vector<T>& a, size_t width, const std::vector<uint32_t>& to, s
 }
 
 }  // namespace
+
+namespace detail {
+
+// Moves every per-node, per-wedge and per-face array of h to the new ids (old → new maps;
+// an empty fid keeps the faces' ids) and maps the ids stored in them. One list of the
+// Hierarchy's arrays for every renumbering (depth-first here, children-first in lodh_io.cpp).
+// An id out of range is left as it is, for check_hierarchy to name.
+void permute_hierarchy(Hierarchy& h, const std::vector<uint32_t>& nid, const std::vector<uint32_t>& wid,
+                       const std::vector<uint32_t>& fid) {
+  const uint32_t N = h.node_count(), W = h.wedge_count(), F = h.face_count;
+  auto map_node = [&](NodeId x) { return x.valid() && x.value < N ? NodeId(nid[x.value]) : x; };
+  auto map_wedge = [&](WedgeId x) { return x.valid() && x.value < W ? WedgeId(wid[x.value]) : x; };
+  for (auto& c : h.children) c = map_node(c);
+  for (auto& p : h.parent) p = map_node(p);
+  permute(h.children, 2, nid, N);
+  permute(h.parent, 1, nid, N);
+  permute(h.position, 3, nid, N);
+  permute(h.quadric, 10, nid, N);
+  permute(h.qslim_error, 1, nid, N);
+  permute(h.error_bound, 1, nid, N);
+  permute(h.sphere, 4, nid, N);
+  permute(h.cone, 4, nid, N);
+  permute(h.faces_removed, 1, nid, N);
+  for (auto& d : h.face_death) d = map_node(d);
+  if (!fid.empty()) permute(h.face_death, 1, fid, F);
+  for (auto& n : h.wedge_node) n = map_node(n);
+  permute(h.wedge_node, 1, wid, W);
+  for (auto& w : h.wedge_parent) w = map_wedge(w);
+  permute(h.wedge_parent, 1, wid, W);
+  permute(h.normals, 3, wid, W);
+  permute(h.uv0, 2, wid, W);
+  permute(h.uv1, 2, wid, W);
+  permute(h.colors, 4, wid, W);
+  permute(h.joints, 4, wid, W);
+  permute(h.weights, 4, wid, W);
+  for (auto& n : h.order) n = map_node(n);
+}
+
+}  // namespace detail
 
 void renumber_depth_first(Mesh& mesh, Hierarchy& h, const DepthFirstOptions& options, IdRenumbering* map) {
   if (const std::string e = check_hierarchy(h); !e.empty())
@@ -115,7 +155,6 @@ void renumber_depth_first(Mesh& mesh, Hierarchy& h, const DepthFirstOptions& opt
               }),
               0, fid);
 
-  auto map_node = [&](NodeId x) { return x.valid() ? NodeId(nid[x.value]) : x; };
   auto map_wedge = [&](WedgeId x) { return x.valid() ? WedgeId(wid[x.value]) : x; };
   // Mesh: vertices are the leaves, wedges the leaf wedges.
   permute(mesh.positions, 3, nid, L);
@@ -130,31 +169,7 @@ void renumber_depth_first(Mesh& mesh, Hierarchy& h, const DepthFirstOptions& opt
   for (auto& c : mesh.corners) c = map_wedge(c);
   permute(mesh.corners, 3, fid, F);
   permute(mesh.face_material, 1, fid, F);
-  // Hierarchy.
-  for (auto& c : h.children) c = map_node(c);
-  for (auto& p : h.parent) p = map_node(p);
-  permute(h.children, 2, nid, N);
-  permute(h.parent, 1, nid, N);
-  permute(h.position, 3, nid, N);
-  permute(h.quadric, 10, nid, N);
-  permute(h.qslim_error, 1, nid, N);
-  permute(h.error_bound, 1, nid, N);
-  permute(h.sphere, 4, nid, N);
-  permute(h.cone, 4, nid, N);
-  permute(h.faces_removed, 1, nid, N);
-  for (auto& d : h.face_death) d = map_node(d);
-  permute(h.face_death, 1, fid, F);
-  for (auto& n : h.wedge_node) n = map_node(n);
-  permute(h.wedge_node, 1, wid, W);
-  for (auto& w : h.wedge_parent) w = map_wedge(w);
-  permute(h.wedge_parent, 1, wid, W);
-  permute(h.normals, 3, wid, W);
-  permute(h.uv0, 2, wid, W);
-  permute(h.uv1, 2, wid, W);
-  permute(h.colors, 4, wid, W);
-  permute(h.joints, 4, wid, W);
-  permute(h.weights, 4, wid, W);
-  for (auto& n : h.order) n = map_node(n);
+  detail::permute_hierarchy(h, nid, wid, fid);
   if (map) {
     map->node = std::move(nid);
     map->wedge = std::move(wid);

@@ -10,6 +10,8 @@
 #include "semisimp/authoring.h"
 #include "semisimp/format.h"
 
+#include "hierarchy_renumber.h"
+
 namespace semisimp {
 
 namespace {
@@ -132,32 +134,6 @@ void renumber_children_first(Hierarchy& h) {
     seen[n] = 1;
     nid[n] = L + i;
   }
-  auto map_node = [&](NodeId x) { return x.valid() && x.value < N ? NodeId(nid[x.value]) : x; };
-  // Moves the elements [first, count) of an array of `width`-wide records to map[i].
-  auto permute_from = [](auto& a, size_t width, uint32_t first, uint32_t count, const std::vector<uint32_t>& map) {
-    if (a.empty()) return;
-    auto b = a;
-    for (uint32_t i = first; i < count; ++i) std::copy_n(&a[width * i], width, &b[width * map[i]]);
-    a.swap(b);
-  };
-  auto permute = [&](auto& a, size_t width) { permute_from(a, width, L, N, nid); };
-  {
-    std::vector<NodeId> children(h.children.size()), parent(N);
-    for (uint32_t n = 0; n < N; ++n) {
-      for (int k = 0; k < 2; ++k) children[2 * size_t(nid[n]) + k] = map_node(h.children[2 * size_t(n) + k]);
-      parent[nid[n]] = map_node(h.parent[n]);
-    }
-    h.children.swap(children);
-    h.parent.swap(parent);
-  }
-  permute(h.position, 3);
-  permute(h.quadric, 10);
-  permute(h.qslim_error, 1);
-  permute(h.error_bound, 1);
-  permute(h.sphere, 4);
-  permute(h.cone, 4);
-  for (NodeId& d : h.face_death) d = map_node(d);
-  for (NodeId& n : h.order) n = map_node(n);
   // Interior wedges by (new node, old id).
   std::vector<uint32_t> ws(W - LW);
   for (uint32_t i = 0; i < ws.size(); ++i) ws[i] = LW + i;
@@ -167,22 +143,7 @@ void renumber_children_first(Hierarchy& h) {
   std::vector<uint32_t> wid(W);
   for (uint32_t w = 0; w < LW; ++w) wid[w] = w;
   for (uint32_t i = 0; i < ws.size(); ++i) wid[ws[i]] = LW + i;
-  auto wpermute = [&](auto& a, size_t width) { permute_from(a, width, LW, W, wid); };
-  std::vector<NodeId> wnode(W);
-  std::vector<WedgeId> wparent(W);
-  for (uint32_t w = 0; w < W; ++w) {
-    wnode[wid[w]] = map_node(h.wedge_node[w]);
-    WedgeId p = h.wedge_parent[w];
-    wparent[wid[w]] = p.valid() && p.value < W ? WedgeId(wid[p.value]) : p;
-  }
-  h.wedge_node.swap(wnode);
-  h.wedge_parent.swap(wparent);
-  wpermute(h.normals, 3);
-  wpermute(h.uv0, 2);
-  wpermute(h.uv1, 2);
-  wpermute(h.colors, 4);
-  wpermute(h.joints, 4);
-  wpermute(h.weights, 4);
+  detail::permute_hierarchy(h, nid, wid, {});
 }
 
 }  // namespace

@@ -38,5 +38,21 @@ foreach(suite format runtime authoring cli)
   gtest_discover_tests(semisimp_${suite}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# The C API compiled as C99 (tests/c/c_api_smoke.c): the header must be valid C and the
+# runtime must link into a C program. Its input is built by the CLI (a test fixture).
+if(TARGET semisimp)
+  add_executable(semisimp_c_api_smoke ${CMAKE_CURRENT_SOURCE_DIR}/c/c_api_smoke.c)
+  set_target_properties(semisimp_c_api_smoke PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+  target_link_libraries(semisimp_c_api_smoke PRIVATE semisimp_runtime)
+  if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
+    target_compile_options(semisimp_c_api_smoke PRIVATE -Wall -Wextra -pedantic $<$<BOOL:${SEMISIMP_WERROR}>:-Werror>)
+  endif()
+  set(c_api_model ${CMAKE_CURRENT_BINARY_DIR}/c_api_cow.lodh)
+  add_test(NAME c_api_build_model COMMAND semisimp build ${SEMISIMP_TEST_DATA_DIR}/cow.obj -o ${c_api_model})
+  set_tests_properties(c_api_build_model PROPERTIES FIXTURES_SETUP c_api_model)
+  add_test(NAME c_api_smoke COMMAND semisimp_c_api_smoke ${c_api_model})
+  set_tests_properties(c_api_smoke PROPERTIES FIXTURES_REQUIRED c_api_model)
+endif()
+
 # The editor's headless test (tests/editor/CMakeLists.txt: only when the editor is built and xvfb-run exists).
 add_subdirectory(editor)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "semisimp/runtime.h"
 
@@ -71,6 +72,8 @@ SelectOptions to_options(const ssr_select_options* o) {
   s.backface_cull = o->backface_cull != 0;
   s.prevent_foldovers = o->prevent_foldovers != 0;
   s.skip_settled = o->skip_settled != 0;
+  s.screen_full_pass = o->screen_full_pass != 0;
+  s.visit_fraction = o->visit_fraction;
   return s;
 }
 
@@ -91,7 +94,15 @@ Status check_options(const SelectOptions& o) {
 }
 
 void to_stats(const SelectStats& s, ssr_select_stats* out) {
-  if (out) *out = ssr_select_stats{s.splits, s.collapses, s.refused_foldovers, s.front_nodes, s.faces, s.skipped};
+  if (out)
+    *out = ssr_select_stats{s.splits, s.collapses, s.refused_foldovers, s.front_nodes, s.faces, s.skipped, s.screened};
+}
+
+ssr_pick_hit to_hit(const PickHit& h) { return ssr_pick_hit{h.hit ? 1 : 0, h.face, h.face_slot, h.t, h.u, h.v}; }
+
+Status node_out_of_range(const char* what, uint32_t node, uint32_t count) {
+  return Status(ErrorCode::kInvalidArgument, std::string(what) + ": node " + std::to_string(node) +
+                                                 " is out of range (node count " + std::to_string(count) + ")");
 }
 
 }  // namespace
@@ -101,8 +112,8 @@ extern "C" {
 void ssr_select_options_default(ssr_select_options* o) {
   if (!o) return;
   SelectOptions d;
-  *o = ssr_select_options{d.tau_pixels, d.hysteresis, d.frustum_cull, d.backface_cull, d.prevent_foldovers,
-                          d.skip_settled};
+  *o = ssr_select_options{d.tau_pixels,       d.hysteresis,   d.frustum_cull,     d.backface_cull,
+                          d.prevent_foldovers, d.skip_settled, d.screen_full_pass, d.visit_fraction};
 }
 
 const char* ssr_version(void) { return version(); }
@@ -159,6 +170,14 @@ uint32_t ssr_hierarchy_interior_count(const ssr_hierarchy* h) { return h ? h->h-
 uint32_t ssr_hierarchy_face_count(const ssr_hierarchy* h) { return h ? h->h->face_count() : 0; }
 uint32_t ssr_hierarchy_vertex_stride(const ssr_hierarchy* h) { return h ? h->h->vertex_stride() : 0; }
 size_t ssr_hierarchy_memory_bytes(const ssr_hierarchy* h) { return h ? h->h->memory_bytes() : 0; }
+uint32_t ssr_hierarchy_leaf_count(const ssr_hierarchy* h) { return h ? h->h->leaf_count() : 0; }
+const uint32_t* ssr_hierarchy_order(const ssr_hierarchy* h, uint32_t* count) {
+  if (count) *count = h ? uint32_t(h->h->order().size()) : 0;
+  return h ? h->h->order().data() : nullptr;
+}
+uint32_t ssr_hierarchy_faces_at_position(const ssr_hierarchy* h, uint32_t k) {
+  return h ? h->h->faces_at_position(k) : 0;
+}
 
 ssr_result ssr_instance_create(ssr_hierarchy* h, ssr_instance** out) {
   return guard("ssr_instance_create", [&] {
@@ -196,6 +215,76 @@ ssr_result ssr_instance_select_budget(ssr_instance* i, const ssr_camera* c, uint
 ssr_result ssr_instance_set_lod_position(ssr_instance* i, uint32_t k, ssr_select_stats* stats) {
   if (!i) return bad("ssr_instance_set_lod_position");
   to_stats(i->instance->set_lod_position(k), stats);
+  return report(Status());
+}
+
+uint32_t ssr_instance_lod_position(const ssr_instance* i) { return i ? i->instance->lod_position() : kNone; }
+
+ssr_result ssr_instance_split(ssr_instance* i, uint32_t node, int check_foldover, int* made) {
+  if (!i) return bad("ssr_instance_split");
+  const uint32_t N = i->instance->hierarchy().node_count();
+  if (node >= N) return report(node_out_of_range("ssr_instance_split", node, N));
+  const bool ok = i->instance->split(NodeId(node), check_foldover != 0);
+  if (made) *made = ok ? 1 : 0;
+  return report(Status());
+}
+ssr_result ssr_instance_collapse(ssr_instance* i, uint32_t node, int check_foldover, int* made) {
+  if (!i) return bad("ssr_instance_collapse");
+  const uint32_t N = i->instance->hierarchy().node_count();
+  if (node >= N) return report(node_out_of_range("ssr_instance_collapse", node, N));
+  const bool ok = i->instance->collapse(NodeId(node), check_foldover != 0);
+  if (made) *made = ok ? 1 : 0;
+  return report(Status());
+}
+ssr_result ssr_instance_apply(ssr_instance* i, const uint32_t* splits, size_t split_count, const uint32_t* collapses,
+                              size_t collapse_count, uint32_t* made) {
+  if (!i || (split_count > 0 && !splits) || (collapse_count > 0 && !collapses)) return bad("ssr_instance_apply");
+  const uint32_t n = i->instance->apply(std::span<const uint32_t>(splits, split_count),
+                                        std::span<const uint32_t>(collapses, collapse_count));
+  if (made) *made = n;
+  return report(Status());
+}
+ssr_result ssr_instance_view_of(const ssr_instance* i, const ssr_camera* c, uint32_t node, const ssr_select_options* o,
+                                ssr_node_view* view) {
+  if (!i || !c || !view) return bad("ssr_instance_view_of");
+  const uint32_t N = i->instance->hierarchy().node_count();
+  if (node >= N) return report(node_out_of_range("ssr_instance_view_of", node, N));
+  SelectOptions opt = to_options(o);
+  if (Status s = check_options(opt); !s.ok()) return report(s);
+  const NodeView v = i->instance->view_of(to_camera(*c), NodeId(node), opt);
+  *view = ssr_node_view{v.error_pixels, v.outside_frustum ? 1 : 0, v.back_facing ? 1 : 0};
+  return report(Status());
+}
+ssr_result ssr_instance_counters(const ssr_instance* i, ssr_counters* out) {
+  if (!i || !out) return bad("ssr_instance_counters");
+  const Counters c = i->instance->counters();
+  *out = ssr_counters{c.splits, c.collapses, c.refused_foldovers, c.foldover_checks, c.remembered_refusals};
+  return report(Status());
+}
+const uint32_t* ssr_instance_front(const ssr_instance* i, uint32_t* count) {
+  if (count) *count = i ? uint32_t(i->instance->front().size()) : 0;
+  return i ? i->instance->front().data() : nullptr;
+}
+const uint8_t* ssr_instance_applied(const ssr_instance* i, uint32_t* count) {
+  if (count) *count = i ? uint32_t(i->instance->applied().size()) : 0;
+  return i ? i->instance->applied().data() : nullptr;
+}
+const uint32_t* ssr_instance_vertex_wedges(const ssr_instance* i, uint32_t* count) {
+  if (count) *count = i ? i->instance->vertex_count() : 0;
+  return i ? i->instance->vertex_wedges().data() : nullptr;
+}
+const uint32_t* ssr_instance_vertex_nodes(const ssr_instance* i, uint32_t* count) {
+  if (count) *count = i ? i->instance->vertex_count() : 0;
+  return i ? i->instance->vertex_nodes().data() : nullptr;
+}
+ssr_result ssr_instance_geomorph(ssr_instance* i, const ssr_camera* c, const ssr_select_options* o, const float** data,
+                                 uint32_t* count) {
+  if (!i || !c || !data) return bad("ssr_instance_geomorph");
+  SelectOptions opt = to_options(o);
+  if (Status s = check_options(opt); !s.ok()) return report(s);
+  const std::span<const float> g = i->instance->geomorph(to_camera(*c), opt);
+  *data = g.data();
+  if (count) *count = uint32_t(g.size() / 4);
   return report(Status());
 }
 
@@ -252,13 +341,38 @@ ssr_result ssr_instance_clear_position_overrides(ssr_instance* i) {
   return report(Status());
 }
 
+uint32_t ssr_instance_position_override_count(const ssr_instance* i) {
+  return i ? i->instance->position_override_count() : 0;
+}
+
 ssr_result ssr_instance_pick(ssr_instance* i, const float origin[3], const float direction[3], float t_max,
                              ssr_pick_hit* hit) {
   if (!i || !origin || !direction || !hit) return bad("ssr_instance_pick");
   PickHit h;
   Status s = i->instance->pick(origin, direction, t_max, &h);
-  *hit = ssr_pick_hit{h.hit ? 1 : 0, h.face, h.face_slot, h.t, h.u, h.v};
+  *hit = to_hit(h);
   return report(s);
+}
+ssr_result ssr_instance_pick_many(ssr_instance* i, const float* origins, size_t origin_stride, const float* directions,
+                                  size_t count, float t_max, ssr_pick_hit* hits) {
+  return guard("ssr_instance_pick_many", [&] {
+    if (!i || (count > 0 && (!origins || !directions || !hits))) return bad("ssr_instance_pick_many");
+    std::vector<PickHit> h(count);
+    Status s = i->instance->pick_many(origins, origin_stride, directions, count, t_max, h.data());
+    for (size_t k = 0; k < count; ++k) hits[k] = to_hit(h[k]);
+    return report(s);
+  });
+}
+ssr_result ssr_instance_pick_pixels(ssr_instance* i, const ssr_camera* c, uint32_t x0, uint32_t y0, uint32_t width,
+                                    uint32_t height, ssr_pick_hit* hits) {
+  return guard("ssr_instance_pick_pixels", [&] {
+    if (!i || !c || !hits) return bad("ssr_instance_pick_pixels");
+    const size_t n = size_t(width) * height;
+    std::vector<PickHit> h(n);
+    Status s = i->instance->pick_pixels(to_camera(*c), x0, y0, width, height, h.data());
+    for (size_t k = 0; k < n; ++k) hits[k] = to_hit(h[k]);
+    return report(s);
+  });
 }
 
 }  // extern "C"

@@ -46,12 +46,27 @@ typedef struct ssr_select_options {
   int backface_cull;      /* bool */
   int prevent_foldovers;  /* bool */
   int skip_settled;       /* bool: skip settled front nodes (same cut; see SelectOptions::skip_settled) */
+  int screen_full_pass;   /* bool: SIMD screen of the full pass (same cut; SelectOptions::screen_full_pass) */
+  float visit_fraction;   /* amortized selection: fraction of the front per call, (0, 1]; 1 = whole front */
 } ssr_select_options;
 
 typedef struct ssr_select_stats {
   uint32_t splits, collapses, refused_foldovers, front_nodes, faces;
-  uint32_t skipped; /* front visits skipped as settled */
+  uint32_t skipped;  /* front visits skipped as settled */
+  uint32_t screened; /* front visits passed over by the full pass's screen */
 } ssr_select_stats;
+
+/* Lifetime counters of an instance (Counters in runtime.h). */
+typedef struct ssr_counters {
+  uint64_t splits, collapses, refused_foldovers, foldover_checks, remembered_refusals;
+} ssr_counters;
+
+/* How selection sees one node (NodeView in runtime.h). */
+typedef struct ssr_node_view {
+  float error_pixels;   /* conservative screen-space size of the node's error bound */
+  int outside_frustum;  /* bool */
+  int back_facing;      /* bool */
+} ssr_node_view;
 
 /* LoadOptions: see runtime.h. */
 typedef struct ssr_load_options {
@@ -64,7 +79,8 @@ typedef struct ssr_range {
   uint32_t first, count;
 } ssr_range;
 
-/* The defaults of SelectOptions (tau 1 px, hysteresis 0.25, all culling, checks and skipping on). */
+/* The defaults of SelectOptions (see runtime.h). Always start from these: fields may be
+ * appended to the options structs in later versions. */
 void ssr_select_options_default(ssr_select_options* options);
 /* The defaults of LoadOptions. */
 void ssr_load_options_default(ssr_load_options* options);
@@ -88,6 +104,11 @@ uint32_t ssr_hierarchy_interior_count(const ssr_hierarchy* h);
 uint32_t ssr_hierarchy_face_count(const ssr_hierarchy* h);
 uint32_t ssr_hierarchy_vertex_stride(const ssr_hierarchy* h); /* floats per vertex */
 size_t ssr_hierarchy_memory_bytes(const ssr_hierarchy* h);   /* Hierarchy::memory_bytes */
+uint32_t ssr_hierarchy_leaf_count(const ssr_hierarchy* h);
+/* The order list (interior node ids, interior_count of them); null for a null handle. */
+const uint32_t* ssr_hierarchy_order(const ssr_hierarchy* h, uint32_t* count);
+/* Faces alive at LOD position k (Hierarchy::faces_at_position; O(k), for tools). */
+uint32_t ssr_hierarchy_faces_at_position(const ssr_hierarchy* h, uint32_t k);
 
 ssr_result ssr_instance_create(ssr_hierarchy* h, ssr_instance** out);
 void ssr_instance_release(ssr_instance* instance); /* null is ignored */
@@ -98,11 +119,39 @@ ssr_result ssr_instance_select(ssr_instance* instance, const ssr_camera* camera,
 ssr_result ssr_instance_select_budget(ssr_instance* instance, const ssr_camera* camera, uint32_t max_faces,
                                       const ssr_select_options* options, ssr_select_stats* stats);
 ssr_result ssr_instance_set_lod_position(ssr_instance* instance, uint32_t k, ssr_select_stats* stats);
+/* The LOD position of the cut, or 0xFFFFFFFF when the cut is not a position cut. */
+uint32_t ssr_instance_lod_position(const ssr_instance* instance);
+
+/* Single operations (Instance::split / collapse): *made (may be null) is 1 when the
+ * operation was made, 0 when it was not legal or (check_foldover) would fold a face.
+ * SSR_ERROR_INVALID_ARGUMENT for a null instance or a node id out of range. */
+ssr_result ssr_instance_split(ssr_instance* instance, uint32_t node, int check_foldover, int* made);
+ssr_result ssr_instance_collapse(ssr_instance* instance, uint32_t node, int check_foldover, int* made);
+/* Many operations as one change (Instance::apply): the splits in order, then the collapses;
+ * illegal entries are skipped; *made (may be null) receives the number made. A null array
+ * is allowed with a zero count. */
+ssr_result ssr_instance_apply(ssr_instance* instance, const uint32_t* splits, size_t split_count,
+                              const uint32_t* collapses, size_t collapse_count, uint32_t* made);
+/* How selection sees node n (Instance::view_of); options may be null. */
+ssr_result ssr_instance_view_of(const ssr_instance* instance, const ssr_camera* camera, uint32_t node,
+                                const ssr_select_options* options, ssr_node_view* view);
+ssr_result ssr_instance_counters(const ssr_instance* instance, ssr_counters* counters);
+
+/* The cut: front node ids (no order) and per node 1 if applied (node_count bytes). */
+const uint32_t* ssr_instance_front(const ssr_instance* instance, uint32_t* count);
+const uint8_t* ssr_instance_applied(const ssr_instance* instance, uint32_t* count);
 
 /* Current buffers: vertex_count vertices of stride floats, index_count indices. */
 const float* ssr_instance_vertices(const ssr_instance* instance, uint32_t* vertex_count);
 const uint32_t* ssr_instance_indices(const ssr_instance* instance, uint32_t* index_count);
 const uint32_t* ssr_instance_face_ids(const ssr_instance* instance, uint32_t* face_count);
+/* Per vertex slot: its hierarchy wedge and its cut node. */
+const uint32_t* ssr_instance_vertex_wedges(const ssr_instance* instance, uint32_t* vertex_count);
+const uint32_t* ssr_instance_vertex_nodes(const ssr_instance* instance, uint32_t* vertex_count);
+/* Geomorph data (Instance::geomorph): 4 floats per vertex slot (coarse xyz, weight t);
+ * *data stays valid until the next change of the instance. options may be null. */
+ssr_result ssr_instance_geomorph(ssr_instance* instance, const ssr_camera* camera, const ssr_select_options* options,
+                                 const float** data, uint32_t* vertex_count);
 /* Changed ranges since the previous refresh (see Instance::refresh). */
 ssr_result ssr_instance_refresh(ssr_instance* instance, const ssr_range** vertex_ranges, uint32_t* vertex_range_count,
                                 const ssr_range** index_ranges, uint32_t* index_range_count);
@@ -114,6 +163,7 @@ ssr_result ssr_instance_set_position_overrides(ssr_instance* instance, const uin
                                                size_t count);
 /* Removes every override (Instance::clear_position_overrides). */
 ssr_result ssr_instance_clear_position_overrides(ssr_instance* instance);
+uint32_t ssr_instance_position_override_count(const ssr_instance* instance);
 
 typedef struct ssr_pick_hit {
   int hit;             /* bool */
@@ -125,6 +175,14 @@ typedef struct ssr_pick_hit {
 /* World-space ray against the current cut (Embree; see Instance::pick). */
 ssr_result ssr_instance_pick(ssr_instance* instance, const float origin[3], const float direction[3], float t_max,
                              ssr_pick_hit* hit);
+/* count rays at once (Instance::pick_many): ray i from origins + 3*origin_stride*i (stride 1:
+ * one origin per ray, 0: one shared origin) along directions + 3i; hits[i] its result. */
+ssr_result ssr_instance_pick_many(ssr_instance* instance, const float* origins, size_t origin_stride,
+                                  const float* directions, size_t count, float t_max, ssr_pick_hit* hits);
+/* The pixels of a viewport rectangle (Instance::pick_pixels): hits[(y - y0) * width + (x - x0)]
+ * receives pixel (x, y), y down from the top row; width * height hits. */
+ssr_result ssr_instance_pick_pixels(ssr_instance* instance, const ssr_camera* camera, uint32_t x0, uint32_t y0,
+                                    uint32_t width, uint32_t height, ssr_pick_hit* hits);
 
 #ifdef __cplusplus
 }

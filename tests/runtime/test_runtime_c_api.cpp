@@ -1,0 +1,282 @@
+// The C API's entry points beyond load/select/buffers (those are in test_runtime_cut.cpp):
+// each C call must give what its C++ twin gives on a second instance driven the same way
+// (single and batch operations, view_of, counters, front, geomorph, the three picks, the
+// newer select options), and refuse bad arguments with a message instead of crashing.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "runtime_test_support.h"
+#include "semisimp/runtime_c.h"
+
+namespace semisimp::test {
+namespace {
+
+struct CHandles {
+  ssr_hierarchy* h = nullptr;
+  ssr_instance* inst = nullptr;
+  ~CHandles() {
+    ssr_instance_release(inst);
+    ssr_hierarchy_release(h);
+  }
+};
+
+void open(const Built& b, CHandles* c) {
+  ASSERT_EQ(ssr_hierarchy_load_file(b.path.c_str(), &c->h), SSR_OK) << ssr_last_error_message();
+  ASSERT_EQ(ssr_instance_create(c->h, &c->inst), SSR_OK) << ssr_last_error_message();
+}
+
+ssr_camera to_c(const rt::Camera& c) {
+  ssr_camera out{};
+  std::copy(c.view, c.view + 16, out.view);
+  std::copy(c.projection, c.projection + 16, out.projection);
+  out.viewport_width = c.viewport_width;
+  out.viewport_height = c.viewport_height;
+  return out;
+}
+
+/// The faces of index buffer `idx` as wedge triples, each rotated to start at its least
+/// wedge (orientation kept), sorted: equal for two instances showing the same cut.
+std::vector<std::array<uint32_t, 3>> face_wedges(const uint32_t* idx, const uint32_t* wedges, uint32_t index_count) {
+  std::vector<std::array<uint32_t, 3>> f;
+  for (uint32_t i = 0; i + 2 < index_count; i += 3) {
+    std::array<uint32_t, 3> w = {wedges[idx[i]], wedges[idx[i + 1]], wedges[idx[i + 2]]};
+    std::rotate(w.begin(), std::min_element(w.begin(), w.end()), w.end());
+    f.push_back(w);
+  }
+  std::sort(f.begin(), f.end());
+  return f;
+}
+
+/// The C instance's cut and buffers equal the C++ instance's.
+void expect_same(const ssr_instance* ci, const rt::Instance& ref, const char* where) {
+  uint32_t nf = 0, nv = 0, na = 0;
+  const uint32_t* front = ssr_instance_front(ci, &nf);
+  std::vector<uint32_t> a(front, front + nf), b(ref.front().begin(), ref.front().end());
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b) << where;
+  const uint8_t* applied = ssr_instance_applied(ci, &na);
+  ASSERT_EQ(na, ref.applied().size()) << where;
+  EXPECT_TRUE(std::equal(applied, applied + na, ref.applied().begin())) << where;
+  EXPECT_EQ(face_wedges(ssr_instance_indices(ci, nullptr), ssr_instance_vertex_wedges(ci, nullptr),
+                        3 * ref.face_count()),
+            face_wedges(ref.indices().data(), ref.vertex_wedges().data(), 3 * ref.face_count()))
+      << where;
+  const uint32_t* vn = ssr_instance_vertex_nodes(ci, &nv);
+  ASSERT_EQ(nv, ref.vertex_count()) << where;
+  const uint32_t* vw = ssr_instance_vertex_wedges(ci, &nv);
+  // Slot orders may differ between two instances only through apply(); compare as multisets.
+  std::vector<std::pair<uint32_t, uint32_t>> cs, rs;
+  for (uint32_t i = 0; i < nv; ++i) cs.emplace_back(vw[i], vn[i]);
+  for (uint32_t i = 0; i < nv; ++i) rs.emplace_back(ref.vertex_wedges()[i], ref.vertex_nodes()[i]);
+  std::sort(cs.begin(), cs.end());
+  std::sort(rs.begin(), rs.end());
+  EXPECT_EQ(cs, rs) << where;
+  EXPECT_EQ(ssr_instance_lod_position(ci), ref.lod_position()) << where;
+}
+
+TEST(RuntimeCApi, OperationsMatchCpp) {
+  const Built& b = built("cow.obj");
+  CHandles c;
+  open(b, &c);
+  auto ref = make_instance(b);
+  uint32_t order_count = 0;
+  const uint32_t* order = ssr_hierarchy_order(c.h, &order_count);
+  ASSERT_EQ(order_count, b.rh->interior_count());
+  ASSERT_TRUE(std::equal(order, order + order_count, b.rh->order().begin()));
+  EXPECT_EQ(ssr_hierarchy_leaf_count(c.h), b.rh->leaf_count());
+  EXPECT_EQ(ssr_hierarchy_faces_at_position(c.h, order_count / 2), b.rh->faces_at_position(order_count / 2));
+
+  // Single splits from the roots down, with and without the fold check, as in C++.
+  std::mt19937 rng(7);
+  for (int step = 0; step < 400; ++step) {
+    uint32_t nf = 0;
+    const uint32_t* front = ssr_instance_front(c.inst, &nf);
+    ASSERT_GT(nf, 0u);
+    const uint32_t n = front[rng() % nf];
+    const int check = int(rng() % 2);
+    int made = -1;
+    if (rng() % 4 == 0 && b.rh->parent()[n] != rt::kNone) {
+      const uint32_t p = b.rh->parent()[n];
+      ASSERT_EQ(ssr_instance_collapse(c.inst, p, check, &made), SSR_OK);
+      EXPECT_EQ(made != 0, ref->collapse(rt::NodeId(p), check != 0)) << step;
+    } else {
+      ASSERT_EQ(ssr_instance_split(c.inst, n, check, &made), SSR_OK);
+      EXPECT_EQ(made != 0, ref->split(rt::NodeId(n), check != 0)) << step;
+    }
+  }
+  expect_same(c.inst, *ref, "after single operations");
+  ssr_counters cc{};
+  ASSERT_EQ(ssr_instance_counters(c.inst, &cc), SSR_OK);
+  const rt::Counters rc = ref->counters();
+  EXPECT_EQ(cc.splits, rc.splits);
+  EXPECT_EQ(cc.collapses, rc.collapses);
+  EXPECT_EQ(cc.refused_foldovers, rc.refused_foldovers);
+  EXPECT_EQ(cc.foldover_checks, rc.foldover_checks);
+  EXPECT_GT(cc.splits, 100u);
+
+  // A batch: split every front node that can be, then collapse some parents back.
+  uint32_t nf = 0;
+  const uint32_t* front = ssr_instance_front(c.inst, &nf);
+  std::vector<uint32_t> splits(front, front + nf), collapses;
+  for (uint32_t k = 0; k < nf; k += 3)
+    if (b.rh->parent()[front[k]] != rt::kNone) collapses.push_back(b.rh->parent()[front[k]]);
+  uint32_t made = 0;
+  ASSERT_EQ(ssr_instance_apply(c.inst, splits.data(), splits.size(), collapses.data(), collapses.size(), &made),
+            SSR_OK);
+  EXPECT_EQ(made, ref->apply(splits, collapses));
+  EXPECT_GT(made, 0u);
+  expect_same(c.inst, *ref, "after apply");
+  ASSERT_EQ(ssr_instance_apply(c.inst, nullptr, 0, nullptr, 0, &made), SSR_OK);
+  EXPECT_EQ(made, 0u);
+
+  // Bad arguments: a message naming the call, nothing changed.
+  int m = 0;
+  EXPECT_EQ(ssr_instance_split(c.inst, b.rh->node_count(), 0, &m), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(ssr_last_error_message()).find("ssr_instance_split"), std::string::npos);
+  EXPECT_NE(std::string(ssr_last_error_message()).find("out of range"), std::string::npos);
+  EXPECT_EQ(ssr_instance_collapse(nullptr, 0, 0, &m), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(ssr_instance_apply(c.inst, nullptr, 3, nullptr, 0, &made), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(ssr_instance_counters(c.inst, nullptr), SSR_ERROR_INVALID_ARGUMENT);
+  expect_same(c.inst, *ref, "after refused calls");
+}
+
+TEST(RuntimeCApi, SelectOptionsViewAndGeomorphMatchCpp) {
+  const Built& b = built("spot.obj");
+  ssr_select_options o;
+  ssr_select_options_default(&o);
+  const rt::SelectOptions d;
+  EXPECT_EQ(o.screen_full_pass != 0, d.screen_full_pass);
+  EXPECT_EQ(o.visit_fraction, d.visit_fraction);
+  EXPECT_EQ(o.skip_settled != 0, d.skip_settled);
+  for (int variant = 0; variant < 3; ++variant) {
+    CHandles c;
+    open(b, &c);
+    auto ref = make_instance(b);
+    rt::SelectOptions ro;
+    ssr_select_options_default(&o);
+    if (variant == 1) o.screen_full_pass = 0, ro.screen_full_pass = false;
+    if (variant == 2) o.visit_fraction = 0.25f, ro.visit_fraction = 0.25f;
+    uint64_t screened = 0;
+    for (int frame = 0; frame < 12; ++frame) {
+      const float dir[3] = {std::sin(0.3f * frame), 0.2f, std::cos(0.3f * frame)};
+      const rt::Camera cam = camera_at(b, 2.0f + 0.1f * frame, dir);
+      const ssr_camera cc = to_c(cam);
+      ssr_select_stats st{};
+      ASSERT_EQ(ssr_instance_select(c.inst, &cc, &o, &st), SSR_OK) << ssr_last_error_message();
+      const rt::SelectStats rs = ref->select(cam, ro);
+      EXPECT_EQ(st.splits, rs.splits) << variant << "/" << frame;
+      EXPECT_EQ(st.collapses, rs.collapses) << variant << "/" << frame;
+      EXPECT_EQ(st.screened, rs.screened) << variant << "/" << frame;
+      EXPECT_EQ(st.faces, rs.faces) << variant << "/" << frame;
+      screened += st.screened;
+      // view_of and geomorph on the same camera.
+      uint32_t nf = 0;
+      const uint32_t* front = ssr_instance_front(c.inst, &nf);
+      ASSERT_GT(nf, 0u);
+      ssr_node_view v{};
+      ASSERT_EQ(ssr_instance_view_of(c.inst, &cc, front[frame % nf], &o, &v), SSR_OK);
+      const rt::NodeView rv = ref->view_of(cam, rt::NodeId(front[frame % nf]), ro);
+      EXPECT_EQ(v.error_pixels, rv.error_pixels);
+      EXPECT_EQ(v.outside_frustum != 0, rv.outside_frustum);
+      EXPECT_EQ(v.back_facing != 0, rv.back_facing);
+    }
+    expect_same(c.inst, *ref, "after selection");
+    if (variant == 0) {
+      EXPECT_GT(screened, 0u);  // the screen passed over some visits
+    } else if (variant == 1) {
+      EXPECT_EQ(screened, 0u);
+    }
+    const rt::Camera cam = camera_at(b, 2.5f);
+    const ssr_camera cc = to_c(cam);
+    const float* g = nullptr;
+    uint32_t gv = 0;
+    ASSERT_EQ(ssr_instance_geomorph(c.inst, &cc, &o, &g, &gv), SSR_OK);
+    ASSERT_EQ(gv, ref->vertex_count());
+    const std::span<const float> rg = ref->geomorph(cam, ro);
+    ASSERT_EQ(rg.size(), 4 * size_t(gv));
+    // Same cut, possibly other slot orders: compare per (wedge, node) key.
+    uint32_t nv = 0;
+    const uint32_t* vw = ssr_instance_vertex_wedges(c.inst, &nv);
+    std::vector<std::array<float, 5>> cs, rs;
+    for (uint32_t i = 0; i < nv; ++i) cs.push_back({float(vw[i]), g[4 * i], g[4 * i + 1], g[4 * i + 2], g[4 * i + 3]});
+    for (uint32_t i = 0; i < nv; ++i)
+      rs.push_back({float(ref->vertex_wedges()[i]), rg[4 * i], rg[4 * i + 1], rg[4 * i + 2], rg[4 * i + 3]});
+    std::sort(cs.begin(), cs.end());
+    std::sort(rs.begin(), rs.end());
+    EXPECT_EQ(cs, rs) << variant;
+  }
+  CHandles c;
+  open(b, &c);
+  const ssr_camera cc = to_c(camera_at(b, 2));
+  ssr_select_options_default(&o);
+  o.hysteresis = 1.5f;
+  ssr_node_view v{};
+  EXPECT_EQ(ssr_instance_view_of(c.inst, &cc, 0, &o, &v), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(ssr_last_error_message()).find("hysteresis"), std::string::npos);
+  const float* g = nullptr;
+  EXPECT_EQ(ssr_instance_geomorph(c.inst, &cc, &o, &g, nullptr), SSR_ERROR_INVALID_ARGUMENT);
+  ssr_select_options_default(&o);
+  EXPECT_EQ(ssr_instance_view_of(c.inst, &cc, b.rh->node_count(), &o, &v), SSR_ERROR_INVALID_ARGUMENT);
+}
+
+TEST(RuntimeCApi, PicksMatchCpp) {
+  const Built& b = built("cow.obj");
+  CHandles c;
+  open(b, &c);
+  auto ref = make_instance(b);
+  const uint32_t k = b.rh->interior_count() / 4;
+  ASSERT_EQ(ssr_instance_set_lod_position(c.inst, k, nullptr), SSR_OK);
+  ref->set_lod_position(k);
+  rt::Camera cam = camera_at(b, 2.5f);
+  cam.viewport_width = 64;
+  cam.viewport_height = 48;
+  const ssr_camera cc = to_c(cam);
+  std::vector<ssr_pick_hit> hits(64 * 48);
+  std::vector<rt::PickHit> rhits(64 * 48);
+  ASSERT_EQ(ssr_instance_pick_pixels(c.inst, &cc, 0, 0, 64, 48, hits.data()), SSR_OK) << ssr_last_error_message();
+  ASSERT_TRUE(ref->pick_pixels(cam, 0, 0, 64, 48, rhits.data()).ok());
+  uint32_t hit_count = 0;
+  for (size_t i = 0; i < hits.size(); ++i) {
+    EXPECT_EQ(hits[i].hit != 0, rhits[i].hit) << i;
+    if (!hits[i].hit) continue;
+    ++hit_count;
+    EXPECT_EQ(hits[i].face, rhits[i].face) << i;
+    EXPECT_EQ(hits[i].t, rhits[i].t) << i;
+  }
+  EXPECT_GT(hit_count, 100u);  // the model covers part of the view
+  // pick_many from one eye toward random points of the model's box, and one by one.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1, 1);
+  const float eye[3] = {b.center[0], b.center[1], b.center[2] + 4 * b.radius};
+  std::vector<float> dirs;
+  for (int i = 0; i < 200; ++i)
+    for (int a = 0; a < 3; ++a) dirs.push_back(b.center[a] + 0.6f * b.radius * u(rng) - eye[a]);
+  std::vector<ssr_pick_hit> many(200);
+  ASSERT_EQ(ssr_instance_pick_many(c.inst, eye, 0, dirs.data(), 200, 1e30f, many.data()), SSR_OK);
+  uint32_t many_hits = 0;
+  for (int i = 0; i < 200; ++i) {
+    ssr_pick_hit one{};
+    ASSERT_EQ(ssr_instance_pick(c.inst, eye, &dirs[3 * i], 1e30f, &one), SSR_OK);
+    EXPECT_EQ(many[i].hit, one.hit) << i;
+    if (one.hit) {
+      ++many_hits;
+      EXPECT_EQ(many[i].face, one.face) << i;
+    }
+  }
+  EXPECT_GT(many_hits, 20u);
+  EXPECT_EQ(ssr_instance_pick_many(c.inst, nullptr, 0, dirs.data(), 3, 1e30f, many.data()),
+            SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(ssr_instance_pick_pixels(c.inst, &cc, 0, 0, 4, 4, nullptr), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(ssr_instance_position_override_count(c.inst), 0u);
+  const uint32_t node = b.rh->order()[0];
+  const float xyz[3] = {0, 0, 0};
+  ASSERT_EQ(ssr_instance_set_position_overrides(c.inst, &node, xyz, 1), SSR_OK);
+  EXPECT_EQ(ssr_instance_position_override_count(c.inst), 1u);
+}
+
+}  // namespace
+}  // namespace semisimp::test

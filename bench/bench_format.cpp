@@ -29,7 +29,7 @@
 // --estimates-only prints only part 3 (entropy estimates: what an entropy coder with
 // contexts would make of the 2.0 position residuals and error bounds); --compact-only
 // prints only part 4.
-//  4. The "compact" layout, as this build writes it (3.1; EncodeOptions::compact; also
+//  4. The "compact" layout, as this build writes it (3.2; EncodeOptions::compact; also
 //     alone with --compact-only):
 //     the core metric at 8 and 4 mantissa bits beside 2.0, its parts by ablation, a check
 //     that it decodes to exactly what the 2.0 file decodes to, and its decode time — for
@@ -144,7 +144,7 @@ const FormatCase& format_case(const std::string& mesh) {
   return *cache.emplace(mesh, std::move(c)).first->second;
 }
 
-/// EncodeOptions::compact: the compact coding (3.1).
+/// EncodeOptions::compact: the compact coding (3.2; the report prints the version it writes).
 format::EncodeOptions compact(uint32_t mantissa_bits = 8) {
   format::EncodeOptions o;
   o.compact = true;
@@ -741,7 +741,7 @@ void entropy_estimates(const FormatCase& c) {
   }
 }
 
-// ---- part 4: the compact layout (3.1) -------------------------------------------------------
+// ---- part 4: the compact layout (3.2) -------------------------------------------------------
 
 void compact_report(const std::string& mesh) {
   const BenchMesh& input = bench_mesh(mesh);
@@ -761,9 +761,14 @@ void compact_report(const std::string& mesh) {
     const double encode_s = cpu_now() - e0;
     const std::vector<uint8_t> v3m4 = encode_or_die(core, compact(4));
     const char* placement = endpoint ? "endpoint" : "optimal";
-    std::printf("%s, %s placement (build %.2f s CPU): core q16 bits/V: 2.0 %.2f, 2.0 m4 %.2f, 3.1 compact %.2f, "
-                "3.1 compact m4 %.2f (%zu bytes)\n",
-                short_name(mesh).c_str(), placement, build_s, bpv(v2.size()), bpv(v2m4.size()), bpv(v3.size()),
+    // The version label from the file itself, so the report names what this build writes.
+    const format::StatusOr<format::FileInfo> info = format::read_info(v3.data(), v3.size());
+    if (!info.ok()) throw Error(ErrorCode::kInvalidData, "read_info: " + info.status().to_string());
+    const std::string ver = std::to_string(info->version_major) + "." + std::to_string(info->version_minor);
+    const char* v = ver.c_str();
+    std::printf("%s, %s placement (build %.2f s CPU): core q16 bits/V: 2.0 %.2f, 2.0 m4 %.2f, %s compact %.2f, "
+                "%s compact m4 %.2f (%zu bytes)\n",
+                short_name(mesh).c_str(), placement, build_s, bpv(v2.size()), bpv(v2m4.size()), v, bpv(v3.size()), v,
                 bpv(v3m4.size()), v3m4.size());
     // The compact file must decode to exactly what the 2.0 file decodes to (same
     // quantization, same numbering): the coding changed, not the content.
@@ -780,17 +785,17 @@ void compact_report(const std::string& mesh) {
       best = std::min(best, cpu_now() - d0);
       if (run == 0 && !(a3 == a2)) throw Error(ErrorCode::kInvalidData, "compact file does not decode to the 2.0 asset");
     }
-    std::printf("  3.1 decodes to the 2.0 asset: yes; encode %.3f s CPU, decode %.3f s CPU (best of 3, %.0f MB/s of output)\n",
+    std::printf("  %s decodes to the 2.0 asset: yes; encode %.3f s CPU, decode %.3f s CPU (best of 3, %.0f MB/s of output)\n", v,
                 encode_s, best, double(decoded_bytes(a2)) / best / 1e6);
     auto part = [&](const char* what, const format::Asset& variant) {
       const std::vector<uint8_t> v = encode_or_die(variant, compact(4));
-      std::printf("  3.1 m4 ablation, %-36s %8.2f bits/V\n", what, bpv(v3m4.size()) - bpv(v.size()));
+      std::printf("  %s m4 ablation, %-36s %8.2f bits/V\n", ver.c_str(), what, bpv(v3m4.size()) - bpv(v.size()));
     };
     part("positions (all zero)", without_positions(core));
     part("faces (F = 0)", without_faces(core));
     part("per-node error bounds (all zero)", without_errors(core));
     part("hierarchy (N = L: the mesh alone)", without_hierarchy(core));
-    std::printf("  3.1 m4 sections:");
+    std::printf("  %s m4 sections:", v);
     for (const SectionSize& sec : section_sizes(v3m4))
       std::printf(" %s %llu (%.2f)", sec.type.c_str(), (unsigned long long)sec.stored, bpv(size_t(sec.stored)));
     std::printf("\n");

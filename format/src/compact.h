@@ -1,4 +1,4 @@
-// The "compact" coding's contexts (3.0 and 3.1), shared by the packed encoder and decoder
+// The "compact" coding's contexts (3.0, 3.1 and 3.2), shared by the packed encoder and decoder
 // so that both pick the same model for every value (not installed; docs/format.md "Compact").
 //
 // What the contexts condition on, and why (measured on the builder's hierarchies):
@@ -20,7 +20,17 @@
 //    lie on either side of its edge: bunny, endpoint placement, faces 6.7 -> 4.8 bits/V),
 //    and the wing among two candidates as the one on the face's side (4.8 -> 3.8);
 //  * tree shape on the split node's depth; the split node as a uniform rank among the
-//    splittable nodes (interior, introduced, not yet split), found with a Fenwick tree.
+//    splittable nodes (interior, introduced, not yet split), found with a Fenwick tree;
+//  * 3.2, positions of a child with a ring, in a local frame (RingFrame): the ring fan's
+//    area vector is the normal; of its two minor axes (the "tangential" ones, coded first)
+//    each is predicted from the ring (frame_tangent_prediction) on the ring's spread along
+//    it, and the major axis last, on the plane through the parent with that normal, on the
+//    ring's mean height above that plane: a collapse puts the parent on the surface (the
+//    kept end, or the quadric-optimal point) while the ring's mean lies inside a curved
+//    surface (bunny, the axis along the normal: 9.5 -> 6.7 bits/V with endpoint placement,
+//    18.5 -> 10.6 with the default placement); and the first child's "kept the parent's
+//    position" flag on which child's ring has its mean nearer the parent (kept_end_context;
+//    bunny, endpoint placement: 0.96 -> 0.31 bits/V).
 #pragma once
 
 #include <algorithm>
@@ -41,6 +51,8 @@ inline constexpr uint32_t kSizeBuckets = 33;
 /// 3.1 position contexts: the bit length (capped) of the ring's mean absolute distance from
 /// the parent along the axis.
 inline constexpr uint32_t kSpreadBuckets = 20;
+/// 3.2: kept_end_context's values.
+inline constexpr uint32_t kKeptEndContexts = 7;
 
 struct CompactModels {
   // Node data (STRM chunks).
@@ -49,6 +61,11 @@ struct CompactModels {
   UintModel position[12][3][kSizeBuckets];  ///< [kind][axis][bucket]
   /// 3.1: residuals of a child with a ring, [kind - 6][axis][ring spread bucket].
   UintModel position_ring[6][3][kSpreadBuckets];
+  /// 3.2: the first child's flag, [leaf][kept_end_context].
+  BitModel same_as_parent32[2][kKeptEndContexts];
+  /// 3.2: residuals in the ring's frame, [kind - 6][minor axis 1, 2, major axis][bucket]
+  /// (minor axes: the ring's spread along them; the major: the ring's height bucket).
+  UintModel position_frame[6][3][kSpreadBuckets];
   UintModel error_leaf, error_root, error_child[2][kSizeBuckets];
   // Faces.
   UintModel group[2];                       ///< [removed by a collapse]
@@ -85,6 +102,66 @@ inline void blend_ring_prediction(int64_t pred[3], const int64_t sum[3], uint32_
     const int64_t mean = (sum[k] + count / 2) / count;
     pred[k] = other_end ? mean : (pred[k] + mean) >> 1;
   }
+}
+
+/// floor(a / b) and round(a / b) (halves up), b != 0: integer, so that encoder and decoder
+/// agree on every platform.
+inline int64_t floor_div(int64_t a, int64_t b) {
+  if (b < 0) a = -a, b = -b;
+  return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+inline int64_t round_div(int64_t a, int64_t b) { return b > 0 ? floor_div(2 * a + b, 2 * b) : floor_div(-2 * a - b, -2 * b); }
+
+/// 3.2: a child's local frame from its ring in the cut: `normal` (the fan's area vector about
+/// the parent, reduced below 2^20 per component), its major axis d and the two others.
+struct RingFrame {
+  int64_t normal[3] = {0, 0, 0};
+  int d = 2, t1 = 0, t2 = 1;
+};
+inline constexpr int64_t kFrameNormalLimit = int64_t(1) << 20;
+/// 3.2: what one walk of a child's ring gives (CutTracker::ring_sums).
+struct RingSums {
+  int64_t sum[3] = {0, 0, 0};      ///< of the ring's codes, with multiplicity
+  uint64_t spread[3] = {0, 0, 0};  ///< of their distances from the parent per axis
+  int64_t normal[3] = {0, 0, 0};   ///< the fan's area vector about the parent
+  uint32_t count = 0;              ///< ring corners summed
+};
+/// 3.2: the frame of a ring's area vector; false when it is 0 (then the 3.1 per-axis
+/// coding is used).
+inline bool make_frame(const int64_t normal[3], RingFrame* f) {
+  int64_t* n = f->normal;
+  for (int k = 0; k < 3; ++k) n[k] = normal[k];
+  if (n[0] == 0 && n[1] == 0 && n[2] == 0) return false;
+  auto mag = [](int64_t v) { return v < 0 ? -v : v; };
+  while (std::max({mag(n[0]), mag(n[1]), mag(n[2])}) >= kFrameNormalLimit)
+    for (int k = 0; k < 3; ++k) n[k] /= 2;
+  f->d = 0;
+  for (int k = 1; k < 3; ++k)
+    if (mag(n[k]) > mag(n[f->d])) f->d = k;
+  f->t1 = (f->d + 1) % 3;
+  f->t2 = (f->d + 2) % 3;
+  return true;
+}
+
+/// 3.2: the prediction of a child's minor axes: the ring's mean for the moved end of a
+/// half-edge collapse that is a leaf (and for a second child that is a leaf), 3/4 of it and
+/// 1/4 of the parent for an interior moved end, the 3.1 prediction for a first child and its
+/// average with the parent for an interior second child (each the best of those tried on
+/// the builder's hierarchies). `pred31`: blend_ring_prediction's result.
+inline void frame_tangent_prediction(int64_t out[3], const int64_t pred31[3], const int64_t sum[3], uint32_t count, const uint32_t* qp,
+                                     bool second, bool leaf, bool other_end) {
+  for (int k = 0; k < 3; ++k) {
+    const int64_t mean = (sum[k] + count / 2) / count;
+    if (other_end) out[k] = leaf ? mean : (6 * mean + 2 * int64_t(qp[k]) + 4) >> 3;
+    else if (second) out[k] = leaf ? mean : (pred31[k] + int64_t(qp[k]) + 1) >> 1;
+    else out[k] = pred31[k];
+  }
+}
+/// 3.2: the major axis' prediction once the minor ones (q[t1], q[t2]) are known: the point
+/// of the plane through the parent qp with the frame's normal.
+inline int64_t frame_major_prediction(const RingFrame& f, const uint32_t* qp, const int64_t q[3]) {
+  const int64_t num = -(f.normal[f.t1] * (q[f.t1] - int64_t(qp[f.t1])) + f.normal[f.t2] * (q[f.t2] - int64_t(qp[f.t2])));
+  return int64_t(qp[f.d]) + round_div(num, f.normal[f.d]);
 }
 
 /// Counts of a 0/1 array with prefix sums and k-th-one search, O(log n) each.
@@ -223,6 +300,83 @@ class CutTracker {
     bool found = false;
     for (uint32_t c = head_[n]; c != kNoneId && !found && charge(); c = next_[c]) found = others(c)[0] == w;
     return found && !stopped_;
+  }
+  /// 3.2: ring_sum's sums and spread about `centre` (the parent's codes), and the ring
+  /// fan's area vector about it: the sum over n's faces (n, o1, o2) with both others known
+  /// and not `skip` of (o1 - centre) x (o2 - centre), at most kMaxFrameFaces of them (so it
+  /// stays far below 2^63 whatever the file says), all in one walk of n's corners.
+  static constexpr uint32_t kMaxFrameFaces = 64;
+  template <class Codes>
+  void ring_sums(uint32_t n, uint32_t skip, const Codes& codes, const uint32_t* centre, RingSums* r) {
+    *r = RingSums{};
+    uint32_t faces = 0;
+    for (uint32_t c = head_[n]; c != kNoneId && charge(); c = next_[c]) {
+      const auto o = others(c);
+      const bool known[2] = {o[0] != kNoneId && o[0] != n && o[0] != skip, o[1] != kNoneId && o[1] != n && o[1] != skip};
+      int64_t d[2][3] = {};
+      for (int i = 0; i < 2; ++i) {
+        if (!known[i]) continue;
+        const auto* q = codes(o[i]);
+        for (int k = 0; k < 3; ++k) {
+          r->sum[k] += q[k];
+          d[i][k] = int64_t(q[k]) - int64_t(centre[k]);
+          r->spread[k] += uint64_t(d[i][k] < 0 ? -d[i][k] : d[i][k]);
+        }
+        ++r->count;
+      }
+      if (known[0] && known[1] && faces < kMaxFrameFaces) {
+        r->normal[0] += d[0][1] * d[1][2] - d[0][2] * d[1][1];
+        r->normal[1] += d[0][2] * d[1][0] - d[0][0] * d[1][2];
+        r->normal[2] += d[0][0] * d[1][1] - d[0][1] * d[1][0];
+        ++faces;
+      }
+    }
+    if (stopped_) r->count = 0;
+  }
+  /// 3.2: the bucket of the mean height of n's ring (at most kMaxFrameCorners corners, not
+  /// `skip`) above the plane through qp with the frame's normal, measured along its major axis.
+  static constexpr uint32_t kMaxFrameCorners = 2 * kMaxFrameFaces;
+  template <class Codes>
+  uint32_t height_bucket(uint32_t n, uint32_t skip, const Codes& codes, const uint32_t* qp, const RingFrame& f) {
+    uint64_t sum = 0;
+    uint32_t count = 0;
+    for (uint32_t c = head_[n]; c != kNoneId && count < kMaxFrameCorners && charge(); c = next_[c])
+      for (uint32_t o : others(c)) {
+        if (o == kNoneId || o == n || o == skip) continue;
+        const auto* q = codes(o);
+        int64_t h = 0;
+        for (int k = 0; k < 3; ++k) h += f.normal[k] * (int64_t(q[k]) - int64_t(qp[k]));
+        sum += uint64_t(h < 0 ? -h : h);
+        ++count;
+      }
+    const int64_t nd = f.normal[f.d];
+    const uint64_t den = uint64_t(nd < 0 ? -nd : nd) * count;
+    return stopped_ || den == 0 ? 0 : bucket((sum + den / 2) / den, kSpreadBuckets - 1);
+  }
+  /// 3.2: the context of the first child's "kept the parent's position" flag: how the mean
+  /// of a's ring (without b) and of b's (without a) compare in distance from the parent qp
+  /// (the kept end's ring is centred on it, the moved end's is not): 0-2 a's much nearer
+  /// (4x, 2x, nearer), 3 equal or unknown, 4-6 b's nearer.
+  /// Also a's ring_sums without b into *a_sums (what a's position needs unless b kept the
+  /// parent's position).
+  template <class Codes>
+  uint32_t kept_end_context(uint32_t a, uint32_t b, const Codes& codes, const uint32_t* qp, RingSums* a_sums) {
+    auto distance = [&](const int64_t* sum, uint32_t count) -> int64_t {
+      if (count == 0) return -1;
+      int64_t d = 0;
+      for (int k = 0; k < 3; ++k) {
+        const int64_t e = sum[k] - int64_t(count) * int64_t(qp[k]);
+        d += e < 0 ? -e : e;
+      }
+      return d / count;
+    };
+    ring_sums(a, b, codes, qp, a_sums);
+    int64_t sum_b[3];
+    const uint32_t count_b = ring_sum(b, a, codes, sum_b);
+    const int64_t da = distance(a_sums->sum, a_sums->count), db = distance(sum_b, count_b);
+    if (da < 0 || db < 0 || da == db) return 3;
+    if (da < db) return 4 * da < db ? 0 : 2 * da < db ? 1 : 2;
+    return 4 * db < da ? 6 : 2 * db < da ? 5 : 4;
   }
   /// Sum of the codes of n's ring (the other corners of its faces, with multiplicity) and
   /// their count.

@@ -234,8 +234,8 @@ struct Container {
 /// `minor`: the minor version to stamp (compact files: the compact coding's, kCompactMinor).
 void write_container(uint32_t file_flags, const std::vector<SectionOut>& sections, uint32_t alignment,
                      std::vector<uint8_t>* out, uint16_t minor = 0);
-/// The minor version of the compact coding this build writes (3.1); it reads 3.0 and 3.1.
-inline constexpr uint16_t kCompactMinor = 1;
+/// The minor version of the compact coding this build writes (3.2); it reads 3.0, 3.1 and 3.2.
+inline constexpr uint16_t kCompactMinor = 2;
 
 /// Parses and checks the header and table. With `allow_prefix`, `size` may be shorter than
 /// the declared file (sections then report how much of them is available); otherwise the

@@ -21,9 +21,10 @@
 // every decoded value is range-checked as in 2.0, and a coded stream must be consumed
 // exactly. Compact counts are bounded too: a node takes >= 8 stream bytes, a face >= 1, a
 // split >= 2 adaptive bits of SKEL (max_adaptive_bits_per_byte). The compact coding is the
-// file's minor version's: 3.0 or 3.1 (15-bit probabilities, ring-scale position contexts,
+// file's minor version's: 3.0, 3.1 (15-bit probabilities, ring-scale position contexts,
 // symbols on the previous symbol, the wing on the face's side of the edge, corners among the
-// leaves already sharing a face with the wing); a newer one is refused.
+// leaves already sharing a face with the wing) or 3.2 (3.1 with positions in the ring's
+// frame and the kept-position flag on the children's rings); a newer one is refused.
 //
 // Streaming: chunks decode in file order, each needing only SKEL and earlier chunks (a
 // child is predicted from its parent, introduced earlier). A prefix decode stops at the
@@ -114,6 +115,7 @@ class PackedDecoder {
                         "reads compact files 3.0 to 3.%u only (a newer semisimp is needed)",
                         c.minor, kVersionMajor, kVersionMinor, kCompactMinor);
     v31_ = compact_ && c.minor >= 1;
+    v32_ = compact_ && c.minor >= 2;
     if (compact_) m_ = std::make_unique<CompactModels>();
     if (!c.find(kSecInfo)) return make_error(StatusCode::kMalformed, "packed file lacks its INFO section");
     std::vector<uint8_t> scratch;
@@ -679,9 +681,13 @@ class PackedDecoder {
     const uint32_t* qp = codes_[p].pos;
     const uint32_t sibling = a_->hierarchy.children[2 * size_t(p) + 1];
     const bool second = x != first, leaf = x < info_.leaf_count;
+    // A first child's kept sibling is at the parent's position (its codes are not set yet).
+    auto codes = [&](uint32_t n) { return n == sibling && !second ? qp : codes_[n].pos; };
     int64_t pred[3] = {qp[0], qp[1], qp[2]};
     if (!second) {
-      first_kept_parent_ = ac_.bit(m.same_as_parent[0][leaf]) != 0;
+      BitModel& flag =
+          v32_ ? m.same_as_parent32[leaf][cut_.kept_end_context(x, sibling, codes, qp, &first_sums_)] : m.same_as_parent[0][leaf];
+      first_kept_parent_ = ac_.bit(flag) != 0;
       second_kept_parent_ = false;
       if (!first_kept_parent_) second_kept_parent_ = ac_.bit(m.same_as_parent[1][sibling < info_.leaf_count]) != 0;
     }
@@ -692,15 +698,30 @@ class PackedDecoder {
     if (second && !first_kept_parent_)
       for (int k = 0; k < 3; ++k) pred[k] = 2 * int64_t(qp[k]) - int64_t(codes_[first].pos[k]);
     const bool other_end = second ? first_kept_parent_ : second_kept_parent_;
-    // A first child's kept sibling is at the parent's position (its codes are not set yet).
     const uint32_t skip = second || second_kept_parent_ ? kNone : sibling;
-    int64_t sum[3];
-    uint64_t spread[3];
-    const uint32_t count = cut_.ring_sum(x, skip, [&](uint32_t n) { return n == sibling && !second ? qp : codes_[n].pos; }, sum,
-                                         qp, v31_ ? spread : nullptr);
+    int64_t sum_31[3];
+    uint64_t spread_31[3];
+    RingSums fresh;
+    // 3.2: a first child's ring without its sibling was summed for the flag's context.
+    if (v32_ && skip == kNone) cut_.ring_sums(x, skip, codes, qp, &fresh);
+    const RingSums& rs = skip == kNone ? fresh : first_sums_;
+    const uint32_t count = v32_ ? rs.count : cut_.ring_sum(x, skip, codes, sum_31, qp, v31_ ? spread_31 : nullptr);
+    const int64_t* sum = v32_ ? rs.sum : sum_31;
+    const uint64_t* spread = v32_ ? rs.spread : spread_31;
     const bool ring = count >= kMinRing;
     if (ring) blend_ring_prediction(pred, sum, count, other_end);
     const uint32_t kind = position_kind(second, leaf, other_end, ring);
+    RingFrame f;
+    if (v32_ && ring && make_frame(rs.normal, &f)) {
+      // 3.2: the minor axes, then the major one against the plane through the parent.
+      int64_t t[3];
+      frame_tangent_prediction(t, pred, sum, count, qp, second, leaf, other_end);
+      q[f.t1] = t[f.t1] + ac_.sint(m.position_frame[kind - 6][0][spread_bucket(spread[f.t1], count)]);
+      q[f.t2] = t[f.t2] + ac_.sint(m.position_frame[kind - 6][1][spread_bucket(spread[f.t2], count)]);
+      const int64_t r = ac_.sint(m.position_frame[kind - 6][2][cut_.height_bucket(x, skip, codes, qp, f)]);
+      q[f.d] = frame_major_prediction(f, qp, q) + (f.normal[f.d] < 0 ? -r : r);
+      return;
+    }
     if (v31_ && ring) {
       for (int k = 0; k < 3; ++k) q[k] = pred[k] + ac_.sint(m.position_ring[kind - 6][k][spread_bucket(spread[k], count)]);
       return;
@@ -1075,6 +1096,8 @@ class PackedDecoder {
   ByteReader s_[kStreamCount3];
   bool compact_ = false;              ///< 3.0: core values range-coded (kStreamCompact)
   bool v31_ = false;                  ///< compact coding 3.1 (minor version 1; docs/format.md "Compact 3.1")
+  RingSums first_sums_;               ///< compact 3.2: the pair's first child's ring without its sibling
+  bool v32_ = false;                  ///< compact coding 3.2 (minor version 2; docs/format.md "Compact 3.2")
   uint32_t prob_bits() const { return v31_ ? kProbBits31 : kProbBits; }
   uint32_t prev_symbol_ = 7;          ///< 3.1: the group's previous face's symbol (7: none)
   std::unique_ptr<CompactModels> m_;  ///< compact contexts, carried from SKEL through the chunks

@@ -43,12 +43,16 @@
 // third corner as an index among the nodes adjacent to both children), the children's data
 // (a copy of the parent's position as one flag, as half-edge collapses make; otherwise
 // predicted by the mean of the child's ring in the cut).
-// It writes the 3.1 coding (kCompactMinor; the decoder still reads 3.0): 15-bit
-// probabilities whose adaptation slows as a model ages, position residuals on the ring's
-// scale along each axis, face symbols on the group's previous symbol, the wing coded first
-// and predicted as the candidate on the face's side of the split's edge
-// (CutTracker::follows), and a corner first looked up among its node's leaves that already
-// share a face with the wing (CutTracker::corner_leaves).
+// 3.1 (the decoder still reads 3.0) added 15-bit probabilities whose adaptation slows as a
+// model ages, position residuals on the ring's scale along each axis, face symbols on the
+// group's previous symbol, the wing coded first and predicted as the candidate on the face's
+// side of the split's edge (CutTracker::follows), and a corner first looked up among its
+// node's leaves that already share a face with the wing (CutTracker::corner_leaves).
+// It writes the 3.2 coding (kCompactMinor; the decoder still reads 3.0 and 3.1): a child
+// with a ring has its position coded in the ring's frame (compact.h, RingFrame: the two
+// minor axes of the ring fan's normal first, then the major one on the plane through the
+// parent), and the first child's "kept the parent's position" flag is conditioned on
+// which child's ring is centred on the parent (CutTracker::kept_end_context).
 #include <algorithm>
 #include <cmath>
 
@@ -381,13 +385,15 @@ class PackedEncoder {
       const uint32_t* q = &qpos_[3 * size_t(n)];
       return q[0] == qp[0] && q[1] == qp[1] && q[2] == qp[2];
     };
+    auto codes = [&](uint32_t n) { return &qpos_[3 * size_t(n)]; };
     int64_t pred[3] = {qp[0], qp[1], qp[2]};
     if (!second) {
       // Both flags first: which child (if any) kept the parent's position, so that the
       // other one's ring can include it.
       first_kept_parent_ = same(x);
       second_kept_parent_ = false;
-      ac_.bit(m.same_as_parent[0][leaf], first_kept_parent_ ? 1 : 0);
+      // 3.2: on which child's ring is centred on the parent (the kept end's).
+      ac_.bit(m.same_as_parent32[leaf][cut_.kept_end_context(x, sibling, codes, qp, &first_sums_)], first_kept_parent_ ? 1 : 0);
       if (first_kept_parent_) return;
       second_kept_parent_ = same(sibling);
       ac_.bit(m.same_as_parent[1][sibling < h_.leaf_count], second_kept_parent_ ? 1 : 0);
@@ -400,12 +406,27 @@ class PackedEncoder {
     // The mean of the child's ring in the cut (a first child's sibling only when it is
     // known: at the parent's position).
     const uint32_t skip = second || second_kept_parent_ ? kNone : sibling;
-    int64_t sum[3];
-    uint64_t spread[3];
-    const uint32_t count = cut_.ring_sum(x, skip, [&](uint32_t n) { return &qpos_[3 * size_t(n)]; }, sum, qp, spread);
+    // A first child's ring without its sibling was summed for the flag's context.
+    RingSums fresh;
+    if (skip == kNone) cut_.ring_sums(x, skip, codes, qp, &fresh);
+    const RingSums& rs = skip == kNone ? fresh : first_sums_;
+    const int64_t* sum = rs.sum;
+    const uint64_t* spread = rs.spread;
+    const uint32_t count = rs.count;
     const bool ring = count >= kMinRing;
     if (ring) blend_ring_prediction(pred, sum, count, other_end);
     const uint32_t kind = position_kind(second, leaf, other_end, ring);
+    RingFrame f;
+    if (ring && make_frame(rs.normal, &f)) {
+      // 3.2: the minor axes, then the major one against the plane through the parent.
+      int64_t t[3], q[3] = {qx[0], qx[1], qx[2]};
+      frame_tangent_prediction(t, pred, sum, count, qp, second, leaf, other_end);
+      ac_.sint(m.position_frame[kind - 6][0][spread_bucket(spread[f.t1], count)], q[f.t1] - t[f.t1]);
+      ac_.sint(m.position_frame[kind - 6][1][spread_bucket(spread[f.t2], count)], q[f.t2] - t[f.t2]);
+      const int64_t r = q[f.d] - frame_major_prediction(f, qp, q);
+      ac_.sint(m.position_frame[kind - 6][2][cut_.height_bucket(x, skip, codes, qp, f)], f.normal[f.d] < 0 ? -r : r);
+      return;
+    }
     if (ring) {
       // 3.1: each axis on the ring's scale along it.
       for (int k = 0; k < 3; ++k)
@@ -762,10 +783,11 @@ class PackedEncoder {
   const bool stream_ids_;  ///< 2.0 streaming ids: the asset is renumbered, ids are implied
   const bool compact_;     ///< 3.0: core values range-coded into kStreamCompact
   std::unique_ptr<CompactModels> m_;  ///< compact contexts, carried from chunk to chunk
-  RangeEncoder ac_{kProbBits31};      ///< the current chunk's compact stream (3.1 precision)
+  RangeEncoder ac_{kProbBits31};      ///< the current chunk's compact stream (3.1's precision, also 3.2's)
   bool first_kept_parent_ = false;    ///< compact: the current pair's first child = parent
   bool second_kept_parent_ = false;   ///< compact: the current pair's second child = parent
   CutTracker cut_;                    ///< compact: the cut's faces, coarse to fine
+  RingSums first_sums_;               ///< compact 3.2: the pair's first child's ring without its sibling
   std::vector<uint32_t> wings_;       ///< compact: wing candidates of the current split
   std::vector<uint32_t> known_;       ///< compact 3.1: a node's leaves already sharing a face with the wing
   uint32_t face_ = 0;                 ///< the face being written

@@ -89,7 +89,7 @@ TEST(CliLodh, CorruptOrTruncatedFilesAreRefusedCleanly) {
   EXPECT_FALSE(file_exists(dir + "/x.obj"));
 }
 
-// Format 3.x (compact; 3.1 since session 5): smaller than 2.0, smaller still with endpoint placement and 4
+// Format 3.x (compact; 3.2 since session 6): smaller than 2.0, smaller still with endpoint placement and 4
 // mantissa bits; authoring and the runtime read it; bad combinations are refused.
 TEST(CliLodh, CompactFilesAreSmallerStill) {
   std::string dir = temp_dir();
@@ -97,7 +97,7 @@ TEST(CliLodh, CompactFilesAreSmallerStill) {
   ASSERT_EQ(run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(b) + " --streaming-ids").exit_code, 0);
   CommandResult r = run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(c) + " --compact");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(info(c)["hierarchy"]["format_version"], "3.1");
+  EXPECT_EQ(info(c)["hierarchy"]["format_version"], "3.2");
   EXPECT_LT(read_text(c).size(), read_text(b).size());
   r = run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(e) + " --compact --placement endpoint --error-mantissa-bits 4");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -1,9 +1,10 @@
-// The "compact" coding (EncodeOptions::compact, docs/format.md "Compact"; written as 3.1,
-// 3.0 still read): its range coder on its own at both probability precisions (every kind
+// The "compact" coding (EncodeOptions::compact, docs/format.md "Compact"; written as 3.2,
+// 3.0 and 3.1 still read): its range coder on its own at both probability precisions (every kind
 // of value back exactly; truncated, extended and corrupt streams refused by finish()), the
-// cut tracker's leaf lookup, and whole files: a compact file decodes to exactly what the
+// cut tracker's leaf lookup, 3.2's ring frame and kept-end context on hand-built fans, and
+// whole files: a compact file decodes to exactly what the
 // 2.0 streaming-ids file of the same asset decodes to, on every synthetic variety; it is
-// stamped 3.1 and a newer compact minor version is refused; options it cannot honour are
+// stamped 3.2 and a newer compact minor version is refused; options it cannot honour are
 // refused; half-edge hierarchies (a parent at a child's position) cost one flag per
 // collapse; crafted SKEL bytes are refused cleanly.
 // (Truncation, byte changes and checksums: Safety.*, which runs every layout including
@@ -212,6 +213,86 @@ std::vector<uint8_t> encode_or_fail(const Asset& a, const EncodeOptions& o) {
   return out;
 }
 
+TEST(RingFrame, TheMajorAxisIsTheNormalsLargestAndItsPredictionLiesOnTheParentsPlane) {
+  detail::RingFrame f;
+  const int64_t zero[3] = {0, 0, 0};
+  EXPECT_FALSE(detail::make_frame(zero, &f));  // no normal: the 3.1 per-axis coding
+  const int64_t n[3] = {3, -7, 2};
+  ASSERT_TRUE(detail::make_frame(n, &f));
+  EXPECT_EQ(f.d, 1);
+  EXPECT_EQ(f.t1, 2);
+  EXPECT_EQ(f.t2, 0);
+  // A large area vector is halved below 2^20 per component, keeping its major axis.
+  const int64_t big[3] = {int64_t(3) << 40, -(int64_t(5) << 40), int64_t(1) << 30};
+  ASSERT_TRUE(detail::make_frame(big, &f));
+  EXPECT_EQ(f.d, 1);
+  EXPECT_LT(std::abs(f.normal[1]), detail::kFrameNormalLimit);
+  EXPECT_GE(std::abs(f.normal[1]), detail::kFrameNormalLimit / 2);
+  EXPECT_EQ(f.normal[0] * 5, -f.normal[1] * 3);
+  // The plane x + 2z = 30 through the parent (10, 10, 10): z is the major axis; a child at
+  // x = 14 lies on it at z = 8 (y does not matter); x = 13 gives 8.5, rounded up to 9.
+  const int64_t tilted[3] = {1, 0, 2};
+  ASSERT_TRUE(detail::make_frame(tilted, &f));
+  ASSERT_EQ(f.d, 2);
+  const uint32_t parent[3] = {10, 10, 10};
+  const int64_t on[3] = {14, 123, -1}, half[3] = {13, 0, -1};
+  EXPECT_EQ(detail::frame_major_prediction(f, parent, on), 8);
+  EXPECT_EQ(detail::frame_major_prediction(f, parent, half), 9);
+  // The same plane with the normal reversed predicts the same points.
+  const int64_t reversed[3] = {-1, 0, -2};
+  ASSERT_TRUE(detail::make_frame(reversed, &f));
+  EXPECT_EQ(detail::frame_major_prediction(f, parent, on), 8);
+  EXPECT_EQ(detail::round_div(-7, 2), -3);  // halves round up on both signs
+  EXPECT_EQ(detail::round_div(7, -2), -3);
+  EXPECT_EQ(detail::round_div(-5, 3), -2);
+}
+
+TEST(RingFrame, RingSumsAndTheKeptEndContextOnAHandBuiltFan) {
+  // Cut nodes 0 (a) and 1 (b) and a ring 2..5 around them, codes on the plane z = 100:
+  // a at the parent's position (20, 20, 100), b at (40, 20, 100); faces counter-clockwise
+  // seen from +z: a-b-2 and b-a-3 (the split's), a-4-3, a-2-4 (a's) and b-3-5, b-5-2 (b's).
+  const uint32_t codes[6][3] = {{20, 20, 100}, {40, 20, 100}, {30, 40, 100}, {30, 0, 100}, {0, 10, 100}, {50, 20, 100}};
+  const uint32_t faces[6][3] = {{0, 1, 2}, {1, 0, 3}, {0, 4, 3}, {0, 2, 4}, {1, 3, 5}, {1, 5, 2}};
+  detail::CutTracker t;
+  t.init(6, 6);
+  for (uint32_t n = 0; n < 6; ++n) t.add_root(n);
+  for (uint32_t f = 0; f < 6; ++f) t.add_face(f, faces[f], faces[f]);
+  auto code = [&](uint32_t n) { return codes[n]; };
+  const uint32_t* parent = codes[0];
+  detail::RingSums a;
+  const uint32_t ctx = t.kept_end_context(0, 1, code, parent, &a);
+  // a's ring without b: 2, 3, 4, twice each.
+  EXPECT_EQ(a.count, 6u);
+  EXPECT_EQ(a.sum[0], 2 * (30 + 30 + 0));
+  EXPECT_EQ(a.sum[1], 2 * (40 + 0 + 10));
+  EXPECT_EQ(a.spread[0], 2 * (10u + 10u + 20u));
+  EXPECT_EQ(a.spread[2], 0u);
+  // Only the faces without b give the normal: (4 - a) x (3 - a) + (2 - a) x (4 - a), along +z.
+  EXPECT_EQ(a.normal[0], 0);
+  EXPECT_EQ(a.normal[1], 0);
+  EXPECT_EQ(a.normal[2], (-20 * -20 - -10 * 10) + (10 * -10 - 20 * -20));
+  // The means' L1 distances from the parent, rounded down: a's ring (20, 16.7) 3, b's
+  // without a (36.7, 20) 16: a's is more than 4x nearer (0); the other way round, 6.
+  EXPECT_EQ(ctx, 0u);
+  EXPECT_EQ(t.kept_end_context(1, 0, code, parent, &a), 6u);
+  detail::RingSums b;
+  t.ring_sums(1, ~0u, code, parent, &b);  // nothing skipped: a is in b's ring
+  EXPECT_EQ(b.count, 8u);
+  EXPECT_EQ(b.sum[0], 30 + 20 + 20 + 30 + 30 + 50 + 50 + 30);
+  EXPECT_EQ(b.normal[2], 600 + 600);  // the faces with a add nothing about a's position
+  // The frame of b's fan: the plane z = 100, major axis z, every ring corner on it.
+  detail::RingFrame f;
+  ASSERT_TRUE(detail::make_frame(b.normal, &f));
+  EXPECT_EQ(f.d, 2);
+  EXPECT_EQ(t.height_bucket(1, ~0u, code, parent, f), 0u);
+  const int64_t on[3] = {7, 9, 0};
+  EXPECT_EQ(detail::frame_major_prediction(f, parent, on), 100);
+  // Lift node 5 by 8 above the plane: b's ring mean height is 2 * 8 / 8 = 2, bucket 2.
+  const uint32_t lifted[6][3] = {{20, 20, 100}, {40, 20, 100}, {30, 40, 100}, {30, 0, 100}, {0, 10, 100}, {50, 20, 108}};
+  auto lifted_code = [&](uint32_t n) { return lifted[n]; };
+  EXPECT_EQ(t.height_bucket(1, ~0u, lifted_code, parent, f), 2u);
+}
+
 TEST(Compact, DecodesToExactlyWhatTheStreamingIdsFileDecodesTo) {
   for (const SyntheticOptions& so : synthetic_variety()) {
     const Asset a = without_journal(make_synthetic(so));
@@ -235,7 +316,7 @@ TEST(Compact, DecodesToExactlyWhatTheStreamingIdsFileDecodesTo) {
       StatusOr<FileInfo> info = read_info(f3.data(), f3.size());
       ASSERT_TRUE(info.ok());
       EXPECT_EQ(info->version_major, 3);
-      EXPECT_EQ(info->version_minor, 1);
+      EXPECT_EQ(info->version_minor, 2);
       // Writing the decoded asset again gives it back (re-saving does not drift).
       const std::vector<uint8_t> again = encode_or_fail(*d3, v3);
       StatusOr<Asset> d4 = decode(again.data(), again.size());
@@ -254,18 +335,21 @@ TEST(Compact, ANewerCompactCodingIsRefusedByName) {
   ASSERT_TRUE(good.ok()) << good.status().to_string();
   RawFile raw = split_file(file);
   ASSERT_EQ(raw.major, 3);
-  ASSERT_EQ(raw.minor, 1);
-  raw.minor = 2;
+  ASSERT_EQ(raw.minor, 2);
+  raw.minor = 3;
   const std::vector<uint8_t> newer = join_file(raw);
   const Status st = decode(newer.data(), newer.size()).status();
   EXPECT_EQ(st.code(), StatusCode::kUnsupportedVersion) << st.to_string();
-  EXPECT_NE(st.message().find("3.2"), std::string::npos) << st.message();
+  EXPECT_NE(st.message().find("3.3"), std::string::npos) << st.message();
   EXPECT_NE(st.message().find("newer semisimp"), std::string::npos) << st.message();
-  // Stamped 3.0, the same bytes are read with 3.0's coding: they do not decode to the asset.
-  raw.minor = 0;
-  const std::vector<uint8_t> older = join_file(raw);
-  StatusOr<Asset> d = decode(older.data(), older.size());
-  EXPECT_FALSE(d.ok() && first_difference(*d, *good) == "");
+  // Stamped 3.0 or 3.1, the same bytes are read with that version's coding: they do not
+  // decode to the asset.
+  for (uint16_t minor : {0, 1}) {
+    raw.minor = minor;
+    const std::vector<uint8_t> older = join_file(raw);
+    StatusOr<Asset> d = decode(older.data(), older.size());
+    EXPECT_FALSE(d.ok() && first_difference(*d, *good) == "") << "3." << minor;
+  }
 }
 
 TEST(Compact, RefusesWhatItCannotHold) {

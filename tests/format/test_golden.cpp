@@ -1,9 +1,10 @@
-// Golden files of format versions 1.0, 2.0, 3.0 and 3.1 (tests/format/golden). Every later
-// version must keep decoding them to the same assets: they are never regenerated once
+// Golden files of format versions 1.0, 2.0, 3.0, 3.1 and 3.2 (tests/format/golden). Every
+// later version must keep decoding them to the same assets: they are never regenerated once
 // released; a new version adds its own files beside them (2.0: the streaming-ids files,
-// v2.0_*; 3.0: the compact files, v3.0_*; 3.1: the second compact coding, v3.1_*). The
-// writer of a version replaced by a newer one is gone (3.0's compact coding), so its files
-// only get checked, never written again.
+// v2.0_*; 3.0: the compact files, v3.0_*; 3.1: the second compact coding, v3.1_*; 3.2: the
+// third, positions in the ring's frame, v3.2_*). The writer of a version replaced by a
+// newer one is gone (the 3.0 and 3.1 compact codings), so its files only get checked, never
+// written again.
 //
 // They were written by this test with (it writes those missing, then checks them all)
 //   SEMISIMP_REGENERATE_GOLDEN=1 build/tests/semisimp_format_tests --gtest_filter='Golden.*'
@@ -27,7 +28,7 @@ struct Golden {
   EncodeOptions options;
   uint16_t major = 1;  ///< the version the writer stamps on it
   uint16_t minor = 0;
-  bool writable = true;  ///< false: written by a coding this build no longer writes (3.0 compact)
+  bool writable = true;  ///< false: written by a coding this build no longer writes (3.0, 3.1 compact)
 };
 
 /// The asset a golden file holds: the synthetic one, renumbered (and without its journal,
@@ -74,8 +75,10 @@ std::vector<Golden> goldens() {
           {"v2.0_partial_streaming_ids_quantized.lodh", partial, streaming, 2},
           {"v3.0_compact.lodh", full, compact, 3, 0, false},
           {"v3.0_partial_compact.lodh", partial, compact, 3, 0, false},
-          {"v3.1_compact.lodh", full, compact, 3, 1},
-          {"v3.1_partial_compact.lodh", partial, compact, 3, 1}};
+          {"v3.1_compact.lodh", full, compact, 3, 1, false},
+          {"v3.1_partial_compact.lodh", partial, compact, 3, 1, false},
+          {"v3.2_compact.lodh", full, compact, 3, 2},
+          {"v3.2_partial_compact.lodh", partial, compact, 3, 2}};
 }
 
 std::string golden_path(const char* name) { return std::string(SEMISIMP_SOURCE_DIR) + "/tests/format/golden/" + name; }

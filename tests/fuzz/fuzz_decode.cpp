@@ -5,7 +5,7 @@
 // "resealed" — its header and table checksums recomputed and section checksums ignored —
 // so mutations reach the section decoders instead of stopping at a CRC. Whatever decodes
 // must pass validate() and survive a re-encode/decode in every layout (and in the 2.0
-// streaming-ids coding, as its renumbering, children first; and in the 3.x compact coding (writes 3.1),
+// streaming-ids coding, as its renumbering, children first; and in the 3.x compact coding (writes 3.2),
 // as exactly what 2.0 quantized gives); anything else
 // (crash, sanitizer report, broken invariant) is a bug.
 #include <cstdint>
@@ -74,7 +74,7 @@ void exercise(const uint8_t* data, size_t size, const DecodeOptions& o) {
       const Hierarchy& h = back->hierarchy;
       for (uint32_t i = 0; i < h.order.size(); ++i) check(h.order[i] == h.leaf_count + i);
       for (uint32_t w = 0; w < h.wedge_count(); ++w) check(h.wedge_parent[w] == kNone || h.wedge_parent[w] > w);
-      // The 3.1 compact coding decodes to exactly what the 2.0 quantized coding gives.
+      // The 3.2 compact coding decodes to exactly what the 2.0 quantized coding gives.
       EncodeOptions q2, q3;
       q2.renumber = true;
       q3.compact = true;

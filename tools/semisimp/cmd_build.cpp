@@ -27,7 +27,7 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
                 "Number vertices, nodes, wedges and faces in depth-first order (each subtree contiguous): faster "
                 "view-dependent cut updates in the runtime; not with --streaming-ids or --compact");
   sub->add_flag("--compact", args->compact,
-                "Format 3.1: streaming ids and range-coded positions, tree, error bounds and faces (smallest file)");
+                "Format 3.2: streaming ids and range-coded positions, tree, error bounds and faces (smallest file)");
   sub->add_option("--error-mantissa-bits", args->error_mantissa_bits,
                   "Mantissa bits kept of error bounds, rounded up (4..23; 4 makes bounds up to 6.25% looser)");
   sub->add_option("--placement", args->placement,

@@ -18,13 +18,14 @@
 // Invariants kept by the loop:
 //  * Node and wedge ids grow with creation: parent > child, wedge_parent > wedge.
 //  * The cost of an edge depends only on its two endpoint nodes, which are immutable once
-//    created (quadrics, wedges, the faces shared by both). So a queued cost stays exact
-//    until an endpoint dies. Edges have ids (kept when (x, u) and (x, v) merge into (x, p));
-//    the main queue holds each live, not rejected edge once, re-keyed in place when a
-//    collapse replaces an endpoint. Legality (flips, link condition, valence) depends on
-//    the neighbourhood and is checked when an edge is popped; a rejected edge leaves the
-//    queue, is marked on both endpoints and re-queued when a collapse next touches either
-//    endpoint's one-ring.
+//    created (quadrics, wedges, the faces shared by both). So a cost stays exact until an
+//    endpoint dies: it is computed once, when the edge appears, and kept in the neighbour
+//    lists at both ends. The main queue (NodeHeap) holds each node that owns (is the lower
+//    end of) a live, not rejected edge, keyed by its best one; its least node's best edge
+//    is the least edge. Legality (flips, link condition, valence) depends on the
+//    neighbourhood and is checked when the least edge comes up; a rejected edge leaves the
+//    queue (its owner is re-keyed), is marked on both endpoints and re-queued when a
+//    collapse next touches either endpoint's one-ring.
 //  * Per live node: the live faces around it and its neighbours (edges of the current
 //    mesh plus edges left by faces that died, so a component stays connected to the end).
 //  * Wedges join only when a removed face had both as corners, so a wedge's leaf wedges
@@ -48,12 +49,13 @@
 // dozen nodes scattered over arrays of hundreds of megabytes, the misses come on top: so
 // the data is also laid out to touch as few lines as possible: a node's hot fields
 // (position, list spans, wedge span, marks, dead flag) share one line (NodeHot), a face's
-// corner nodes and wedges share half a line (FaceHot), a neighbour entry keeps its edge id
-// beside it (Nbr), dead faces are told apart by their corners, not by a flag array, and
-// the set-up counts list sizes in 4-byte cursors rather than in the 64-byte nodes.
-// Besides: the indexed heap (no stale entries to sift through), prefetches issued as soon
-// as the addresses are known, and huge pages for the big arrays
-// (simplify_memory.h). The working arrays are freed before the output's quadrics and
+// corner nodes and wedges share half a line (FaceHot), a neighbour entry keeps the edge's
+// cost beside it (Nbr), dead faces are told apart by their corners, not by a flag array,
+// and the set-up counts list sizes in 4-byte cursors rather than in the 64-byte nodes.
+// Besides: the indexed heap of nodes (no stale entries to sift through; a third as many
+// entries as a heap of edges, and a collapse re-keys only the neighbours whose best edge it
+// changed), prefetches issued as soon as the addresses are known, and huge pages for the
+// big arrays (simplify_memory.h). The working arrays are freed before the output's quadrics and
 // bounds are made, which lowers the peak. When TBB allows more than one thread, the work
 // outside the loop that splits into independent pieces runs in parallel (the initial costs
 // of positions-only meshes, the per-node output, most of compute_bounds); the loop itself
@@ -98,6 +100,15 @@ enum Level : int {
   kAnything = 3,  // seam crossing allowed too: always succeeds
 };
 
+// The queue key of an edge's cost: the bits of the float, which order like the costs for
+// non-negative floats. -0 is keyed as +0 (its sign bit would sort it after +inf), NaN as +inf.
+uint32_t key_bits(double cost) {
+  float c = float(cost);
+  uint32_t bits;
+  std::memcpy(&bits, &c, 4);
+  return c > 0 ? bits : c == 0 ? 0u : 0x7f800000u;
+}
+
 // The queue of the forced passes (see Builder::run): a 4-ary min-heap of (cost bits << 32 |
 // u, v). Non-negative floats order like their bit patterns, so one integer compare orders
 // by cost and breaks ties by the lower endpoint id, the second word by the other id:
@@ -111,11 +122,7 @@ class CandidateHeap {
   size_t size() const { return e_.size(); }
 
   void push(double cost, uint32_t u, uint32_t v) {
-    float c = float(cost);
-    uint32_t bits;
-    std::memcpy(&bits, &c, 4);
-    if (!(c >= 0)) bits = 0x7f800000u;  // NaN sorts last, as +inf
-    Entry x{uint64_t(bits) << 32 | u, v};
+    Entry x{uint64_t(key_bits(cost)) << 32 | u, v};
     size_t i = e_.size();
     e_.push_back(x);
     while (i > 0) {
@@ -160,28 +167,27 @@ class CandidateHeap {
   std::vector<Entry> e_;
 };
 
-// The main candidate queue: an 8-ary min-heap holding each live, not rejected edge exactly
-// once, indexed by edge id so a collapse updates the entries of the edges it changes in
-// place (decrease/increase key) and removes those it kills. The lazy heap above would
-// instead leave ~deg(u) + deg(v) stale entries per collapse to be popped later, each pop a
-// full-depth sift through a heap far larger than cache.
+// The main candidate queue: an 8-ary min-heap with one entry per node that owns a live, not
+// rejected edge, an edge being owned by its lower endpoint; the node's key is its best owned
+// edge, (cost, other end). The least node's best edge is then the least edge in the total
+// order (cost, u, v) with u < v (CandidateHeap's order), so the pops are those of a queue of
+// edges; and as each node appears once, that order is the entries' integer order, cost bits
+// << 32 | node id: no tie-break lookups. Compared with a queue of edges: a third as many
+// entries; a new node owns none of its edges (its neighbours are all older), so it is not
+// queued; a collapse removes the two nodes (the lower one is the least entry) and re-keys only
+// the neighbours whose best owned edge changed. Indexed by node id, so entries are re-keyed
+// and removed in place (a lazy heap would leave stale entries to be popped later, each pop a
+// full-depth sift through a heap far larger than cache).
 //
-// Entries are 8 bytes, cost bits << 32 | edge id, so the eight children of a node fill one
-// cache line and the heap is half as deep as a 4-ary heap of 16-byte entries: a sift from
-// the root, which misses the cache on every level below the top few, misses half as often.
-// The order is the same total order as CandidateHeap's, (cost, u, v) with u < v the
-// endpoints: equal costs (rare, but every edge of a flat region costs 0) are broken by the
-// endpoints kept per edge id beside the edge's heap slot, and (u, v) is unique among live
-// edges.
-class EdgeHeap {
+// Entries are 8 bytes, so the eight children of a node fill one cache line.
+class NodeHeap {
  public:
-  // The heap never holds more than the initial edge count: edges only merge.
-  void init(size_t edges) {
-    assign_huge(rec_, edges, Rec{kNone, 0, 0});
+  void init(size_t nodes) {
+    assign_huge(rec_, nodes, Rec{kNone, 0});
     // The eight children of entry i are e_[8i+1..8i+8]: offsetting the array by 7 entries
     // from a 64-byte boundary puts them in one cache line, so each level of a sift costs
     // one miss instead of two.
-    assign_huge(buf_, edges + 16, 0);
+    assign_huge(buf_, nodes + 16, 0);
     uintptr_t line = (reinterpret_cast<uintptr_t>(buf_.data()) + 63) & ~uintptr_t(63);
     e_ = reinterpret_cast<uint64_t*>(line) + 7;
     n_ = 0;
@@ -192,89 +198,90 @@ class EdgeHeap {
     std::vector<Rec>().swap(rec_);
     e_ = nullptr, n_ = 0;
   }
-  // Cache hints for an update of `id` soon: its slot, then (once that has arrived) its entry.
-  void prefetch_slot(uint32_t id) const { __builtin_prefetch(&rec_[id]); }
-  void prefetch_entry(uint32_t id) const {
-    uint32_t i = rec_[id].slot;
+  // Cache hints for an update of `node` soon: its slot, then (once that has arrived) its entry.
+  void prefetch_slot(uint32_t node) const { __builtin_prefetch(&rec_[node]); }
+  void prefetch_entry(uint32_t node) const {
+    uint32_t i = rec_[node].slot;
     if (i != kNone) __builtin_prefetch(&e_[i]);
   }
 
-  // Initial filling: append() every edge, then heapify() once (Floyd: linear time, and
-  // sequential memory access instead of a random sift-up per edge).
-  void append(uint32_t id, double cost, uint32_t u, uint32_t v) {
-    rec_[id] = Rec{n_, u, v};
-    e_[n_++] = entry(id, cost);
+  // Initial filling: append() every node, then heapify() once (Floyd: linear time, and
+  // sequential memory access instead of a random sift-up per node).
+  void append(uint32_t node, uint32_t cost, uint32_t best) {
+    rec_[node] = Rec{n_, best};
+    e_[n_++] = uint64_t(cost) << 32 | node;
   }
   void heapify() {
     for (uint32_t i = n_ / 8 + 1; i-- > 0;)
       if (i < n_) sift_down(i, e_[i]);
   }
 
-  // Inserts edge `id` with key (cost, u < v), or re-keys it if present.
-  void set(uint32_t id, double cost, uint32_t u, uint32_t v) {
-    uint64_t x = entry(id, cost);
-    Rec& r = rec_[id];
-    r.u = u, r.v = v;
+  // Queues `node` keyed by its best owned edge (cost bits, to `best`), or re-keys it.
+  void set(uint32_t node, uint32_t cost, uint32_t best) {
+    uint64_t x = uint64_t(cost) << 32 | node;
+    Rec& r = rec_[node];
+    r.best = best;
     uint32_t i = r.slot;
     if (i == kNone) {
-      i = n_++;
-      sift_up(i, x);
-    } else if (less(x, e_[i])) {
-      sift_up(i, x);
-    } else {
-      sift_down(i, x);
+      sift_up(n_++, x);
+    } else if (e_[i] != x) {
+      if (i > 0 && x < e_[(i - 1) / 8])
+        sift_up(i, x);
+      else
+        sift_down(i, x);
     }
   }
 
-  void remove(uint32_t id) {
-    uint32_t i = rec_[id].slot;
+  void remove(uint32_t node) {
+    uint32_t i = rec_[node].slot;
     if (i == kNone) return;
-    rec_[id].slot = kNone;
+    rec_[node].slot = kNone;
     uint64_t last = e_[--n_];
     if (i == n_) return;
-    if (i > 0 && less(last, e_[(i - 1) / 8]))
+    if (i == 0)
+      sift_hole(last);
+    else if (last < e_[(i - 1) / 8])
       sift_up(i, last);
     else
       sift_down(i, last);
   }
 
-  // The endpoints of the minimum, without removing it.
+  // The least edge (u < v), which stays queued until a collapse or a rejection re-keys u.
   void peek(uint32_t* u, uint32_t* v) const {
-    const Rec& r = rec_[uint32_t(e_[0])];
-    *u = r.u, *v = r.v;
+    *u = uint32_t(e_[0]);
+    *v = rec_[*u].best;
   }
-
-  // Removes the minimum; returns its edge id and endpoints.
-  uint32_t pop(uint32_t* u, uint32_t* v) {
-    uint32_t id = uint32_t(e_[0]);
-    *u = rec_[id].u, *v = rec_[id].v;
-    remove(id);
-    return id;
+  // The key of `node` (cost bits << 32 | node, ~0 when not queued) and its best edge's other
+  // end (stale when not queued).
+  uint64_t key(uint32_t node, uint32_t* best) const {
+    const Rec& r = rec_[node];
+    *best = r.best;
+    return r.slot == kNone ? ~uint64_t(0) : e_[r.slot];
+  }
+  // The edge likely least once `node` has left the queue (the least child's if `node` is at
+  // the root): a hint for prefetching, false when there is none.
+  bool peek_next(uint32_t node, uint32_t* u, uint32_t* v) const {
+    size_t i = 0;
+    if (n_ == 0) return false;
+    if (uint32_t(e_[0]) == node) {
+      if (n_ < 2) return false;
+      i = min_child(1, std::min<size_t>(9, n_));
+    }
+    *u = uint32_t(e_[i]);
+    *v = rec_[*u].best;
+    return true;
   }
 
  private:
   struct Rec {
     uint32_t slot;  // index in e_, kNone when not queued
-    uint32_t u, v;  // endpoints, u < v: the tie-break
+    uint32_t best;  // the other end of the node's best owned edge
   };
-  bool less(uint64_t a, uint64_t b) const {
-    if ((a >> 32) != (b >> 32)) return a < b;
-    const Rec& x = rec_[uint32_t(a)];
-    const Rec& y = rec_[uint32_t(b)];
-    return x.u != y.u ? x.u < y.u : x.v < y.v;
-  }
-  static uint64_t entry(uint32_t id, double cost) {
-    float c = float(cost);
-    uint32_t bits;
-    std::memcpy(&bits, &c, 4);
-    if (!(c >= 0)) bits = 0x7f800000u;  // NaN sorts last, as +inf
-    return uint64_t(bits) << 32 | id;
-  }
 
   void sift_up(uint32_t i, uint64_t x) {
     while (i > 0) {
       uint32_t parent = (i - 1) / 8;
-      if (!less(x, e_[parent])) break;
+      if (!(x < e_[parent])) break;
       e_[i] = e_[parent];
       rec_[uint32_t(e_[i])].slot = i;
       i = parent;
@@ -283,50 +290,36 @@ class EdgeHeap {
     rec_[uint32_t(x)].slot = i;
   }
 
-  // The least of e_[c..end) in the (cost, u, v) order. The entries' integer order is (cost,
-  // id), which agrees with it unless another entry has the same cost as the integer minimum:
-  // so the minimum is taken without branches on the integers (the compare outcome is a coin
-  // flip that a branch would mispredict half the time), the entries sharing its cost are
-  // counted in a second branch-free pass (cheaper than tracking ties while scanning), and it
-  // is re-taken exactly only when that count exceeds one.
+  // The least of e_[c..end), without branches on the compares (their outcome is a coin flip
+  // that a branch would mispredict half the time): a tournament over a full node.
   size_t min_child(size_t c, size_t end) const {
-    size_t best = c;
-    uint32_t shared = 0;
-#if defined(__SSE2__)
-    if (end == c + 8) {  // a full node (all but the last): a tournament, then the cost words compared at once
-      const uint64_t* e = e_ + c;
-      auto pick = [e](size_t i, size_t j) { return e[j] < e[i] ? j : i; };  // keys are unique
-      const size_t m = pick(pick(pick(0, 1), pick(2, 3)), pick(pick(4, 5), pick(6, 7)));
-      best = c + m;
-      const __m128i cost = _mm_set1_epi32(int(uint32_t(e[m] >> 32)));
-      uint32_t bits = 0;
-      for (int q = 0; q < 4; ++q) {
-        __m128i y = _mm_loadu_si128(reinterpret_cast<const __m128i*>(e + 2 * q));
-        bits |= uint32_t(_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(y, cost)))) << (4 * q);
-      }
-      // The odd dwords are the cost words; only "more than one shares it" matters (x & (x - 1)
-      // instead of a popcount: the x86-64 baseline has no popcnt, GCC would call libgcc).
-      const uint32_t odd = bits & 0xaaaau;
-      shared = (odd & (odd - 1)) != 0 ? 2u : uint32_t(odd != 0);
-    } else
-#endif
-    {
-      uint64_t k = e_[c];
-      for (size_t j = c + 1; j < end; ++j) {
-        uint64_t y = e_[j];
-        bool lt = y < k;
-        k = lt ? y : k;
-        best = lt ? j : best;
-      }
-      const uint32_t cost = uint32_t(k >> 32);
-      for (size_t j = c; j < end; ++j) shared += uint32_t(e_[j] >> 32) == cost;
+    const uint64_t* e = e_ + c;
+    if (end == c + 8) {
+      auto pick = [e](size_t i, size_t j) { return e[j] < e[i] ? j : i; };
+      return c + pick(pick(pick(0, 1), pick(2, 3)), pick(pick(4, 5), pick(6, 7)));
     }
-    if (shared > 1) {
-      best = c;
-      for (size_t j = c + 1; j < end; ++j)
-        if (less(e_[j], e_[best])) best = j;
+    size_t best = 0;
+    for (size_t j = 1; j < end - c; ++j) best = e[j] < e[best] ? j : best;
+    return c + best;
+  }
+
+  // sift_down(0, x) by Floyd's bottom-up method: the hole at the root goes down the path of
+  // least children to the bottom without comparing each with x, then x rises from there. The
+  // path's entries grow downwards, so x stops where sift_down would have put it (the same
+  // arrangement); x, the last entry, nearly always belongs near the bottom, so the rise is a
+  // step or two while the compare with x is saved on every level.
+  void sift_hole(uint64_t x) {
+    const size_t n = n_;
+    uint32_t i = 0;
+    for (;;) {
+      size_t c = 8 * size_t(i) + 1;
+      if (c >= n) break;
+      size_t best = min_child(c, std::min(c + 8, n));
+      e_[i] = e_[best];
+      rec_[uint32_t(e_[i])].slot = i;
+      i = uint32_t(best);
     }
-    return best;
+    sift_up(i, x);
   }
 
   void sift_down(uint32_t i, uint64_t x) {
@@ -334,9 +327,8 @@ class EdgeHeap {
     for (;;) {
       size_t c = 8 * size_t(i) + 1;
       if (c >= n) break;
-      size_t end = std::min(c + 8, n);
-      size_t best = min_child(c, end);
-      if (!less(e_[best], x)) break;
+      size_t best = min_child(c, std::min(c + 8, n));
+      if (!(e_[best] < x)) break;
       e_[i] = e_[best];
       rec_[uint32_t(e_[i])].slot = i;
       i = uint32_t(best);
@@ -348,7 +340,7 @@ class EdgeHeap {
   std::vector<uint64_t> buf_;  // storage of e_
   uint64_t* e_ = nullptr;
   uint32_t n_ = 0;
-  std::vector<Rec> rec_;  // per edge id
+  std::vector<Rec> rec_;  // per node id
 };
 
 // Where a node's variable-length list lies in its ListPool.
@@ -411,11 +403,22 @@ struct ListPool {
 };
 
 // A neighbour-list entry: the neighbour (| kDeferred when the edge was rejected) and the
-// edge's id, side by side so that walking a list reads one cache line, not two.
+// edge's queue key (key_bits of its cost), stored at both ends, side by side so that a node's
+// best owned edge is found by walking its list alone (rekey: each entry read as one integer,
+// cost bits << 32 | node, whose order among a node's owned edges is the queue's (cost, u, v)).
+// During set-up, before the costs are known, `cost` holds the edge's index instead.
 struct Nbr {
   uint32_t node;
-  uint32_t edge;
+  uint32_t cost;
 };
+
+// Writes a whole entry in one 8-byte store. rekey() reads entries as 8-byte words: after a
+// 4-byte store into one, that load cannot take its value from the store buffer and waits
+// for the store to reach the cache (a store-forwarding stall on every re-key).
+inline void put(Nbr& e, uint32_t node, uint32_t cost) {
+  const uint64_t x = uint64_t(cost) << 32 | node;
+  std::memcpy(&e, &x, 8);
+}
 
 // A face's current corners: node and wedge of each, in one aligned half cache line (an
 // evaluation reads both for every face around the edge).
@@ -475,7 +478,7 @@ class Builder {
   bool flips(uint32_t n, uint32_t other, const double p[3]);
   void collapse(uint32_t u, uint32_t v, const double p[3], double cost);
   void push(CandidateHeap& heap, uint32_t u, uint32_t v);
-  void queue(uint32_t id, uint32_t u, uint32_t v);
+  void rekey(uint32_t n);
   void defer(uint32_t u, uint32_t v);
   void clear_mark(uint32_t n, uint32_t m);
   void retry_deferred(uint32_t n);
@@ -517,7 +520,7 @@ class Builder {
   std::vector<double> w2_;                // per component: ω_j²
   std::vector<double> wq_;                // K per wedge
 
-  EdgeHeap heap_;
+  NodeHeap heap_;
   CandidateHeap forced_;
   uint64_t live_edges_ = 0;
 
@@ -1210,8 +1213,21 @@ void Builder::push(CandidateHeap& heap, uint32_t u, uint32_t v) {
   heap.push(estimate(u, v), std::min(u, v), std::max(u, v));
 }
 
-void Builder::queue(uint32_t id, uint32_t u, uint32_t v) {
-  heap_.set(id, estimate(u, v), std::min(u, v), std::max(u, v));
+// n's best owned, not rejected edge (the least entry of its list naming a higher node
+// without kDeferred) becomes its key in the queue; without one it leaves the queue.
+void Builder::rekey(uint32_t n) {
+  const Nbr* l = nbrs_.at(n);
+  uint64_t k = ~uint64_t(0);
+  for (uint32_t i = 0, cnt = nbrs_.cnt(n); i < cnt; ++i) {
+    uint64_t e = uint64_t(l[i].cost) << 32 | l[i].node;
+    // Owned and not rejected: n < node < kDeferred, one unsigned compare.
+    e |= uint64_t(0) - uint64_t(l[i].node - n - 1 >= kDeferred - n - 1);
+    k = e < k ? e : k;
+  }
+  if (k == ~uint64_t(0))
+    heap_.remove(n);
+  else
+    heap_.set(n, uint32_t(k >> 32), uint32_t(k));
 }
 
 void Builder::defer(uint32_t u, uint32_t v) {
@@ -1219,27 +1235,30 @@ void Builder::defer(uint32_t u, uint32_t v) {
     uint32_t n = side ? v : u, m = side ? u : v;
     Nbr* l = nbrs_.at(n);
     for (uint32_t i = 0; i < nbrs_.cnt(n); ++i)
-      if ((l[i].node & kIdMask) == m) l[i].node |= kDeferred;
+      if ((l[i].node & kIdMask) == m) put(l[i], l[i].node | kDeferred, l[i].cost);
     node_[n].deferred = 1;
+    rekey(n);
   }
 }
 
 void Builder::clear_mark(uint32_t n, uint32_t m) {
   Nbr* l = nbrs_.at(n);
   for (uint32_t i = 0; i < nbrs_.cnt(n); ++i)
-    if ((l[i].node & kIdMask) == m) l[i].node = m;
+    if ((l[i].node & kIdMask) == m) put(l[i], m, l[i].cost);
 }
 
-// n's neighbourhood changed: its rejected edges may be legal now.
+// n's neighbourhood changed: its rejected edges may be legal now. Their costs are still
+// those in the lists (an edge's cost depends only on its endpoints); the far ends' keys are
+// refreshed here, n's own by the caller.
 void Builder::retry_deferred(uint32_t n) {
   node_[n].deferred = 0;
   Nbr* l = nbrs_.at(n);
   for (uint32_t i = 0; i < nbrs_.cnt(n); ++i) {
     if (!(l[i].node & kDeferred)) continue;
     uint32_t m = l[i].node & kIdMask;
-    l[i].node = m;
+    put(l[i], m, l[i].cost);
     clear_mark(m, n);
-    queue(l[i].edge, n, m);
+    rekey(m);
   }
 }
 
@@ -1294,17 +1313,14 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
     const Nbr* l = nbrs_.at(x);
     __builtin_prefetch(l);
     __builtin_prefetch(l + nbrs_.cnt(x) - 1);
+    heap_.prefetch_slot(x);
   }
-  for (int side = 0; side < 2; ++side) {
-    uint32_t n = side ? v : u;
-    const Nbr* l = nbrs_.at(n);
-    for (uint32_t i = 0; i < nbrs_.cnt(n); ++i) heap_.prefetch_slot(l[i].edge);
-  }
+  heap_.prefetch_slot(u);
+  heap_.prefetch_slot(v);
   // Likewise for the edge most likely to be popped next, whose evaluation starts with
   // these same arrays.
   uint32_t next_u = kNone, next_v = kNone;
-  if (!heap_.empty()) {
-    heap_.peek(&next_u, &next_v);
+  if (heap_.peek_next(u, &next_u, &next_v)) {
     for (uint32_t x : {next_u, next_v}) {
       __builtin_prefetch(&node_[x]);
       __builtin_prefetch(&qcost_[x]);
@@ -1432,18 +1448,11 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
     face_[f].wedge[k] = newid_[find(tmp_corner_[i] >> 2)];
   }
 
-  for (int side = 0; side < 2; ++side) {
-    uint32_t n = side ? v : u;
-    const Nbr* l = nbrs_.at(n);
-    for (uint32_t i = 0; i < nbrs_.cnt(n); ++i) heap_.prefetch_entry(l[i].edge);
-  }
-  {
-    // The edge (u, v) itself goes; its id is found on u's side.
-    const Nbr* l = nbrs_.at(u);
-    for (uint32_t i = 0; i < nbrs_.cnt(u); ++i)
-      if ((l[i].node & kIdMask) == v) heap_.remove(l[i].edge);
-  }
-  // (x, u) and (x, v) become the one edge (x, p), which keeps the first one's id.
+  for (uint32_t x : tmp_nbrs_) heap_.prefetch_entry(x);
+  heap_.remove(u);
+  heap_.remove(v);
+  // (x, u) and (x, v) become the one edge (x, p), in the first one's place; tmp_ids_ keeps
+  // that place for the new cost.
   tmp_ids_.clear();
   for (uint32_t x : tmp_nbrs_) {
     Nbr* l = nbrs_.at(x);
@@ -1462,12 +1471,9 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
       uint32_t first = std::min(iu, iv), second = std::max(iu, iv);
       if (first < n) {
         l[first].node = p;
-        kept = l[first].edge;
+        kept = first;
       }
-      if (second < n) {
-        heap_.remove(l[second].edge);
-        l[second] = l[--n];
-      }
+      if (second < n) l[second] = l[--n];
       nbrs_.cnt(x) = n;
       tmp_ids_.push_back(kept);
       continue;
@@ -1476,12 +1482,11 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
       uint32_t y = l[i].node & kIdMask;
       if (y == u || y == v) {
         if (kept != kNone) {
-          heap_.remove(l[i].edge);
           l[i] = l[--n];
           continue;
         }
         l[i].node = p;
-        kept = l[i].edge;
+        kept = i;
       }
       ++i;
     }
@@ -1492,16 +1497,34 @@ void Builder::collapse(uint32_t u, uint32_t v, const double pp[3], double cost) 
   uint32_t* fl = faces_.allocate(p, uint32_t(tmp_faces_.size()), h_.parent);
   std::copy(tmp_faces_.begin(), tmp_faces_.end(), fl);
   Nbr* nl = nbrs_.allocate(p, uint32_t(tmp_nbrs_.size()), h_.parent);
-  for (size_t i = 0; i < tmp_nbrs_.size(); ++i) nl[i] = Nbr{tmp_nbrs_[i], tmp_ids_[i]};
 
-  for (uint32_t x : tmp_nbrs_)
-    if (node_[x].deferred) retry_deferred(x);
-  // The new edges (p, x), costed together (estimate_many), then queued.
+  // The new edges (p, x), costed together (estimate_many), their costs written at both ends
+  // (all of them before any re-key reads a list).
   tmp_cost_.resize(tmp_nbrs_.size());
   estimate_many(p, tmp_nbrs_.data(), tmp_nbrs_.size(), tmp_cost_.data());
   for (size_t i = 0; i < tmp_nbrs_.size(); ++i) {
+    uint32_t x = tmp_nbrs_[i], bits = key_bits(tmp_cost_[i]);
+    put(nl[i], x, bits);
+    if (tmp_ids_[i] != kNone) put(nbrs_.at(x)[tmp_ids_[i]], p, bits);
+  }
+  // Rejected edges around the neighbours may be legal now: back into the queue (tmp_ids_
+  // now flags the neighbours that had any).
+  for (size_t i = 0; i < tmp_nbrs_.size(); ++i) {
     uint32_t x = tmp_nbrs_[i];
-    heap_.set(tmp_ids_[i], tmp_cost_[i], std::min(p, x), std::max(p, x));
+    tmp_ids_[i] = node_[x].deferred;
+    if (node_[x].deferred) retry_deferred(x);
+  }
+  // Re-key the neighbours. p owns none of its edges (all its neighbours are older), so each
+  // neighbour x owns (x, p). If x's best edge is still there (it did not lead to u or v) and
+  // no rejected edge came back, its new best is the better of that and (x, p), which loses a
+  // tie (p is the higher end): no need to scan the list; most keep their key.
+  for (size_t i = 0; i < tmp_nbrs_.size(); ++i) {
+    uint32_t x = tmp_nbrs_[i], best;
+    uint64_t k = heap_.key(x, &best);
+    if (tmp_ids_[i] || best == u || best == v)
+      rekey(x);
+    else if (key_bits(tmp_cost_[i]) < uint32_t(k >> 32))
+      heap_.set(x, key_bits(tmp_cost_[i]), p);
   }
 }
 
@@ -1539,7 +1562,7 @@ Hierarchy Builder::run() {
   }
   const uint64_t step = std::max<uint64_t>(1, expected / 200);
 
-  heap_.init(live_edges_);
+  heap_.init(V_ ? 2 * size_t(V_) - 1 : 0);
   forced_.reserve(live_edges_ + 1024);
   tmp_faces_.reserve(64);
   tmp_corner_.reserve(64);
@@ -1557,23 +1580,26 @@ Hierarchy Builder::run() {
   // are the same as single-threaded. kPending marks the edges left to the loop (place()
   // never returns a negative cost).
   constexpr float kPending = -1.0f;
-  std::vector<float> pre;
+  // The costs go to a per-edge array first (cost[edge], as key_bits), then into both ends'
+  // list entries in one sequential pass over the lists, which also keys each node.
+  std::vector<uint32_t> cost;
+  reserve_huge(cost, live_edges_);
+  cost.resize(live_edges_);
   const bool prefill = comps_ == 0 && V_ >= 4096 &&
                        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism) > 1;
   if (prefill) {
-    reserve_huge(pre, live_edges_);
-    pre.resize(live_edges_);
     tbb::parallel_for(tbb::blocked_range<uint32_t>(0, V_, 2048), [&](const tbb::blocked_range<uint32_t>& r) {
       for (uint32_t v = r.begin(); v < r.end(); ++v) {
         const Nbr* l = nbrs_.at(v);
         for (uint32_t i = 0, n = nbrs_.cnt(v); i < n; ++i) {
           uint32_t x = l[i].node;
           if (x <= v) continue;
-          float& c = pre[l[i].edge];
-          c = kPending;
-          if (node_[v].wcnt != 1 || node_[x].wcnt != 1) continue;
-          double p[3];
-          c = float(place_node(qcost_[v] + qcost_[x], pos(v), pos(x), p, grid_, opt_.placement));
+          float c = kPending;
+          if (node_[v].wcnt == 1 && node_[x].wcnt == 1) {
+            double p[3];
+            c = float(place_node(qcost_[v] + qcost_[x], pos(v), pos(x), p, grid_, opt_.placement));
+          }
+          std::memcpy(&cost[l[i].cost], &c, 4);
         }
       }
     });
@@ -1582,11 +1608,12 @@ Hierarchy Builder::run() {
       for (uint32_t i = 0; i < nbrs_.cnt(v); ++i) {
         uint32_t x = l[i].node;
         if (x <= v) continue;
-        float c = pre[l[i].edge];
-        heap_.append(l[i].edge, c == kPending ? estimate(v, x) : double(c), v, x);
+        uint32_t& c = cost[l[i].cost];
+        float f;
+        std::memcpy(&f, &c, 4);
+        c = key_bits(f == kPending ? estimate(v, x) : double(f));
       }
     }
-    std::vector<float>().swap(pre);
   }
   constexpr uint32_t kAhead = 4;
   for (uint32_t v = 0; v < V_ && !prefill; ++v) {
@@ -1604,11 +1631,22 @@ Hierarchy Builder::run() {
     tmp_nbrs_.clear();
     tmp_ids_.clear();
     for (uint32_t i = 0; i < nbrs_.cnt(v); ++i)
-      if (l[i].node > v) tmp_nbrs_.push_back(l[i].node), tmp_ids_.push_back(l[i].edge);
+      if (l[i].node > v) tmp_nbrs_.push_back(l[i].node), tmp_ids_.push_back(l[i].cost);
     tmp_cost_.resize(tmp_nbrs_.size());
     estimate_many(v, tmp_nbrs_.data(), tmp_nbrs_.size(), tmp_cost_.data());
-    for (size_t i = 0; i < tmp_nbrs_.size(); ++i) heap_.append(tmp_ids_[i], tmp_cost_[i], v, tmp_nbrs_[i]);
+    for (size_t i = 0; i < tmp_nbrs_.size(); ++i) cost[tmp_ids_[i]] = key_bits(tmp_cost_[i]);
   }
+  for (uint32_t v = 0; v < V_; ++v) {
+    Nbr* l = nbrs_.at(v);
+    uint64_t k = ~uint64_t(0);
+    for (uint32_t i = 0, n = nbrs_.cnt(v); i < n; ++i) {
+      l[i].cost = cost[l[i].cost];
+      uint64_t e = uint64_t(l[i].cost) << 32 | l[i].node;
+      k = e < k && l[i].node > v ? e : k;
+    }
+    if (k != ~uint64_t(0)) heap_.append(v, uint32_t(k >> 32), uint32_t(k));
+  }
+  std::vector<uint32_t>().swap(cost);
   heap_.heapify();
 
   // The loop. The main heap holds candidates checked at kStrict. When it runs dry while
@@ -1623,16 +1661,9 @@ Hierarchy Builder::run() {
     uint32_t u, v;
     bool from_forced = false;
     if (!heap_.empty()) {
-      // The endpoints are known before the pop's sift-down, which misses the cache on the
-      // heap's lower levels: request their hot fields and quadrics first, so that those
-      // misses overlap the sift's instead of following them.
+      // The least edge stays queued: the collapse removes its nodes from the queue, a
+      // rejection re-keys them (defer).
       heap_.peek(&u, &v);
-      for (uint32_t n : {u, v}) {
-        __builtin_prefetch(&node_[n]);
-        __builtin_prefetch(&qcost_[n]);
-        __builtin_prefetch(reinterpret_cast<const char*>(&qcost_[n]) + 72);
-      }
-      heap_.pop(&u, &v);
     } else if (!forced_.empty()) {
       forced_.pop(&u, &v);
       from_forced = true;

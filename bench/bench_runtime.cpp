@@ -247,6 +247,7 @@ struct FlyResult {
   double probe_ms = 0, probe_changes = 0;  // --probe-pass: the same camera again, full pass (means per frame)
   double screened = 0, probe_screened = 0;  // visits the full pass's screen passed over (per frame)
   double over_tau = 0, max_px = 0;  // --tau-audit: visible front nodes above tau (mean per frame), largest error
+  double unresolved = 0;  // splits left refused (SelectStats::unresolved_splits; per frame)
   double mean(const std::vector<double>& v) const {
     double s = 0;
     for (double x : v) s += x;
@@ -313,6 +314,7 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
     r.vertices += inst.vertex_count();
     r.changes += double(changes);
     r.refused += st.refused_foldovers;
+    r.unresolved += st.unresolved_splits;
     r.skipped += st.skipped;
     r.screened += st.screened;
     r.front += st.front_nodes;
@@ -326,6 +328,7 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
   r.vertices /= frames;
   r.changes /= frames;
   r.refused /= frames;
+  r.unresolved /= frames;
   const rt::Counters after = inst.counters();
   r.checks = double(after.foldover_checks - before.foldover_checks) / frames;
   r.remembered = double(after.remembered_refusals - before.remembered_refusals) / frames;
@@ -347,6 +350,7 @@ void set_fly_counters(benchmark::State& state, const FlyResult& r) {
     state.counters["max_px"] = r.max_px;
   }
   state.counters["checks"] = r.checks;
+  state.counters["unresolved"] = r.unresolved;
   state.counters["remembered"] = r.remembered;
   if (g_probe_pass) {
     state.counters["pass_ms"] = r.probe_ms;
@@ -638,7 +642,7 @@ void run_report() {
                   mode == 0 ? "incremental" : mode == 1 ? "full-pass" : "scratch", mean, FlyResult::p99(r.cpu_ms),
                   r.mean(r.wall_ms), FlyResult::p99(r.wall_ms), r.faces, r.vertices, r.changes, r.refused, r.front,
                   r.skipped, r.screened);
-      std::printf("  fold checks %7.1f  remembered %6.1f", r.checks, r.remembered);
+      std::printf("  fold checks %7.1f  remembered %6.1f  unresolved %6.1f", r.checks, r.remembered, r.unresolved);
       if (mode == 0) std::printf("  (target 1 ms: %.3fx %s)", mean / 1.0, mean <= 1.0 ? "met" : "NOT met");
       std::printf("\n");
     }

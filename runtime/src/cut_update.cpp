@@ -615,9 +615,28 @@ uint32_t op_apply(InstanceData& s, std::span<const uint32_t> splits, std::span<c
       const uint32_t w4 = s.node_whead[s.batch_leave[li + 4]];
       if (w4 != kNone) __builtin_prefetch(&s.wedge_head[w4]);
     }
+    if (li + 3 < leaving) {
+      const uint32_t w3 = s.node_whead[s.batch_leave[li + 3]];
+      if (w3 != kNone) __builtin_prefetch(&h.wchild_offset[w3]);
+    }
     if (li + 2 < leaving) {
       const uint32_t w2 = s.node_whead[s.batch_leave[li + 2]];
-      if (w2 != kNone && s.wedge_head[w2] != kNone) __builtin_prefetch(&s.corner[s.wedge_head[w2]]);
+      if (w2 != kNone) {
+        if (s.wedge_head[w2] != kNone) __builtin_prefetch(&s.corner[s.wedge_head[w2]]);
+        __builtin_prefetch(h.wchild.data() + h.wchild_offset[w2]);
+      }
+    }
+    if (li + 1 < leaving) {  // the child wedges the first wedge's corners move to (a split)
+      const uint32_t w1 = s.node_whead[s.batch_leave[li + 1]];
+      if (w1 != kNone)
+        for (uint32_t i = h.wchild_offset[w1]; i < h.wchild_offset[w1 + 1]; ++i) {
+          const uint32_t c = h.wchild[i];
+          __builtin_prefetch(&h.wedge_lo[c]);
+          __builtin_prefetch(&h.wedge_span[c]);
+          __builtin_prefetch(&h.wedge_node[c]);
+          __builtin_prefetch(&s.wedge_slot[c]);
+          __builtin_prefetch(&s.wedge_head[c]);
+        }
     }
     s.nbr_stamp[x] = s.op_serial;
     s.batch_corners.clear();
@@ -636,12 +655,31 @@ uint32_t op_apply(InstanceData& s, std::span<const uint32_t> splits, std::span<c
     }
     for (uint32_t c : s.batch_corners) stamp_face(s, s.face_slot[c / 3]);
   }
-  for (uint32_t n : s.batch_nodes)
-    if (was_applied(s, n) && !s.applied[n])
+  // The faces that enter, their corner records and the leaf hints their walks start from
+  // are fetched a few split nodes ahead (dependent misses otherwise, as above).
+  const size_t touched = s.batch_nodes.size();
+  auto split_here = [&](size_t bi) { return was_applied(s, s.batch_nodes[bi]) && !s.applied[s.batch_nodes[bi]]; };
+  for (size_t bi = 0; bi < touched; ++bi) {
+    if (bi + 4 < touched) __builtin_prefetch(h.added_faces.data() + h.added_offset[s.batch_nodes[bi + 4]]);
+    if (bi + 2 < touched && split_here(bi + 2)) {
+      const uint32_t n2 = s.batch_nodes[bi + 2];
+      for (uint32_t i = h.added_offset[n2]; i < h.added_offset[n2 + 1]; ++i) {
+        __builtin_prefetch(&s.corner[3 * size_t(h.added_faces[i])]);
+        __builtin_prefetch(&s.corner[3 * size_t(h.added_faces[i]) + 2]);
+      }
+    }
+    if (bi + 1 < touched && split_here(bi + 1)) {
+      const uint32_t n1 = s.batch_nodes[bi + 1];
+      for (uint32_t i = h.added_offset[n1]; i < h.added_offset[n1 + 1]; ++i)
+        for (uint32_t k = 0; k < 3; ++k) __builtin_prefetch(&s.leaf_hint[s.corner[3 * size_t(h.added_faces[i]) + k].leaf]);
+    }
+    const uint32_t n = s.batch_nodes[bi];
+    if (split_here(bi))
       for (uint32_t i = h.added_offset[n]; i < h.added_offset[n + 1]; ++i) {
         add_face(s, h.added_faces[i]);
         stamp_face(s, s.face_slot[h.added_faces[i]]);
       }
+  }
   s.batch_active = false;
   fill_vertex_holes(s);
   for (uint32_t n : s.batch_nodes) {

@@ -104,6 +104,19 @@ struct InstanceData {
     float pad;
   };
   std::vector<Settled> skip;
+  // The full pass's screen copy of finfo (cut_select.cpp): per block of four front slots,
+  // 21 rows of four lanes (slot 4b + j in lane j of block b: row k of slot i at
+  // screen_rows[84 (i / 4) + 4k + i % 4]): rows 0–19 FrontInfo's floats from `sphere` to
+  // `psin`, row 20 a lane mask (all ones: a parent, and the sibling in the front), so the
+  // SSE2 screen streams aligned rows instead of transposing 88-byte records. select()
+  // keeps it in step with finfo through its own operations; any other change of the front
+  // (operations outside select(), which all count in counters.splits + collapses, a layout
+  // switch, a refill of finfo) makes select() rebuild it: it is in step only while
+  // screen_version equals that sum and screen_size the front's size. Sized by select()
+  // (before its pass) to about twice the front, at most one slot per leaf.
+  std::vector<float> screen_rows;
+  uint64_t screen_version = ~uint64_t(0);
+  uint32_t screen_size = 0;
   // Camera motion accumulated over select() calls while the key (projection, viewport,
   // transform, options) stays the same: a = Σ‖ΔL‖_F (L the 3×3 of view·model), b = Σ|ΔL c0 + Δt|,
   // e = Σ s·|Δeye| (s the view's scale, eye in model space).
@@ -165,6 +178,16 @@ struct InstanceData {
   // fold-over check reads nothing else that can change.
   std::vector<uint32_t> nbr_stamp, refused_key;
   uint32_t op_serial = 1;
+  // Collapse refusals remembered (cut_select.cpp): per interior node p, when select()'s
+  // collapse of p was refused, max(nbr_stamp[a], nbr_stamp[b]) of its children (0: none).
+  // A stamp only grows (to the newest serial), so while that maximum is unchanged neither
+  // child had a face around it changed and the refusal still holds. Allocated at the first
+  // select(); cleared (if any key is set) when the cut changed outside select()
+  // (collapse_version is counters.splits + collapses at the end of the last select()) or
+  // the stamps were reset (forget_refusals).
+  std::vector<uint32_t> collapse_key;
+  uint64_t collapse_version = ~uint64_t(0);
+  bool collapse_keys_set = false;
 
   Counters counters;
 

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -18,8 +19,11 @@ namespace {
 
 constexpr float kHead[4] = {4.7f, 1.5f, 0.0f, 1.7f};  // bench/edits/cow-head-588.json
 
-// "" when the display's applied set equals the session's, else the first difference.
+// "" when the display's applied set equals the session's, else the first difference. A
+// display change spread over frames (DisplayBudget) is finished first: this checks where the
+// display ends; DisplayChangesSpreadOverFrames* check the way there.
 std::string display_mismatch(EditorActions& a) {
+  a.finish_display();
   const AppliedSet want = a.session().applied();
   const auto got = a.display().applied();
   if (got.size() != want.size()) return "node counts differ";
@@ -67,6 +71,51 @@ std::string highlight_mismatch(EditorActions& a) {
   for (size_t n = 0; n < want.size(); ++n)
     if (a.highlight()[n] != want[n])
       return "node " + std::to_string(n) + ": " + std::to_string(a.highlight()[n]) + ", want " + std::to_string(want[n]);
+  return "";
+}
+
+// "" when the displayed cut is downward closed and its buffers draw exactly what a fresh
+// instance brought to the same applied set in one batch from the roots draws (per face its
+// corners' wedges and positions), else the first difference.
+std::string scratch_mismatch(EditorActions& a) {
+  const runtime::Instance& d = a.display();
+  const runtime::Hierarchy& h = d.hierarchy();
+  const auto applied = d.applied();
+  const auto children = h.children();
+  std::vector<uint32_t> splits;
+  for (uint32_t n = h.node_count(); n-- > h.leaf_count();) {
+    if (applied[n] && (!applied[children[2 * size_t(n)]] || !applied[children[2 * size_t(n) + 1]]))
+      return "not downward closed at node " + std::to_string(n);
+    if (!applied[n]) splits.push_back(n);  // descending ids: parents first
+  }
+  RuntimeCut fresh = make_runtime_cut(a.session().mesh(), a.session().hierarchy(), a.session().max_position());
+  if (fresh.instance->apply(splits, {}) != splits.size()) return "the from-scratch twin refused a split";
+  struct Face {
+    uint32_t face, wedge[3];
+    float xyz[9];
+    bool operator<(const Face& o) const { return face < o.face; }
+  };
+  auto faces_of = [](const runtime::Instance& inst) {
+    const uint32_t stride = inst.hierarchy().vertex_stride();
+    std::vector<Face> out(inst.face_count());
+    for (uint32_t f = 0; f < inst.face_count(); ++f) {
+      out[f].face = inst.face_ids()[f];
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t v = inst.indices()[3 * size_t(f) + k];
+        out[f].wedge[k] = inst.vertex_wedges()[v];
+        for (int i = 0; i < 3; ++i) out[f].xyz[3 * k + i] = inst.vertices()[size_t(v) * stride + i];
+      }
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const std::vector<Face> got = faces_of(d), want = faces_of(*fresh.instance);
+  if (got.size() != want.size())
+    return std::to_string(got.size()) + " faces drawn, " + std::to_string(want.size()) + " from scratch";
+  for (size_t i = 0; i < got.size(); ++i)
+    if (got[i].face != want[i].face || !std::equal(got[i].wedge, got[i].wedge + 3, want[i].wedge) ||
+        !std::equal(got[i].xyz, got[i].xyz + 9, want[i].xyz))
+      return "face " + std::to_string(want[i].face) + " is drawn differently from scratch";
   return "";
 }
 
@@ -206,6 +255,104 @@ TEST(EditorActions, SelectionCombines) {
   if (p != runtime::kNone && !std::binary_search(head.begin(), head.end(), NodeId(p))) {
     EXPECT_EQ(a.highlight()[p], 2);
   }
+}
+
+// A large display change goes over several frames within the budget: every frame shows a
+// valid cut (a prefix of a legal order, equal to a from-scratch extraction of itself), the
+// last one exactly the session's cut, as one batch gives it.
+TEST(EditorActions, DisplayChangesSpreadOverFramesEndAtTheSessionsCut) {
+  EditorActions a(load_model(test::data_path("cow.obj")));
+  a.display_budget.frame_ms = 0;  // one batch per frame
+  a.display_budget.slice_ops = 16;
+  a.set_target(LodTarget::faces(588));
+  a.select_mode = SelectMode::kPatches;
+  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  ASSERT_GT(a.selection().size(), 5u);
+  const uint32_t faces_before = a.display().face_count();
+  a.eliminate(LodTarget::faces(1800));
+  const uint32_t ops = a.last_timing().ops;
+  ASSERT_GT(ops, 3u * 16u) << "the edit should need several frames";
+  EXPECT_EQ(a.last_timing().ops_left, ops - 16u);
+  ASSERT_TRUE(a.display_pending());
+  uint32_t frames = 1, last_faces = faces_before;
+  while (a.display_pending()) {
+    ASSERT_EQ(scratch_mismatch(a), "") << "frame " << frames;
+    EXPECT_GE(a.display().face_count(), last_faces) << "an elimination only splits here";
+    last_faces = a.display().face_count();
+    a.advance_display();
+    ++frames;
+    EXPECT_LE(a.last_progress().ops, 16u);
+    EXPECT_EQ(a.last_progress().frames, frames);
+  }
+  EXPECT_EQ(frames, (ops + 15) / 16);
+  EXPECT_GT(a.last_progress().latency_ms, 0.0);
+  EXPECT_FALSE(a.advance_display()) << "nothing left";
+  ASSERT_EQ(scratch_mismatch(a), "");
+  ASSERT_EQ(display_mismatch(a), "");
+  ASSERT_EQ(position_mismatch(a), "");
+  // The same edit with no budget: one frame, the same cut drawn.
+  EditorActions b(load_model(test::data_path("cow.obj")));
+  b.display_budget.frame_ms = std::numeric_limits<double>::infinity();
+  b.set_target(LodTarget::faces(588));
+  b.select_mode = SelectMode::kPatches;
+  b.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  b.eliminate(LodTarget::faces(1800));
+  EXPECT_FALSE(b.display_pending());
+  EXPECT_EQ(b.last_timing().ops, ops);
+  EXPECT_EQ(b.last_timing().ops_left, 0u);
+  ASSERT_EQ(b.display().face_count(), a.display().face_count());
+  std::vector<uint32_t> fa(a.display().face_ids().begin(), a.display().face_ids().end());
+  std::vector<uint32_t> fb(b.display().face_ids().begin(), b.display().face_ids().end());
+  std::sort(fa.begin(), fa.end());
+  std::sort(fb.begin(), fb.end());
+  EXPECT_EQ(fa, fb);
+}
+
+// What arrives while a display change is pending: an undo, a redo and a slider step start
+// from the cut shown (the pending rest is not applied first), a pick finishes it, the sync's
+// swap replaces it; the display always ends at the session's cut.
+TEST(EditorActions, DisplayChangesSpreadOverFramesYieldToTheNextAction) {
+  EditorActions a(load_model(test::data_path("cow.obj")));
+  a.display_budget.frame_ms = 0;
+  a.display_budget.slice_ops = 16;
+  a.set_target(LodTarget::faces(588));
+  a.select_mode = SelectMode::kPatches;
+  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  a.eliminate(LodTarget::faces(1800));
+  const uint32_t ops = a.last_timing().ops;
+  a.advance_display();
+  ASSERT_TRUE(a.display_pending());
+  ASSERT_TRUE(a.undo());
+  // Only what was shown is undone: 32 operations were applied, so the undo needs 32.
+  EXPECT_EQ(a.last_timing().ops, 32u);
+  while (a.display_pending()) {
+    ASSERT_EQ(scratch_mismatch(a), "") << "while undoing";
+    a.advance_display();
+  }
+  ASSERT_EQ(display_mismatch(a), "") << "after the undo";
+  ASSERT_TRUE(a.redo());
+  EXPECT_EQ(a.last_timing().ops, ops);
+  ASSERT_TRUE(a.display_pending());
+  a.set_target(LodTarget::faces(1000));  // the slider moves during the redo's change
+  ASSERT_EQ(scratch_mismatch(a), "") << "after the slider step";
+  ASSERT_EQ(display_mismatch(a), "") << "slider step during the redo";
+  // A pick needs the session's cut under the pixel: it finishes the change.
+  a.set_target(LodTarget::faces(1800));
+  ASSERT_TRUE(a.display_pending());
+  ScreenView v;
+  v.view = glm::lookAt(glm::vec3(kHead[0], kHead[1], 20.0f), glm::vec3(kHead[0], kHead[1], 0.0f), glm::vec3(0, 1, 0));
+  v.projection = glm::perspective(glm::radians(45.0f), 1.0f, 0.1f, 100.0f);
+  v.width = v.height = 100;
+  a.select_mode = SelectMode::kVertices;
+  ASSERT_TRUE(a.select_click(v, 50, 50, 5, SelectOp::kReplace));
+  EXPECT_FALSE(a.display_pending());
+  EXPECT_TRUE(a.session().is_cut_node(a.selection()[0]));
+  // The sync's new instance shows the session's cut through its own order: nothing pending.
+  a.set_target(LodTarget::faces(588));
+  a.wait_sync();
+  EXPECT_FALSE(a.display_pending());
+  ASSERT_EQ(display_mismatch(a), "") << "after the swap";
+  sweep(a, "after the swap");
 }
 
 // The spare instance: once the slider rests it waits in the runtime's general layout at the

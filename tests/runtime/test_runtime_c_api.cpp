@@ -171,6 +171,7 @@ TEST(RuntimeCApi, SelectOptionsViewAndGeomorphMatchCpp) {
       EXPECT_EQ(st.splits, rs.splits) << variant << "/" << frame;
       EXPECT_EQ(st.collapses, rs.collapses) << variant << "/" << frame;
       EXPECT_EQ(st.screened, rs.screened) << variant << "/" << frame;
+      EXPECT_EQ(st.unresolved_splits, rs.unresolved_splits) << variant << "/" << frame;
       EXPECT_EQ(st.faces, rs.faces) << variant << "/" << frame;
       screened += st.screened;
       // view_of and geomorph on the same camera.

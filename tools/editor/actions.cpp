@@ -2,7 +2,10 @@
 // back to the display. See actions.h for the display strategy. Invariants kept here:
 //  * after every call the display instance shows the cut of the session's position
 //    (display_position_ == session_.position()), either through its own order list
-//    (display_order_current_) or by split/collapse along order_, the session's;
+//    (display_order_current_) or by split/collapse along order_, the session's — or, while
+//    display_pending(), a valid cut on the way there: the prefix pending_done_ of a legal
+//    list of operations that ends at it (only while the order is stale; a swap or reload
+//    drops it, every change of target re-diffs from the cut shown);
 //  * the session is never mutated while a worker reads it (every edit first waits for the
 //    worker's encoding: release_session);
 //  * the spare instance is touched by its thread only while that thread holds it (out of
@@ -13,6 +16,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -84,6 +88,7 @@ EditorActions::EditorActions(Model model)
   display_ = make_runtime_cut(session_.mesh(), session_.hierarchy(), 0);
   order_ = session_.hierarchy().order;
   highlight_.assign(display_.hierarchy->node_count(), 0);
+  rank_nodes();
   rebuild_journal();
   spare_thread_ = std::thread([this] { spare_loop(); });
   follow_display(true);
@@ -205,13 +210,17 @@ void EditorActions::move_display_to(uint32_t k) {
   rt::Instance& inst = *display_.instance;
   if (display_order_current_) {
     inst.set_lod_position(k);
+  } else if (display_pending()) {  // between two cuts: from the one shown
+    apply_session_cut(order_, display_position_);
   } else {  // the instance's own order is stale: walk the session's
-    // One batch per move: consecutive order entries often collapse in chains.
+    // Consecutive order entries often collapse in chains: batches, not single calls. The
+    // walk is a legal order as it is; a long one is spread over frames like an edit.
     splits_.clear();
     collapses_.clear();
     for (uint32_t i = display_position_; i < k; ++i) collapses_.push_back(order_[i].value);
     for (uint32_t i = display_position_; i > k; --i) splits_.push_back(order_[i - 1].value);
-    inst.apply(splits_, collapses_);
+    inst.apply({}, {});  // the general layout (the walk's batches need it anyway)
+    start_display_change();
   }
   display_position_ = k;
 }
@@ -298,6 +307,7 @@ uint32_t EditorActions::nearest_corner_node(const rt::PickHit& hit, const glm::v
 
 // The displayed cut under pixel (px, py): the eye ray (o, d) and what it hits.
 rt::PickHit EditorActions::pick_at(const ScreenView& view, float px, float py, glm::vec3* o, glm::vec3* d) {
+  finish_display();  // what is picked must be a cut node of the session
   view.ray(px, py, o, d);
   rt::PickHit hit;
   rt::Status st = display_.instance->pick(&o->x, &d->x, 1e30f, &hit);
@@ -333,6 +343,7 @@ bool EditorActions::select_brush(const ScreenView& view, float px, float py, flo
 
 void EditorActions::select_screen_box(const ScreenView& view, float x0, float y0, float x1, float y1, SelectOp op) {
   const float lx = std::min(x0, x1), hx = std::max(x0, x1), ly = std::min(y0, y1), hy = std::max(y0, y1);
+  finish_display();  // what is selected must be cut nodes of the session
   rt::Instance& inst = *display_.instance;
   // What the box's pixels show (one pixel more each side, for vertices on its edge): one
   // primary ray per pixel against the displayed cut, as coherent packets.
@@ -485,13 +496,14 @@ void EditorActions::require_selection(const char* action, bool at_current_positi
 // --- Edits --------------------------------------------------------------------------------
 
 void EditorActions::apply_session_cut(const std::vector<NodeId>& old_order, uint32_t old_position) {
-  // The display shows the prefix [0, old_position) of old_order; the session's cut is the
-  // prefix [0, position) of its new order. Both lists agree before their first difference
-  // `lo`, so only old_order[lo, old_position) and new_order[lo, position) can change state:
-  // O(window), plus one scan for `lo`. Splits go first, parents before children (descending
-  // ids), then collapses, children first (ascending ids): every operation is then legal
-  // (a node to split has no applied parent that stays; a node to collapse has both
-  // children applied by then).
+  // The display heads for the prefix [0, old_position) of old_order, less the part of a
+  // pending change not yet applied; the session's cut is the prefix [0, position) of its new
+  // order. Both lists agree before their first difference `lo`, so only old_order[lo,
+  // old_position), new_order[lo, position) and the pending operations can differ between
+  // the cut shown and the session's: O(window + pending), plus one scan for `lo`. Each such
+  // node is compared as the display has it (Instance::applied) with the session; splits go
+  // parents first and collapses children first (by pre-order rank), so every prefix of the
+  // list is legal and leaves a valid cut.
   rt::Instance& inst = *display_.instance;
   const std::vector<NodeId>& new_order = session_.hierarchy().order;
   const uint32_t new_position = session_.position();
@@ -499,29 +511,118 @@ void EditorActions::apply_session_cut(const std::vector<NodeId>& old_order, uint
   const uint32_t lo = uint32_t(std::min<size_t>(
       std::min(old_position, new_position),
       std::mismatch(old_order.begin(), old_order.begin() + common, new_order.begin()).first - old_order.begin()));
-  if (marks_.size() != highlight_.size()) marks_.assign(highlight_.size(), 0);
-  for (uint32_t i = lo; i < old_position; ++i) marks_[old_order[i].value] |= 2;  // applied now
-  for (uint32_t i = lo; i < new_position; ++i) marks_[new_order[i].value] |= 1;  // applied after
-  splits_.clear();
-  collapses_.clear();
-  for (uint32_t i = lo; i < old_position; ++i)
-    if (marks_[old_order[i].value] == 2) splits_.push_back(old_order[i].value);
-  for (uint32_t i = lo; i < new_position; ++i)
-    if (marks_[new_order[i].value] == 1) collapses_.push_back(new_order[i].value);
-  for (uint32_t i = lo; i < old_position; ++i) marks_[old_order[i].value] = 0;
-  for (uint32_t i = lo; i < new_position; ++i) marks_[new_order[i].value] = 0;
-  std::sort(splits_.begin(), splits_.end(), std::greater<uint32_t>());
-  std::sort(collapses_.begin(), collapses_.end());
   // The first operation after slider steps makes the runtime leave its slider layout
-  // (O(nodes + wedges + faces)): timed apart, by an empty batch. The operations go as one
-  // batch (Instance::apply): each corner moves once to its new cut wedge and the vertex
-  // slots a split frees are reused, about half the cost of single calls on an elimination.
+  // (O(nodes + wedges + faces)): timed apart, by an empty batch.
   const auto t0 = Clock::now();
   inst.apply({}, {});
   last_timing_.first_op_ms = ms_since(t0);
+  if (marks_.size() != highlight_.size()) marks_.assign(highlight_.size(), 0);
+  candidates_.clear();
+  auto consider = [&](uint32_t n) {
+    if (!marks_[n]) marks_[n] = 1, candidates_.push_back(n);
+  };
+  for (uint32_t i = lo; i < old_position; ++i) consider(old_order[i].value);
+  for (uint32_t i = lo; i < new_position; ++i) consider(new_order[i].value);
+  const size_t S = pending_splits_.size();
+  for (size_t i = pending_done_; i < S + pending_collapses_.size(); ++i)
+    consider(i < S ? pending_splits_[i] : pending_collapses_[i - S]);
+  const auto applied = inst.applied();
+  splits_.clear();
+  collapses_.clear();
+  for (uint32_t n : candidates_) {
+    marks_[n] = 0;
+    const bool want = session_.order_index(NodeId(n)) < new_position;
+    if (applied[n] && !want) splits_.push_back(n);
+    else if (!applied[n] && want) collapses_.push_back(n);
+  }
+  std::sort(splits_.begin(), splits_.end(), [&](uint32_t a, uint32_t b) { return preorder_[a] < preorder_[b]; });
+  std::sort(collapses_.begin(), collapses_.end(), [&](uint32_t a, uint32_t b) { return preorder_[a] > preorder_[b]; });
+  start_display_change();
+}
+
+void EditorActions::start_display_change() {
+  pending_splits_.swap(splits_);
+  pending_collapses_.swap(collapses_);
+  pending_done_ = 0;
+  pending_start_ = Clock::now();
+  progress_ = {};
+  const uint32_t total = uint32_t(pending_splits_.size() + pending_collapses_.size());
   const double cpu0 = thread_cpu_ms();
-  last_timing_.ops = inst.apply(splits_, collapses_);
+  apply_display_slices(display_budget.frame_ms);
   last_timing_.cut_cpu_ms = thread_cpu_ms() - cpu0;
+  last_timing_.ops = total;
+  last_timing_.ops_left = progress_.ops_left;
+}
+
+void EditorActions::apply_display_slices(double budget_ms) {
+  rt::Instance& inst = *display_.instance;
+  const auto t0 = Clock::now();
+  const double cpu0 = thread_cpu_ms();
+  const size_t S = pending_splits_.size(), total = S + pending_collapses_.size();
+  const size_t slice = std::max<uint32_t>(1, display_budget.slice_ops);
+  uint32_t ops = 0;
+  double slowest = 0;  // the longest batch so far: the next one is not started unless it fits too
+  while (pending_done_ < total) {
+    const double before = ms_since(t0);
+    if (slowest > 0 && before + slowest > budget_ms) break;
+    const size_t end = std::min(total, pending_done_ + slice);
+    std::span<const uint32_t> sp, cp;
+    if (pending_done_ < S) sp = {pending_splits_.data() + pending_done_, std::min(end, S) - pending_done_};
+    if (end > S) {
+      const size_t from = std::max(pending_done_, S);
+      cp = {pending_collapses_.data() + (from - S), end - from};
+    }
+    ops += inst.apply(sp, cp);
+    pending_done_ = end;
+    slowest = std::max(slowest, ms_since(t0) - before);
+  }
+  progress_.ops = ops;
+  progress_.ops_left = uint32_t(total - pending_done_);
+  progress_.frames++;
+  progress_.ms = ms_since(t0);
+  progress_.cpu_ms = thread_cpu_ms() - cpu0;
+  if (pending_done_ == total) {
+    progress_.latency_ms = ms_since(pending_start_);
+    pending_splits_.clear();
+    pending_collapses_.clear();
+    pending_done_ = 0;
+  }
+}
+
+bool EditorActions::advance_display() {
+  if (!display_pending()) return false;
+  apply_display_slices(display_budget.frame_ms);
+  return !display_pending();
+}
+
+void EditorActions::finish_display() {
+  if (display_pending()) apply_display_slices(std::numeric_limits<double>::infinity());
+}
+
+// The display was replaced by an instance at the session's cut: nothing is pending.
+void EditorActions::drop_pending_change() {
+  pending_splits_.clear();
+  pending_collapses_.clear();
+  pending_done_ = 0;
+}
+
+void EditorActions::rank_nodes() {
+  const rt::Hierarchy& h = *display_.hierarchy;
+  const auto parent = h.parent();
+  const auto children = h.children();
+  const uint32_t N = h.node_count(), L = h.leaf_count();
+  preorder_.assign(N, 0);
+  uint32_t next = 0;
+  for (uint32_t r = N; r-- > 0;) {
+    if (parent[r] != rt::kNone) continue;
+    rank_stack_.assign(1, r);
+    while (!rank_stack_.empty()) {
+      const uint32_t n = rank_stack_.back();
+      rank_stack_.pop_back();
+      preorder_[n] = next++;
+      if (n >= L) rank_stack_.push_back(children[2 * size_t(n) + 1]), rank_stack_.push_back(children[2 * size_t(n)]);
+    }
+  }
 }
 
 void EditorActions::after_order_edit(double edit_ms) {
@@ -640,8 +741,10 @@ void EditorActions::after_hierarchy_edit(double edit_ms) {
 
 void EditorActions::reload_display_now() {
   RuntimeCut cut = make_runtime_cut(session_.mesh(), session_.hierarchy(), session_.position());
+  drop_pending_change();
   std::swap(display_, cut);
   retire(std::move(cut));
+  rank_nodes();  // a segment renumbers nodes
   order_ = session_.hierarchy().order;
   display_order_current_ = true;
   display_position_ = session_.position();
@@ -701,6 +804,7 @@ bool EditorActions::poll_sync() {
   cut.instance->set_lod_position(display_position_);
   (void)cut.instance->refresh();
   last_sync_ms_ = cut.build_ms;
+  drop_pending_change();  // the new instance is at the session's cut
   std::swap(display_, cut);
   retire(std::move(cut));  // freed on the spare thread
   display_order_current_ = true;

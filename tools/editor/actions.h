@@ -6,9 +6,10 @@
 // the journal. What is drawn and picked is a runtime Instance over a runtime Hierarchy made
 // from the session's hierarchy (encoded to flat .lodh bytes in memory, then
 // runtime::load_memory with the LOD-position tables, so the slider is a few writes per
-// step). After an order edit the display is brought to the session's new cut at once by
-// splitting and collapsing the differing nodes (the instance's hierarchy keeps the old order
-// list, so the slider then walks the session's order with split/collapse), and a fresh
+// step). After an order edit the display is brought to the session's new cut by splitting
+// and collapsing the differing nodes (the instance's hierarchy keeps the old order list, so
+// the slider then walks the session's order with split/collapse) — a large change over a
+// few frames, each within DisplayBudget and each showing a valid cut — and a fresh
 // runtime hierarchy for the new order is made on a worker thread and swapped in when ready.
 // The runtime's slider layout (LOD-position tables) makes slider steps a few writes, but its
 // first split or collapse rebuilds the general layout, O(nodes + wedges + faces) (16–65 ms
@@ -25,6 +26,7 @@
 // made again before it returns.
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <future>
@@ -94,6 +96,32 @@ struct JournalLine {
 };
 
 /// Which kind of work the last call did, for the timing log.
+/// How a large change of the displayed cut is spread over frames. An edit's display change
+/// (or a slider step while the display walks a stale order) is a list of splits and
+/// collapses in a legal order (parents split before their children, children collapsed
+/// before their parents; by the tree's pre-order, so a chain stays within one batch); each
+/// frame applies batches of `slice_ops` of it until `frame_ms` are spent, so every frame
+/// shows a valid cut: a prefix of the list. An order edit (or undo, redo, slider step)
+/// arriving meanwhile starts again from the cut shown; a pick finishes the change first.
+struct DisplayBudget {
+  /// Time (ms) a frame may spend on a pending display change; at least one batch is applied
+  /// per frame, so a frame can exceed it by one batch. Infinity: every change at once.
+  double frame_ms = 6.0;
+  /// Operations per runtime batch (Instance::apply call): the granularity of the budget.
+  uint32_t slice_ops = 256;
+};
+
+/// The last frame's part of a pending display change (advance_display, or the frame of the
+/// edit itself).
+struct DisplayProgress {
+  uint32_t ops = 0;       ///< operations applied in the frame
+  uint32_t ops_left = 0;  ///< still pending after it (0: the display shows the session's cut)
+  uint32_t frames = 0;    ///< frames of the change so far, the edit's own included
+  double ms = 0;          ///< the frame's runtime batches, wall time
+  double cpu_ms = 0;      ///< the same as CPU time of the calling thread
+  double latency_ms = 0;  ///< once done: from the change's start to the end of its last batch
+};
+
 struct ActionTiming {
   double edit_ms = 0;     ///< the session edit itself
   double display_ms = 0;  ///< bringing the display instance to the new cut (split/collapse or reload)
@@ -103,6 +131,7 @@ struct ActionTiming {
   uint32_t ops = 0;       ///< splits + collapses to the new cut
   double highlight_ms = 0;  ///< of display_ms: the selection's highlight
   bool spare = false;       ///< the spare instance took the edit (see the file comment)
+  uint32_t ops_left = 0;    ///< of ops: left for the following frames (DisplayBudget; advance_display)
 };
 
 class EditorActions {
@@ -127,6 +156,19 @@ class EditorActions {
   /// Per node of the display hierarchy: 1 for a selected node, 2 for an ancestor or a
   /// descendant of one (shown lighter), else 0.
   const std::vector<uint8_t>& highlight() const { return highlight_; }
+
+  // --- A display change spread over frames (DisplayBudget) --------------------------------
+  DisplayBudget display_budget;
+  /// True while the display is on its way to the session's cut: it shows a valid cut between
+  /// the previous one and the session's, and advance_display() goes on from it.
+  bool display_pending() const { return pending_done_ < pending_splits_.size() + pending_collapses_.size(); }
+  /// Applies the next part of a pending display change within display_budget (call once per
+  /// frame before drawing; the window does). True when the display reached the session's cut
+  /// in this call. What the frame did: last_progress().
+  bool advance_display();
+  /// Applies all of a pending display change at once.
+  void finish_display();
+  const DisplayProgress& last_progress() const { return progress_; }
 
   // --- Navigation (not edits) ------------------------------------------------------------
   void set_position(uint32_t k);
@@ -230,7 +272,17 @@ class EditorActions {
   void show_session_positions(const std::vector<NodeId>& nodes);
   void reload_display_now();
   void start_background_sync();
+  /// Queues the change from the displayed cut (the prefix old_position of old_order, less
+  /// what is still pending) to the session's, and applies its first part.
   void apply_session_cut(const std::vector<NodeId>& old_order, uint32_t old_position);
+  /// Makes splits_ / collapses_ (a legal order) the pending change and applies its first part.
+  void start_display_change();
+  /// Applies batches of the pending change until `budget_ms` are spent (at least one).
+  void apply_display_slices(double budget_ms);
+  void drop_pending_change();
+  /// Per node of the display hierarchy: its rank in the tree's pre-order (roots by
+  /// descending id). Ids and tree change only with a segment.
+  void rank_nodes();
   void move_display_to(uint32_t k);
   void refresh_reference();
   void rebuild_highlight();
@@ -274,7 +326,14 @@ class EditorActions {
 
   // Scratch of apply_session_cut, kept to avoid allocating per edit.
   std::vector<uint8_t> marks_;
-  std::vector<uint32_t> splits_, collapses_;
+  std::vector<uint32_t> splits_, collapses_, candidates_;
+  // The pending display change: pending_splits_ then pending_collapses_, applied up to
+  // pending_done_ (an index into both, splits first).
+  std::vector<uint32_t> pending_splits_, pending_collapses_;
+  size_t pending_done_ = 0;
+  std::chrono::steady_clock::time_point pending_start_;
+  DisplayProgress progress_;
+  std::vector<uint32_t> preorder_, rank_stack_;
 
   std::vector<JournalLine> journal_lines_;
   ActionTiming last_timing_;

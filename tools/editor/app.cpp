@@ -139,6 +139,8 @@ void App::frame(bool interactive) {
   } catch (const Error& e) {
     report(std::string("background sync failed: ") + e.what(), true);
   }
+  // The next part of a large display change (DisplayBudget); automation times its own.
+  if (interactive) actions_.advance_display();
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   ImGui_ImplOpenGL3_NewFrame();

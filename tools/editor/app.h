@@ -48,7 +48,8 @@ class App {
   ~App();
 
   bool should_close() const;
-  /// One frame: events, pending runtime swap, panel (and mouse/keys when `interactive`),
+  /// One frame: events, pending runtime swap, panel (and mouse/keys and the next part of a
+  /// pending display change when `interactive`; automation advances it itself, to time it),
   /// GPU updates, drawing. Does not present.
   void frame(bool interactive);
   void present();

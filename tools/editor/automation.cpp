@@ -161,15 +161,40 @@ class Runner {
     return ms;
   }
 
+  // A display change spread over frames (DisplayBudget): the frames that follow the edit's
+  // until the display shows the session's cut, each logged as a frame of `kind` (its
+  // runtime batches as the action: "display_ms" and "action_ms"). Returns how many.
+  uint32_t settle(const std::string& kind, json extra) {
+    uint32_t frames = 0;
+    while (a_.display_pending()) {
+      const auto t0 = Clock::now();
+      a_.advance_display();
+      const DisplayProgress& p = a_.last_progress();
+      action_[kind].add(p.ms);
+      extra.update({{"part", p.frames}, {"edit_ms", 0.0}, {"display_ms", p.ms}, {"action_ms", p.ms}, {"cut_ms", p.ms},
+                    {"cut_cpu_ms", p.cpu_ms}, {"ops", p.ops}, {"ops_left", p.ops_left}});
+      timed_frame(kind, extra, t0);
+      ++frames;
+    }
+    return frames;
+  }
+
   // `wait` false (a step's "sync": false) leaves the worker running, so the next steps see
   // what an artist sees right after an edit (the slider on the session's order list).
+  // An edit whose display change is spread over frames logs each of them as an "edit"
+  // frame ("part" 1..N of "parts"); the last carries "latency_ms", from the click to the end
+  // of the frame that shows the session's cut.
   void after_edit(const std::string& op, Clock::time_point t0, bool wait) {
     const ActionTiming t = a_.last_timing();
     json extra = {{"op", op},           {"edit_ms", t.edit_ms},   {"display_ms", t.display_ms},
                   {"cut_ms", t.cut_ms}, {"first_op_ms", t.first_op_ms}, {"cut_cpu_ms", t.cut_cpu_ms}, {"ops", t.ops},
-                  {"highlight_ms", t.highlight_ms}, {"spare", t.spare}};
+                  {"ops_left", t.ops_left}, {"highlight_ms", t.highlight_ms}, {"spare", t.spare}, {"part", 1}};
     action_["edit"].add(t.edit_ms + t.display_ms);
+    const size_t first = frames_.size();
     timed_frame("edit", extra, t0);
+    const uint32_t parts = 1 + settle("edit", {{"op", op}});
+    for (size_t i = first; i < frames_.size(); ++i) frames_[i]["parts"] = parts;
+    frames_.back()["latency_ms"] = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     if (wait && a_.syncing()) {
       const auto s0 = Clock::now();
       a_.wait_sync();
@@ -194,6 +219,7 @@ class Runner {
     if (op == "position" && s.contains("at")) {
       a_.set_target(as_target(s["at"], "at"));
       timed_frame("slider", {});
+      settle("slider", json::object());
       return;
     }
     if (op == "select") return select(s);
@@ -248,6 +274,7 @@ class Runner {
     if (s.contains("at")) {
       a_.set_target(as_target(s["at"], "at"));
       timed_frame("slider", {});
+      settle("slider", json::object());
     }
     const SelectOp op = as_combine(s);
     const ScreenView view = app_.main_view();
@@ -299,6 +326,7 @@ class Runner {
       action_["slider"].add(action_ms);
       timed_frame("slider", {{"position", a_.session().position()}, {"action_ms", action_ms}}, t0);
     }
+    settle("slider", {{"position", a_.session().position()}});
   }
 
   // A mouse drag of one vertex: `frames` previews along the way to `delta` (each a frame,

@@ -95,6 +95,8 @@ void App::draw_panel() {
   ImGui::SetNextItemWidth(-1);
   if (ImGui::SliderInt("##position", &k, 0, int(s.max_position()), label)) a.set_position(uint32_t(k));
   ImGui::Text("position %u of %u", s.position(), s.max_position());
+  if (a.display_pending())
+    ImGui::TextDisabled("(showing the change: %u operations left)", a.last_progress().ops_left);
   if (a.syncing()) ImGui::TextDisabled("(preparing the slider tables for the new order...)");
 
   // --- View -------------------------------------------------------------------------------

@@ -224,6 +224,9 @@ struct SelectStats {
   uint32_t faces = 0;              ///< faces in the cut afterwards
   uint32_t skipped = 0;            ///< front visits skipped as settled (SelectOptions::skip_settled)
   uint32_t screened = 0;           ///< front visits passed over by the full pass's screen (screen_full_pass)
+  /// select(): splits wanted (visible, above τ) and refused for a fold-over (freshly or
+  /// remembered); each leaves a front node above τ until something around it changes.
+  uint32_t unresolved_splits = 0;
 };
 
 /// The projected error of a node in pixels and its visibility, as selection sees it
@@ -282,13 +285,15 @@ struct InstanceData;  // internal
 /// (freed slots are filled by moving the last one). refresh() lists the changed ranges.
 class Instance {
  public:
-  /// Creates an instance; allocates every buffer it will ever need (about 53 bytes per
-  /// node, 69 per face, 20 per wedge, 41 + 4 × stride per leaf wedge and 108 per leaf for
-  /// the front, its selection cache and its settled-node margins). Only position overrides
-  /// allocate later (set_position_overrides: 8 bytes per node at the first call, 16 per
-  /// overridden node), and apply() its scratch. On Linux, arrays of 4 MB or more are asked
-  /// for transparent huge pages (madvise): they are read at random, and with 4 KB pages
-  /// most such reads on a 1M-face model also miss the TLB.
+  /// Creates an instance; allocates the buffers it needs (about 53 bytes per node, 69 per
+  /// face, 20 per wedge, 41 + 4 × stride per leaf wedge and 108 per leaf for the front, its
+  /// selection cache and its settled-node margins). Only these allocate later: position
+  /// overrides (set_position_overrides: 8 bytes per node at the first call, 16 per
+  /// overridden node), apply() its scratch, and select() its screening copy of the front and
+  /// its collapse-refusal keys (about 84 bytes per slot for twice the front, plus 4 per node;
+  /// grown only at the start of a select(), never inside its pass). On Linux, arrays of 4 MB
+  /// or more are asked for transparent huge pages (madvise): they are read at random, and
+  /// with 4 KB pages most such reads on a 1M-face model also miss the TLB.
   static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<Instance>* out);
   ~Instance();
   Instance(const Instance&) = delete;
@@ -436,6 +441,11 @@ class Instance {
   uint32_t position_override_count() const noexcept;
 
   Counters counters() const noexcept;
+
+  /// For tests of selection's caches: -1 when the full pass's screen copy of the front is
+  /// not in step (the next screened select() rebuilds it), else the number of front slots
+  /// whose copy differs from a rebuild from the front's records (0 when consistent).
+  int check_selection_cache() const noexcept;
 
   explicit Instance(std::unique_ptr<InstanceData> d);  ///< internal: use create()
 

@@ -1,0 +1,157 @@
+// Runtime: selection's caches of the cut change no result. (1) The full pass's screen copy
+// of the front (four-slot rows, kept in step by select() through its own operations) must
+// equal a rebuild after a select() (unless that pass's front outgrew it, which leaves it
+// stale), and be rebuilt after operations made outside
+// select() (single splits and collapses, apply(), set_lod_position): a twin instance
+// selecting without the screen must end every frame with the same front, buffers and
+// statistics. (2) Remembered fold-over refusals (splits and collapses) must give the cut of
+// an instance that checks every refusal again: a position override that moves nothing turns
+// the memory off. (3) At a fixed point every visible front node left above τ is one of
+// the refused splits SelectStats::unresolved_splits counts.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "runtime_test_support.h"
+
+namespace semisimp::test {
+namespace {
+
+// Frame i of n: an approach from 3.5 to 1.2 radii, then half an orbit.
+rt::Camera fly_camera(const Built& b, int i, int n) {
+  const float t = float(i) / float(n);
+  const float dist = 3.5f - 2.3f * std::min(1.0f, 2 * t), az = t < 0.5f ? 0 : 3.1415927f * (2 * t - 1);
+  const float el = 0.2f + 0.3f * std::sin(3 * t);
+  float eye[3] = {std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
+  for (int k = 0; k < 3; ++k) eye[k] = b.center[k] + dist * b.radius * eye[k];
+  return camera(eye, b.center, 0.01f * b.radius, 100 * b.radius);
+}
+
+bool same_cut(const rt::Instance& x, const rt::Instance& y) {
+  return std::ranges::equal(x.front(), y.front()) && std::ranges::equal(x.indices(), y.indices()) &&
+         std::ranges::equal(x.vertices(), y.vertices());
+}
+
+TEST(RuntimeSelectCache, ScreenCopyStaysInStepAndIsRebuiltAfterOutsideOperations) {
+  const Built& b = built("stanford-bunny.obj");
+  auto fast = make_instance(b), exact = make_instance(b);
+  rt::SelectOptions on, off;
+  off.screen_full_pass = false;
+  std::mt19937 rng(7);
+  const int frames = 48;
+  uint64_t outside_ops = 0, screened = 0;
+  int in_step = 0;
+  for (int i = 0; i < frames; ++i) {
+    SCOPED_TRACE(i);
+    // Every third frame, the same operations on both instances outside select().
+    if (i % 3 == 2) {
+      EXPECT_LE(fast->check_selection_cache(), 0);
+      const std::vector<uint32_t> front(fast->front().begin(), fast->front().end());
+      switch ((i / 3) % 3) {
+        case 0:  // single splits and collapses of random cut nodes
+          for (int k = 0; k < 40; ++k) {
+            const uint32_t n = front[rng() % front.size()];
+            const uint32_t p = b.h.parent[n].value;
+            const bool split = k % 2 == 0 && n >= b.rh->leaf_count();
+            const bool done_fast = split ? fast->split(rt::NodeId(n)) : p != ~0u && fast->collapse(rt::NodeId(p));
+            const bool done_exact = split ? exact->split(rt::NodeId(n)) : p != ~0u && exact->collapse(rt::NodeId(p));
+            ASSERT_EQ(done_fast, done_exact);
+            outside_ops += done_fast;
+          }
+          break;
+        case 1: {  // one batch
+          std::vector<uint32_t> splits;
+          for (uint32_t n : front)
+            if (n >= b.rh->leaf_count() && rng() % 8 == 0) splits.push_back(n);
+          const uint32_t made = fast->apply(splits, {});
+          ASSERT_EQ(made, exact->apply(splits, {}));
+          outside_ops += made;
+          break;
+        }
+        default: {  // a slider position (and back to the general layout at the next select)
+          const uint32_t k = uint32_t(rng() % b.rh->interior_count());
+          const rt::SelectStats a = fast->set_lod_position(k);
+          (void)exact->set_lod_position(k);
+          outside_ops += a.splits + a.collapses;
+          break;
+        }
+      }
+      ASSERT_TRUE(same_cut(*fast, *exact));
+      EXPECT_EQ(fast->check_selection_cache(), -1) << "the copy must know it is stale";
+    }
+    const rt::Camera c = fly_camera(b, i, frames);
+    const rt::SelectStats a = fast->select(c, on), e = exact->select(c, off);
+    // In step and equal to a rebuild, or (after a pass whose front outgrew the copy) stale.
+    const int cache = fast->check_selection_cache();
+    EXPECT_LE(cache, 0) << "the copy must never differ from a rebuild while in step";
+    in_step += cache == 0;
+    EXPECT_EQ(a.splits, e.splits);
+    EXPECT_EQ(a.collapses, e.collapses);
+    EXPECT_EQ(a.refused_foldovers, e.refused_foldovers);
+    EXPECT_EQ(a.unresolved_splits, e.unresolved_splits);
+    EXPECT_EQ(e.screened, 0u);
+    screened += a.screened;
+    ASSERT_TRUE(same_cut(*fast, *exact));
+  }
+  EXPECT_GT(outside_ops, 100u) << "the outside operations must change the cut";
+  EXPECT_GT(screened, 0u);
+  EXPECT_GT(in_step, frames * 3 / 4) << "the copy must stay in step through select()'s own operations";
+  EXPECT_EQ(check_instance(b, *fast), 0);
+}
+
+TEST(RuntimeSelectCache, RememberedRefusalsGiveTheCutOfCheckingEveryRefusal) {
+  for (const char* model : {"stanford-bunny.obj", "fandisk.obj"}) {
+    SCOPED_TRACE(model);
+    const Built& b = built(model);
+    auto memory = make_instance(b), checking = make_instance(b);
+    // An override of a leaf to its own position moves nothing but turns the memory off.
+    const uint32_t leaf = 0;
+    const float own[3] = {b.h.position[0], b.h.position[1], b.h.position[2]};
+    ASSERT_TRUE(checking->set_position_overrides(std::span<const uint32_t>(&leaf, 1), own));
+    const int frames = 60;
+    for (int i = 0; i < frames; ++i) {
+      SCOPED_TRACE(i);
+      const rt::Camera c = fly_camera(b, i, frames);
+      const rt::SelectStats m = memory->select(c, {}), k = checking->select(c, {});
+      EXPECT_EQ(m.splits, k.splits);
+      EXPECT_EQ(m.collapses, k.collapses);
+      EXPECT_EQ(m.refused_foldovers, k.refused_foldovers);
+      ASSERT_TRUE(same_cut(*memory, *checking));
+    }
+    const rt::Counters cm = memory->counters(), ck = checking->counters();
+    EXPECT_EQ(ck.remembered_refusals, 0u);
+    EXPECT_GT(cm.remembered_refusals, 0u) << "the path must repeat refusals";
+    EXPECT_LT(cm.foldover_checks, ck.foldover_checks);
+    EXPECT_EQ(cm.refused_foldovers, ck.refused_foldovers);
+  }
+}
+
+TEST(RuntimeSelectCache, AtAFixedPointEveryVisibleNodeAboveTauIsAnUnresolvedRefusal) {
+  const Built& b = built("stanford-bunny.obj");
+  auto inst = make_instance(b);
+  rt::SelectOptions o;
+  uint64_t over_total = 0;
+  for (int i : {10, 25, 40}) {
+    SCOPED_TRACE(i);
+    const rt::Camera c = fly_camera(b, i, 48);
+    rt::SelectStats st;
+    int calls = 0;
+    do st = inst->select(c, o);
+    while (st.splits + st.collapses > 0 && ++calls < 64);
+    ASSERT_LT(calls, 64) << "no fixed point";
+    uint32_t over = 0;
+    for (uint32_t n : inst->front()) {
+      const rt::NodeView v = inst->view_of(c, rt::NodeId(n), o);
+      if (n >= b.rh->leaf_count() && !v.outside_frustum && !v.back_facing && v.error_pixels > o.tau_pixels) ++over;
+    }
+    EXPECT_EQ(over, st.unresolved_splits);
+    over_total += over;
+  }
+  EXPECT_GT(over_total, 0u) << "the bunny's refusals leave nodes above tau";
+}
+
+}  // namespace
+}  // namespace semisimp::test

@@ -2,6 +2,7 @@
 // per-thread last-error message. Every entry point catches everything.
 #include "semisimp/runtime_c.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <memory>
@@ -104,6 +105,17 @@ ssr_pick_hit to_hit(const PickHit& h) { return ssr_pick_hit{h.hit ? 1 : 0, h.fac
 Status node_out_of_range(const char* what, uint32_t node, uint32_t count) {
   return Status(ErrorCode::kInvalidArgument, std::string(what) + ": node " + std::to_string(node) +
                                                  " is out of range (node count " + std::to_string(count) + ")");
+}
+
+// ssr_instance_split / _collapse: the node checked against the hierarchy, then the C++ call.
+ssr_result single_op(const char* what, bool (Instance::*op)(NodeId, bool) noexcept, ssr_instance* i, uint32_t node,
+                     int check_foldover, int* made) {
+  if (!i) return bad(what);
+  const uint32_t N = i->instance->hierarchy().node_count();
+  if (node >= N) return report(node_out_of_range(what, node, N));
+  const bool ok = (i->instance.get()->*op)(NodeId(node), check_foldover != 0);
+  if (made) *made = ok ? 1 : 0;
+  return report(Status());
 }
 
 }  // namespace
@@ -222,20 +234,10 @@ ssr_result ssr_instance_set_lod_position(ssr_instance* i, uint32_t k, ssr_select
 uint32_t ssr_instance_lod_position(const ssr_instance* i) { return i ? i->instance->lod_position() : kNone; }
 
 ssr_result ssr_instance_split(ssr_instance* i, uint32_t node, int check_foldover, int* made) {
-  if (!i) return bad("ssr_instance_split");
-  const uint32_t N = i->instance->hierarchy().node_count();
-  if (node >= N) return report(node_out_of_range("ssr_instance_split", node, N));
-  const bool ok = i->instance->split(NodeId(node), check_foldover != 0);
-  if (made) *made = ok ? 1 : 0;
-  return report(Status());
+  return single_op("ssr_instance_split", &Instance::split, i, node, check_foldover, made);
 }
 ssr_result ssr_instance_collapse(ssr_instance* i, uint32_t node, int check_foldover, int* made) {
-  if (!i) return bad("ssr_instance_collapse");
-  const uint32_t N = i->instance->hierarchy().node_count();
-  if (node >= N) return report(node_out_of_range("ssr_instance_collapse", node, N));
-  const bool ok = i->instance->collapse(NodeId(node), check_foldover != 0);
-  if (made) *made = ok ? 1 : 0;
-  return report(Status());
+  return single_op("ssr_instance_collapse", &Instance::collapse, i, node, check_foldover, made);
 }
 ssr_result ssr_instance_apply(ssr_instance* i, const uint32_t* splits, size_t split_count, const uint32_t* collapses,
                               size_t collapse_count, uint32_t* made) {
@@ -354,25 +356,42 @@ ssr_result ssr_instance_pick(ssr_instance* i, const float origin[3], const float
   *hit = to_hit(h);
   return report(s);
 }
+// The batch picks convert Embree's PickHit records to ssr_pick_hit in bounded pieces
+// (256 rays, or bands of four pixel rows: whole 4×4 packets), not in one buffer of the
+// caller's size.
 ssr_result ssr_instance_pick_many(ssr_instance* i, const float* origins, size_t origin_stride, const float* directions,
                                   size_t count, float t_max, ssr_pick_hit* hits) {
   return guard("ssr_instance_pick_many", [&] {
     if (!i || (count > 0 && (!origins || !directions || !hits))) return bad("ssr_instance_pick_many");
-    std::vector<PickHit> h(count);
-    Status s = i->instance->pick_many(origins, origin_stride, directions, count, t_max, h.data());
-    for (size_t k = 0; k < count; ++k) hits[k] = to_hit(h[k]);
-    return report(s);
+    constexpr size_t kChunk = 256;
+    PickHit h[kChunk];
+    for (size_t b = 0; b < count; b += kChunk) {
+      const size_t n = std::min(kChunk, count - b);
+      Status s = i->instance->pick_many(origins + 3 * origin_stride * b, origin_stride, directions + 3 * b, n, t_max, h);
+      if (!s.ok()) return report(s);
+      for (size_t k = 0; k < n; ++k) hits[b + k] = to_hit(h[k]);
+    }
+    return report(Status());
   });
 }
 ssr_result ssr_instance_pick_pixels(ssr_instance* i, const ssr_camera* c, uint32_t x0, uint32_t y0, uint32_t width,
                                     uint32_t height, ssr_pick_hit* hits) {
   return guard("ssr_instance_pick_pixels", [&] {
     if (!i || !c || !hits) return bad("ssr_instance_pick_pixels");
-    const size_t n = size_t(width) * height;
-    std::vector<PickHit> h(n);
-    Status s = i->instance->pick_pixels(to_camera(*c), x0, y0, width, height, h.data());
-    for (size_t k = 0; k < n; ++k) hits[k] = to_hit(h[k]);
-    return report(s);
+    const Camera cam = to_camera(*c);
+    if (width == 0 || height == 0) {  // nothing to trace: let the C++ call validate the camera
+      PickHit none;
+      return report(i->instance->pick_pixels(cam, x0, y0, width, height, &none));
+    }
+    constexpr uint32_t kRows = 4;
+    std::vector<PickHit> band(size_t(width) * std::min(kRows, height));
+    for (uint32_t y = 0; y < height; y += kRows) {
+      const uint32_t rows = std::min(kRows, height - y);
+      Status s = i->instance->pick_pixels(cam, x0, y0 + y, width, rows, band.data());
+      if (!s.ok()) return report(s);
+      for (size_t k = 0; k < size_t(width) * rows; ++k) hits[size_t(y) * width + k] = to_hit(band[k]);
+    }
+    return report(Status());
   });
 }
 

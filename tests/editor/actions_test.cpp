@@ -127,12 +127,17 @@ void sweep(EditorActions& a, const char* when) {
   }
 }
 
+// At the slider position of `faces` faces, the cow's head selected as patches.
+void select_head_patches(EditorActions& a, uint32_t faces) {
+  a.set_target(LodTarget::faces(faces));
+  a.select_mode = SelectMode::kPatches;
+  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+}
+
 TEST(EditorActions, DisplayFollowsTheSessionThroughEveryKindOfEdit) {
   EditorActions a(load_model(test::data_path("cow.obj")));
   sweep(a, "fresh");
-  a.set_target(LodTarget::faces(1800));
-  a.select_mode = SelectMode::kPatches;
-  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  select_head_patches(a, 1800);
   ASSERT_GT(a.selection().size(), 20u);
   const uint32_t at = a.session().position();
   a.set_target(LodTarget::faces(588));
@@ -174,9 +179,7 @@ TEST(EditorActions, DisplayFollowsTheSessionThroughEveryKindOfEdit) {
   ASSERT_EQ(display_mismatch(a), "") << "after move";
   sweep(a, "after move");
 
-  a.set_target(LodTarget::faces(1800));
-  a.select_mode = SelectMode::kPatches;
-  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  select_head_patches(a, 1800);
   a.segment();
   ASSERT_EQ(display_mismatch(a), "") << "after segment";
   sweep(a, "after segment");
@@ -264,9 +267,7 @@ TEST(EditorActions, DisplayChangesSpreadOverFramesEndAtTheSessionsCut) {
   EditorActions a(load_model(test::data_path("cow.obj")));
   a.display_budget.frame_ms = 0;  // one batch per frame
   a.display_budget.slice_ops = 16;
-  a.set_target(LodTarget::faces(588));
-  a.select_mode = SelectMode::kPatches;
-  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  select_head_patches(a, 588);
   ASSERT_GT(a.selection().size(), 5u);
   const uint32_t faces_before = a.display().face_count();
   a.eliminate(LodTarget::faces(1800));
@@ -293,9 +294,7 @@ TEST(EditorActions, DisplayChangesSpreadOverFramesEndAtTheSessionsCut) {
   // The same edit with no budget: one frame, the same cut drawn.
   EditorActions b(load_model(test::data_path("cow.obj")));
   b.display_budget.frame_ms = std::numeric_limits<double>::infinity();
-  b.set_target(LodTarget::faces(588));
-  b.select_mode = SelectMode::kPatches;
-  b.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  select_head_patches(b, 588);
   b.eliminate(LodTarget::faces(1800));
   EXPECT_FALSE(b.display_pending());
   EXPECT_EQ(b.last_timing().ops, ops);
@@ -315,9 +314,7 @@ TEST(EditorActions, DisplayChangesSpreadOverFramesYieldToTheNextAction) {
   EditorActions a(load_model(test::data_path("cow.obj")));
   a.display_budget.frame_ms = 0;
   a.display_budget.slice_ops = 16;
-  a.set_target(LodTarget::faces(588));
-  a.select_mode = SelectMode::kPatches;
-  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  select_head_patches(a, 588);
   a.eliminate(LodTarget::faces(1800));
   const uint32_t ops = a.last_timing().ops;
   a.advance_display();
@@ -359,9 +356,7 @@ TEST(EditorActions, DisplayChangesSpreadOverFramesYieldToTheNextAction) {
 // displayed cut, and the next order edit is made on it (no layout switch) and shown.
 TEST(EditorActions, TheSpareInstanceTakesAnOrderEditAtTheRestingCut) {
   EditorActions a(load_model(test::data_path("cow.obj")));
-  a.set_target(LodTarget::faces(1800));
-  a.select_mode = SelectMode::kPatches;
-  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  select_head_patches(a, 1800);
   a.set_target(LodTarget::faces(588));
   ASSERT_TRUE(a.wait_spare(10000)) << "the spare never settled";
   const uint64_t generation = a.display_generation();
@@ -392,9 +387,7 @@ TEST(EditorActions, TheSpareInstanceTakesAnOrderEditAtTheRestingCut) {
 // older syncs are superseded, and what is finally swapped in is the newest state's.
 TEST(EditorActions, EditsDuringASyncSupersedeItAndTheNewestStateIsShown) {
   EditorActions a(load_model(test::data_path("cow.obj")));
-  a.set_target(LodTarget::faces(1800));
-  a.select_mode = SelectMode::kPatches;
-  a.select_sphere(kHead, kHead[3], SelectOp::kReplace);
+  select_head_patches(a, 1800);
   a.set_target(LodTarget::faces(588));
   a.preserve(LodTarget::faces(588));
   ASSERT_TRUE(a.syncing());

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -241,6 +242,41 @@ inline rt::Camera camera_at(const Built& b, float distance, const float dir[3] =
   float eye[3];
   for (int k = 0; k < 3; ++k) eye[k] = b.center[k] + dir[k] / l * distance * b.radius;
   return camera(eye, b.center, 0.01f * b.radius, 1000 * b.radius * distance);
+}
+
+/// Frame i of n of the selection tests' camera path: an approach from 3.5 to 1.2 radii,
+/// then half an orbit with a gentle bob in elevation.
+inline rt::Camera approach_camera(const Built& b, int i, int n, float near_scale = 0.01f) {
+  const float t = float(i) / float(n);
+  const float dist = 3.5f - 2.3f * std::min(1.0f, 2 * t), az = t < 0.5f ? 0 : 3.1415927f * (2 * t - 1);
+  const float el = 0.2f + 0.3f * std::sin(3 * t);
+  float eye[3] = {std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
+  for (int k = 0; k < 3; ++k) eye[k] = b.center[k] + dist * b.radius * eye[k];
+  return camera(eye, b.center, near_scale * b.radius, 100 * b.radius);
+}
+
+/// Two instances show the same cut slot for slot: fronts, indices and vertices equal.
+inline bool same_cut(const rt::Instance& x, const rt::Instance& y) {
+  return std::ranges::equal(x.front(), y.front()) && std::ranges::equal(x.indices(), y.indices()) &&
+         std::ranges::equal(x.vertices(), y.vertices());
+}
+
+/// Twin instances driven alike, one with a selection shortcut (screen, skipping, refusal
+/// memory) and one without: "" when the two select() results agree and the cuts are the
+/// same slot for slot, else the first difference (for EXPECT_EQ(..., "") << where).
+inline std::string twin_difference(const rt::SelectStats& a, const rt::SelectStats& b, const rt::Instance& x,
+                                   const rt::Instance& y) {
+  const std::pair<const char*, uint32_t> fields[][2] = {
+      {{"splits", a.splits}, {"", b.splits}},
+      {{"collapses", a.collapses}, {"", b.collapses}},
+      {{"refused_foldovers", a.refused_foldovers}, {"", b.refused_foldovers}},
+      {{"unresolved_splits", a.unresolved_splits}, {"", b.unresolved_splits}},
+      {{"front_nodes", a.front_nodes}, {"", b.front_nodes}},
+      {{"faces", a.faces}, {"", b.faces}}};
+  for (const auto& f : fields)
+    if (f[0].second != f[1].second)
+      return std::string(f[0].first) + " " + std::to_string(f[0].second) + " vs " + std::to_string(f[1].second);
+  return same_cut(x, y) ? "" : "the cuts differ (front, indices or vertices)";
 }
 
 /// Pixel coordinates of a model-space point (identity transform), or false behind the eye.

@@ -234,12 +234,12 @@ TEST(RuntimeCApi, PicksMatchCpp) {
   ref->set_lod_position(k);
   rt::Camera cam = camera_at(b, 2.5f);
   cam.viewport_width = 64;
-  cam.viewport_height = 48;
+  cam.viewport_height = 47;  // not a multiple of the C API's 4-row bands
   const ssr_camera cc = to_c(cam);
-  std::vector<ssr_pick_hit> hits(64 * 48);
-  std::vector<rt::PickHit> rhits(64 * 48);
-  ASSERT_EQ(ssr_instance_pick_pixels(c.inst, &cc, 0, 0, 64, 48, hits.data()), SSR_OK) << ssr_last_error_message();
-  ASSERT_TRUE(ref->pick_pixels(cam, 0, 0, 64, 48, rhits.data()).ok());
+  std::vector<ssr_pick_hit> hits(64 * 47);
+  std::vector<rt::PickHit> rhits(64 * 47);
+  ASSERT_EQ(ssr_instance_pick_pixels(c.inst, &cc, 0, 0, 64, 47, hits.data()), SSR_OK) << ssr_last_error_message();
+  ASSERT_TRUE(ref->pick_pixels(cam, 0, 0, 64, 47, rhits.data()).ok());
   uint32_t hit_count = 0;
   for (size_t i = 0; i < hits.size(); ++i) {
     EXPECT_EQ(hits[i].hit != 0, rhits[i].hit) << i;
@@ -254,12 +254,13 @@ TEST(RuntimeCApi, PicksMatchCpp) {
   std::uniform_real_distribution<float> u(-1, 1);
   const float eye[3] = {b.center[0], b.center[1], b.center[2] + 4 * b.radius};
   std::vector<float> dirs;
-  for (int i = 0; i < 200; ++i)
+  const int rays = 600;  // more than one of the C API's 256-ray pieces
+  for (int i = 0; i < rays; ++i)
     for (int a = 0; a < 3; ++a) dirs.push_back(b.center[a] + 0.6f * b.radius * u(rng) - eye[a]);
-  std::vector<ssr_pick_hit> many(200);
-  ASSERT_EQ(ssr_instance_pick_many(c.inst, eye, 0, dirs.data(), 200, 1e30f, many.data()), SSR_OK);
+  std::vector<ssr_pick_hit> many(rays);
+  ASSERT_EQ(ssr_instance_pick_many(c.inst, eye, 0, dirs.data(), rays, 1e30f, many.data()), SSR_OK);
   uint32_t many_hits = 0;
-  for (int i = 0; i < 200; ++i) {
+  for (int i = 0; i < rays; ++i) {
     ssr_pick_hit one{};
     ASSERT_EQ(ssr_instance_pick(c.inst, eye, &dirs[3 * i], 1e30f, &one), SSR_OK);
     EXPECT_EQ(many[i].hit, one.hit) << i;
@@ -268,7 +269,7 @@ TEST(RuntimeCApi, PicksMatchCpp) {
       EXPECT_EQ(many[i].face, one.face) << i;
     }
   }
-  EXPECT_GT(many_hits, 20u);
+  EXPECT_GT(many_hits, 60u);
   EXPECT_EQ(ssr_instance_pick_many(c.inst, nullptr, 0, dirs.data(), 3, 1e30f, many.data()),
             SSR_ERROR_INVALID_ARGUMENT);
   EXPECT_EQ(ssr_instance_pick_pixels(c.inst, &cc, 0, 0, 4, 4, nullptr), SSR_ERROR_INVALID_ARGUMENT);

@@ -20,21 +20,6 @@
 namespace semisimp::test {
 namespace {
 
-// Frame i of n: an approach from 3.5 to 1.2 radii, then half an orbit.
-rt::Camera fly_camera(const Built& b, int i, int n) {
-  const float t = float(i) / float(n);
-  const float dist = 3.5f - 2.3f * std::min(1.0f, 2 * t), az = t < 0.5f ? 0 : 3.1415927f * (2 * t - 1);
-  const float el = 0.2f + 0.3f * std::sin(3 * t);
-  float eye[3] = {std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
-  for (int k = 0; k < 3; ++k) eye[k] = b.center[k] + dist * b.radius * eye[k];
-  return camera(eye, b.center, 0.01f * b.radius, 100 * b.radius);
-}
-
-bool same_cut(const rt::Instance& x, const rt::Instance& y) {
-  return std::ranges::equal(x.front(), y.front()) && std::ranges::equal(x.indices(), y.indices()) &&
-         std::ranges::equal(x.vertices(), y.vertices());
-}
-
 TEST(RuntimeSelectCache, ScreenCopyStaysInStepAndIsRebuiltAfterOutsideOperations) {
   const Built& b = built("stanford-bunny.obj");
   auto fast = make_instance(b), exact = make_instance(b);
@@ -82,19 +67,15 @@ TEST(RuntimeSelectCache, ScreenCopyStaysInStepAndIsRebuiltAfterOutsideOperations
       ASSERT_TRUE(same_cut(*fast, *exact));
       EXPECT_EQ(fast->check_selection_cache(), -1) << "the copy must know it is stale";
     }
-    const rt::Camera c = fly_camera(b, i, frames);
+    const rt::Camera c = approach_camera(b, i, frames);
     const rt::SelectStats a = fast->select(c, on), e = exact->select(c, off);
     // In step and equal to a rebuild, or (after a pass whose front outgrew the copy) stale.
     const int cache = fast->check_selection_cache();
     EXPECT_LE(cache, 0) << "the copy must never differ from a rebuild while in step";
     in_step += cache == 0;
-    EXPECT_EQ(a.splits, e.splits);
-    EXPECT_EQ(a.collapses, e.collapses);
-    EXPECT_EQ(a.refused_foldovers, e.refused_foldovers);
-    EXPECT_EQ(a.unresolved_splits, e.unresolved_splits);
     EXPECT_EQ(e.screened, 0u);
     screened += a.screened;
-    ASSERT_TRUE(same_cut(*fast, *exact));
+    ASSERT_EQ(twin_difference(a, e, *fast, *exact), "") << "frame " << i;
   }
   EXPECT_GT(outside_ops, 100u) << "the outside operations must change the cut";
   EXPECT_GT(screened, 0u);
@@ -114,12 +95,9 @@ TEST(RuntimeSelectCache, RememberedRefusalsGiveTheCutOfCheckingEveryRefusal) {
     const int frames = 60;
     for (int i = 0; i < frames; ++i) {
       SCOPED_TRACE(i);
-      const rt::Camera c = fly_camera(b, i, frames);
+      const rt::Camera c = approach_camera(b, i, frames);
       const rt::SelectStats m = memory->select(c, {}), k = checking->select(c, {});
-      EXPECT_EQ(m.splits, k.splits);
-      EXPECT_EQ(m.collapses, k.collapses);
-      EXPECT_EQ(m.refused_foldovers, k.refused_foldovers);
-      ASSERT_TRUE(same_cut(*memory, *checking));
+      ASSERT_EQ(twin_difference(m, k, *memory, *checking), "");
     }
     const rt::Counters cm = memory->counters(), ck = checking->counters();
     EXPECT_EQ(ck.remembered_refusals, 0u);
@@ -136,7 +114,7 @@ TEST(RuntimeSelectCache, AtAFixedPointEveryVisibleNodeAboveTauIsAnUnresolvedRefu
   uint64_t over_total = 0;
   for (int i : {10, 25, 40}) {
     SCOPED_TRACE(i);
-    const rt::Camera c = fly_camera(b, i, 48);
+    const rt::Camera c = approach_camera(b, i, 48);
     rt::SelectStats st;
     int calls = 0;
     do st = inst->select(c, o);

@@ -16,14 +16,6 @@ std::unique_ptr<rt::Instance> make(const Built& b) { return make_instance(b); }
 
 // Frame i of n: an approach from 3.5 to 1.2 radii, then half an orbit with bobbing
 // elevation; `near_scale` moves the near plane (large values cut the model).
-rt::Camera path_camera(const Built& b, int i, int n, float near_scale = 0.01f) {
-  const float t = float(i) / float(n);
-  float dist = 3.5f - 2.3f * std::min(1.0f, 2 * t), az = t < 0.5f ? 0 : 3.1415927f * (2 * t - 1);
-  const float el = 0.2f + 0.3f * std::sin(3 * t);
-  float eye[3] = {std::sin(az) * std::cos(el), std::sin(el), std::cos(az) * std::cos(el)};
-  for (int k = 0; k < 3; ++k) eye[k] = b.center[k] + dist * b.radius * eye[k];
-  return camera(eye, b.center, near_scale * b.radius, 100 * b.radius);
-}
 
 struct Totals {
   uint64_t screened = 0, visits = 0, ops = 0, refused = 0;
@@ -34,7 +26,7 @@ Totals run_pair(const Built& b, int frames, const rt::SelectOptions& o, Tweak&& 
   auto fast = make(b), exact = make(b);
   Totals t;
   for (int i = 0; i < frames; ++i) {
-    rt::Camera c = path_camera(b, i, frames);
+    rt::Camera c = approach_camera(b, i, frames);
     rt::SelectOptions opt = o;
     tweak(i, c, opt, *fast, *exact);
     rt::SelectOptions on = opt, off = opt;
@@ -43,18 +35,9 @@ Totals run_pair(const Built& b, int frames, const rt::SelectOptions& o, Tweak&& 
     off.screen_full_pass = false;
     const rt::SelectStats a = fast->select(c, on), f = exact->select(c, off);
     EXPECT_EQ(f.screened, 0u);
-    EXPECT_EQ(a.splits, f.splits) << "frame " << i;
-    EXPECT_EQ(a.collapses, f.collapses) << "frame " << i;
-    EXPECT_EQ(a.refused_foldovers, f.refused_foldovers) << "frame " << i;
-    EXPECT_EQ(a.front_nodes, f.front_nodes) << "frame " << i;
-    EXPECT_EQ(a.faces, f.faces) << "frame " << i;
-    const bool same = std::equal(fast->front().begin(), fast->front().end(), exact->front().begin(), exact->front().end()) &&
-                      std::equal(fast->indices().begin(), fast->indices().end(), exact->indices().begin(),
-                                 exact->indices().end()) &&
-                      std::equal(fast->vertices().begin(), fast->vertices().end(), exact->vertices().begin(),
-                                 exact->vertices().end());
-    EXPECT_TRUE(same) << "frame " << i;
-    if (!same) break;
+    const std::string diff = twin_difference(a, f, *fast, *exact);
+    EXPECT_EQ(diff, "") << "frame " << i;
+    if (!diff.empty()) break;
     t.screened += a.screened;
     t.visits += f.front_nodes;
     t.ops += f.splits + f.collapses;
@@ -92,7 +75,7 @@ TEST(RuntimeSelectScreen, SameCutUnderEveryOptionAndATransform) {
       case 2: o.frustum_cull = o.backface_cull = false; break;
       case 3:
         o.backface_cull = false;
-        c = path_camera(b, i, 84, 1.5f);
+        c = approach_camera(b, i, 84, 1.5f);
         break;
       case 4: o.tau_pixels = 0.3f; break;
       case 5: o.tau_pixels = 6.0f; break;
@@ -121,7 +104,7 @@ namespace {
 // repeated calls at a standing camera reach a cut that a full pass leaves unchanged.
 TEST(RuntimeSelectAmortized, PartOfTheFrontPerCallThenTheFullPassFixedPoint) {
   const Built& b = built("stanford-bunny.obj");
-  const rt::Camera c = path_camera(b, 10, 60);
+  const rt::Camera c = approach_camera(b, 10, 60);
   rt::SelectOptions part;
   part.visit_fraction = 0.25f;
   auto full = make(b), amortized = make(b);

@@ -53,18 +53,9 @@ Totals run_pair(const Built& b, rt::Instance& skip, rt::Instance& full, int fram
     off.skip_settled = false;
     const rt::SelectStats a = skip.select(c, on), f = full.select(c, off);
     EXPECT_EQ(f.skipped, 0u);
-    EXPECT_EQ(a.splits, f.splits) << "frame " << i;
-    EXPECT_EQ(a.collapses, f.collapses) << "frame " << i;
-    EXPECT_EQ(a.refused_foldovers, f.refused_foldovers) << "frame " << i;
-    EXPECT_EQ(a.front_nodes, f.front_nodes) << "frame " << i;
-    EXPECT_EQ(a.faces, f.faces) << "frame " << i;
-    const bool same_front = std::equal(skip.front().begin(), skip.front().end(), full.front().begin(), full.front().end());
-    const bool same_indices =
-        std::equal(skip.indices().begin(), skip.indices().end(), full.indices().begin(), full.indices().end());
-    const bool same_vertices =
-        std::equal(skip.vertices().begin(), skip.vertices().end(), full.vertices().begin(), full.vertices().end());
-    EXPECT_TRUE(same_front && same_indices && same_vertices) << "frame " << i;
-    if (!(same_front && same_indices && same_vertices)) break;
+    const std::string diff = twin_difference(a, f, skip, full);
+    EXPECT_EQ(diff, "") << "frame " << i;
+    if (!diff.empty()) break;
     t.skipped += a.skipped;
     t.skipped_per_frame.push_back(a.skipped);
     t.visits += f.front_nodes;

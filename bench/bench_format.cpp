@@ -5,7 +5,9 @@
 // meshes (Hoppe 1996, "Progressive meshes", §5, a constant here).
 //
 // Per mesh (the bunny, the cow and the bunny Loop-subdivided twice, 1.1M triangles) the
-// hierarchy is built with default BuildOptions and turned into the Asset write_lodh writes;
+// hierarchy is built with default BuildOptions and turned into the Asset write_lodh writes
+// (the whole-file layouts with depth-first ids, as `semisimp build` writes them; the core
+// metric, the renumbered and compact layouts from the builder's ids, which they renumber);
 // then, all printed by this executable:
 //  1. Google Benchmark cases: decode() of the packed quantized (16-bit), packed exact and
 //     flat files, and View::open of a memory-mapped flat file, single thread, with a rate
@@ -118,6 +120,7 @@ struct FormatCase {
   std::string name;  // short
   const BenchMesh* input = nullptr;
   format::Asset full, core;
+  format::Asset shipped;  // full with depth-first ids (what `semisimp build` writes)
   std::vector<uint8_t> packed16, exact, flat;
   std::vector<uint8_t> packed16r, exactr;  // the same with EncodeOptions::renumber
   uint64_t decoded = 0;  // bytes of the decoded Asset (the same for the three layouts)
@@ -135,12 +138,21 @@ const FormatCase& format_case(const std::string& mesh) {
   const Hierarchy h = build_hierarchy(c->input->mesh);
   c->full = make_asset(c->input->mesh, h);
   c->core = core_asset(c->full);
-  c->packed16 = encode_or_die(c->full, packed());
-  c->exact = encode_or_die(c->full, packed_exact());
-  c->flat = encode_or_die(c->full, flat());
+  // The whole-file layouts as `semisimp build` writes them: depth-first ids (the build
+  // order stored in a one-byte BORD section). The core metric and the renumbered and
+  // compact layouts renumber again and start from the builder's ids, as before.
+  {
+    Mesh mesh = c->input->mesh;
+    Hierarchy hd = h;
+    renumber_depth_first(mesh, hd);
+    c->shipped = make_asset(mesh, hd);
+  }
+  c->packed16 = encode_or_die(c->shipped, packed());
+  c->exact = encode_or_die(c->shipped, packed_exact());
+  c->flat = encode_or_die(c->shipped, flat());
   c->packed16r = encode_or_die(c->full, renumbered(packed()));
   c->exactr = encode_or_die(c->full, renumbered(packed_exact()));
-  c->decoded = decoded_bytes(c->full);
+  c->decoded = decoded_bytes(c->shipped);
   return *cache.emplace(mesh, std::move(c)).first->second;
 }
 
@@ -422,7 +434,7 @@ void run_report() {
                  }),
                  double(c.decoded) / 1e6);
       speed_line("  validate() alone (part of every decode)", time_runs(runs, [&] {
-                   if (!format::validate(c.full).ok()) throw Error(ErrorCode::kInvalidData, "validate failed");
+                   if (!format::validate(c.shipped).ok()) throw Error(ErrorCode::kInvalidData, "validate failed");
                  }),
                  double(c.decoded) / 1e6);
     }

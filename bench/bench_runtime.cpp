@@ -16,7 +16,10 @@
 //      pick() per ray, and pick_many in batches of 1024; both toward random points of the
 //      model's box, so incoherent), pick_pixels over the whole 1920×1080 viewport of the
 //      path's nearest frame (primary rays, 4×4 packets; the model fills the view), and the Embree scene update (first pick after a cut
-//      change, minus one ray) over 20 frames.
+//      change, minus one ray) over 20 frames. All with the default PickOptions (a LOW build
+//      after a cut change, rebuilt at MEDIUM / HIGH once enough rays hit one cut); the report
+//      adds, per fixed build quality, the same pick() rays and the update, and a 2M-ray
+//      pick_many stream on one cut with the default options, upgrades included.
 //  (d) memory: bytes per node of the shared hierarchy (mapped arrays + derived arrays) and of
 //      one Instance (allocation counter around Instance::create) per node, per active face
 //      and per active vertex, against Hoppe 1998 (48 B per vertex + 60 B per active vertex).
@@ -33,10 +36,12 @@
 // 1M-triangle mesh is left out); --frames=N fly-through length (default 300); --streaming-ids
 // writes the file with LodhWriteOptions::renumber (format 2.0 streaming ids: interior nodes
 // numbered by order-list place, wedges by node, faces by the collapse removing them);
-// --dfs-ids renumbers mesh and hierarchy depth-first before writing (authoring's
-// renumber_depth_first, what `semisimp build --dfs-ids` writes); --dfs-build-order the same
-// with DepthFirstOptions::interior_post_order off (leaves, wedges, faces depth-first,
-// interior nodes in build order);
+// by default mesh and hierarchy are renumbered depth-first before writing (authoring's
+// renumber_depth_first: what `semisimp build` writes; --dfs-ids, the default, still
+// accepted); --build-order-ids writes the builder's ids instead (the default before
+// session 7); --dfs-build-order the depth-first order with
+// DepthFirstOptions::interior_post_order off (leaves, wedges, faces depth-first, interior
+// nodes in build order); --streaming-ids skips the depth-first pass, as the CLI does;
 // --visit-fraction=F runs the fly-through amortized (SelectOptions::visit_fraction; with
 // --probe-pass, pass_changes then counts the operations the amortized frame left to a full pass);
 // --no-screen turns SelectOptions::screen_full_pass off (fly-through and probe pass);
@@ -79,8 +84,9 @@ namespace rt = semisimp::runtime;
 bool g_quick = false;
 bool g_streaming_ids = false;  // --streaming-ids: the file is written renumbered (format 2.0 ids)
 bool g_probe_pass = false;     // --probe-pass: time a second full-pass select after each frame
-bool g_dfs_ids = false;        // --dfs-ids: mesh and hierarchy renumbered depth-first before writing
+bool g_dfs_ids = true;         // mesh and hierarchy renumbered depth-first before writing (--build-order-ids: not)
 bool g_dfs_build_order = false;  // --dfs-build-order: the same with interior nodes in build order
+bool g_build_order_ids = false;  // --build-order-ids
 uint32_t g_frames = 300;
 bool g_no_screen = false;        // --no-screen: SelectOptions::screen_full_pass off (A/B of the screen)
 bool g_tau_audit = false;        // --tau-audit: per frame (untimed), visible front nodes above tau
@@ -384,6 +390,7 @@ struct PickResult {
   double cpu_pixels = 0;
   double update_ms = 0;         // mean over frames: first pick after a cut change minus one ray
   double update_faces = 0;      // mean faces of those cuts
+  rt::PickStats after_pick, after_many;  // the scene the pick() / pick_many rays ended on
 };
 
 /// Rays from the eye of frame `frame` toward uniform points of the model's bounding cube
@@ -416,6 +423,7 @@ PickResult pick_run(const Model& m, uint32_t rays) {
   }
   r.cpu = thread_cpu() - c0;
   r.rays = rays;
+  r.after_pick = inst->pick_stats();
   {
     constexpr uint32_t kBatch = 1024;
     std::vector<rt::PickHit> hits(kBatch);
@@ -427,6 +435,7 @@ PickResult pick_run(const Model& m, uint32_t rays) {
     }
     r.cpu_many = thread_cpu() - c1;
   }
+  r.after_many = inst->pick_stats();
   const double per_ray = r.cpu / rays;
   // Scene update: the cut changes (next frames of the path), then one pick.
   const uint32_t updates = 20;
@@ -456,6 +465,67 @@ PickResult pick_run(const Model& m, uint32_t rays) {
     for (const rt::PickHit& x : hits) r.pixel_hits += x.hit;
   }
   return r;
+}
+
+/// The same middle-frame cut and rays as pick_run, per fixed build quality (PickOptions
+/// with no upgrade): the first pick builds (untimed), then one pick() per ray, then the
+/// update (first pick after a cut change, minus one ray) over the next 3 frames. And the
+/// default options on a 2M-ray stream: pick_many in batches of 1024 over the rays 10 times,
+/// the initial LOW build untimed, upgrades timed.
+struct PickQualityResult {
+  double mrays[3] = {}, update_ms[3] = {};
+  uint32_t faces = 0;
+  double stream_mrays = 0;
+  uint64_t stream_rays = 0;
+  rt::PickStats stream_end;
+};
+
+PickQualityResult pick_quality_run(const Model& m, uint32_t rays) {
+  PickQualityResult r;
+  rt::SelectOptions opt;
+  const uint32_t mid = g_frames / 2;
+  std::vector<float> o, d;
+  make_rays(m, mid, rays, &o, &d);
+  rt::PickHit hit;
+  for (int q = 0; q < 3; ++q) {
+    auto inst = new_instance(m);
+    rt::PickOptions po;
+    po.after_change = rt::PickQuality(q);
+    po.medium_after_rays_per_face = po.high_after_rays_per_face = 0;
+    if (!inst->set_pick_options(po).ok()) throw std::runtime_error("set_pick_options failed");
+    for (int k = 0; k < 4; ++k) inst->select(camera_at(m, mid, g_frames), opt);
+    r.faces = inst->face_count();
+    if (!inst->pick(o.data(), &d[0], 1e30f, &hit).ok()) throw std::runtime_error("pick failed");
+    const double c0 = thread_cpu();
+    for (uint32_t i = 0; i < rays; ++i) (void)inst->pick(o.data(), &d[3 * size_t(i)], 1e30f, &hit);
+    const double cpu = thread_cpu() - c0;
+    r.mrays[q] = rays / cpu / 1e6;
+    for (uint32_t j = 1; j <= 3; ++j) {
+      inst->select(camera_at(m, mid + j, g_frames), opt);
+      const double t0 = thread_cpu();
+      (void)inst->pick(o.data(), &d[0], 1e30f, &hit);
+      r.update_ms[q] += 1e3 * (thread_cpu() - t0 - cpu / rays) / 3;
+    }
+  }
+  auto inst = new_instance(m);
+  for (int k = 0; k < 4; ++k) inst->select(camera_at(m, mid, g_frames), opt);
+  (void)inst->pick(o.data(), &d[0], 1e30f, &hit);
+  constexpr uint32_t kBatch = 1024;
+  std::vector<rt::PickHit> hits(kBatch);
+  const double c1 = thread_cpu();
+  for (int pass = 0; pass < 10; ++pass)
+    for (uint32_t b = 0; b < rays; b += kBatch) {
+      const uint32_t n = std::min(kBatch, rays - b);
+      (void)inst->pick_many(o.data(), 0, &d[3 * size_t(b)], n, 1e30f, hits.data());
+      r.stream_rays += n;
+    }
+  r.stream_mrays = r.stream_rays / (thread_cpu() - c1) / 1e6;
+  r.stream_end = inst->pick_stats();
+  return r;
+}
+
+const char* quality_name(rt::PickQuality q) {
+  return q == rt::PickQuality::kHigh ? "HIGH" : q == rt::PickQuality::kMedium ? "MEDIUM" : "LOW";
 }
 
 void bm_pick(benchmark::State& state, const std::string& mesh) {
@@ -553,8 +623,12 @@ void register_benchmarks() {
 
 void run_report() {
   std::printf("\nruntime report (single thread; times are thread CPU unless marked wall; frames=%u, "
-              "1920x1080, fov 60 deg, tau 1 px, hysteresis 0.25)\n",
-              g_frames);
+              "1920x1080, fov 60 deg, tau 1 px, hysteresis 0.25; ids %s)\n",
+              g_frames,
+              g_dfs_ids           ? "depth-first"
+              : g_dfs_build_order ? "depth-first, interior nodes in build order"
+              : g_streaming_ids   ? "streaming"
+                                  : "build order");
   for (const std::string& mesh : meshes()) {
     const Model& m = model(mesh);
     const rt::Hierarchy& h = *m.h;
@@ -655,6 +729,20 @@ void run_report() {
                 "embree update %7.3f ms at %.0f faces\n",
                 (unsigned long long)p.rays, 100.0 * double(p.hits) / double(p.rays), mrays, mrays_many,
                 100.0 * double(p.hits_many) / double(p.rays), p.update_ms, p.update_faces);
+    std::printf("(c) pick scene  default options: pick() rays on %s (%llu upgrades), pick_many on %s (%llu upgrades); "
+                "update = %s build\n",
+                quality_name(p.after_pick.quality), (unsigned long long)p.after_pick.upgrades,
+                quality_name(p.after_many.quality), (unsigned long long)p.after_many.upgrades,
+                quality_name(rt::PickOptions{}.after_change));
+    const PickQualityResult pq = pick_quality_run(m, 200000);
+    std::printf("(c) pick quality at %u faces, pick() Mrays/s / update ms: LOW %6.3f / %7.2f  MEDIUM %6.3f / %7.2f  "
+                "HIGH %6.3f / %7.2f  (target 5 Mrays/s: best %.3fx)\n",
+                pq.faces, pq.mrays[0], pq.update_ms[0], pq.mrays[1], pq.update_ms[1], pq.mrays[2], pq.update_ms[2],
+                std::max({pq.mrays[0], pq.mrays[1], pq.mrays[2]}) / 5.0);
+    std::printf("(c) pick stream %llu rays, pick_many x1024 on one cut, default options: %6.3f Mrays/s incl. %llu "
+                "upgrades, ends on %s\n",
+                (unsigned long long)pq.stream_rays, pq.stream_mrays, (unsigned long long)pq.stream_end.upgrades,
+                quality_name(pq.stream_end.quality));
     std::printf("(c) pick_pixels rays %8llu  hit %5.1f%%  %6.3f Mrays/s at %u faces (whole 1920x1080 viewport of frame "
                 "%u, 1.2 radii; 4x4 packets)  (target 5 Mrays/s: %.3fx %s)\n",
                 (unsigned long long)p.pixel_rays, 100.0 * double(p.pixel_hits) / double(p.pixel_rays), mrays_pixels,
@@ -693,6 +781,8 @@ int main(int argc, char** argv) {
       g_frames = uint32_t(std::max(10, std::atoi(argv[i] + 9)));
     } else if (std::strcmp(argv[i], "--dfs-ids") == 0) {
       g_dfs_ids = true;
+    } else if (std::strcmp(argv[i], "--build-order-ids") == 0) {
+      g_build_order_ids = true;
     } else if (std::strcmp(argv[i], "--no-screen") == 0) {
       g_no_screen = true;
     } else if (std::strcmp(argv[i], "--tau-audit") == 0) {
@@ -714,6 +804,9 @@ int main(int argc, char** argv) {
     }
   }
   argc = kept;
+  // --build-order-ids and --streaming-ids (which renumbers again) skip the depth-first pass;
+  // --dfs-build-order replaces it.
+  if (g_build_order_ids || g_streaming_ids || g_dfs_build_order) g_dfs_ids = false;
   install_allocation_counting();
   register_benchmarks();
   benchmark::Initialize(&argc, argv);

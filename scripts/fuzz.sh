@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the .lodh decoder fuzzer (tests/fuzz) with clang, libFuzzer, AddressSanitizer and
-# UndefinedBehaviorSanitizer, and runs it for a bounded time over the golden files.
+# UndefinedBehaviorSanitizer, and runs it for a bounded time over the golden files and
+# tests/fuzz/seeds.
 # Usage: bash scripts/fuzz.sh [SECONDS]      (default 60; FUZZ_BUILD_DIR, JOBS, CXX_FUZZ override)
 # Exit status is non-zero if the fuzzer finds a crash, a leak or a sanitizer report; the
 # failing input is written into the build directory (crash-*, leak-*, timeout-*).
@@ -19,5 +20,7 @@ cmake --build "$build" -j"${JOBS:-2}" --target semisimp_fuzz_decode
 corpus="$(mktemp -d)"
 trap 'rm -rf "$corpus"' EXIT
 cp "$here"/tests/format/golden/*.lodh "$corpus"/
+# Seeds with the sections no golden has (BORD, the build order: a file of each kind).
+cp "$here"/tests/fuzz/seeds/*.lodh "$corpus"/
 "$build/semisimp_fuzz_decode" -max_total_time="$seconds" -rss_limit_mb=2048 -timeout=10 \
   -print_final_stats=1 -artifact_prefix="$build/" "$corpus"

@@ -21,15 +21,25 @@ std::string num(uint64_t x) { return std::to_string(x); }
 }  // namespace
 
 std::vector<NodeId> automatic_order(const Hierarchy& h) {
+  if (!h.build_order.empty()) return h.build_order;
   std::vector<NodeId> order(h.interior_count());
   for (uint32_t i = 0; i < h.interior_count(); ++i) order[i] = NodeId(h.leaf_count + i);
   return order;
+}
+
+std::string check_build_order(const Hierarchy& h) {
+  if (h.build_order.empty()) return "";
+  if (h.parent.size() < h.leaf_count || h.children.size() != 2 * size_t(h.node_count()))
+    return "build_order: the hierarchy's arrays are broken";
+  const std::string e = check_order(h, h.build_order);
+  return e.empty() ? "" : "build_order: " + e;
 }
 
 EditSession::EditSession(Mesh mesh, Hierarchy hierarchy, const std::string& prior_journal_json)
     : impl_(std::make_unique<Impl>()) {
   Impl& s = *impl_;
   std::string problem = check_hierarchy(hierarchy);
+  if (problem.empty()) problem = check_build_order(hierarchy);
   if (problem.empty() && (hierarchy.leaf_count != mesh.vertex_count() || hierarchy.face_count != mesh.face_count() ||
                           hierarchy.face_death.size() != mesh.face_count()))
     problem = "the hierarchy was not built from this mesh (vertex or face counts differ)";
@@ -224,6 +234,7 @@ size_t EditSession::redo_depth() const { return impl_->redo.size(); }
 
 std::string check_session(const EditSession::Impl& s) {
   std::string e = check_order(s.h, s.h.order);
+  if (e.empty()) e = check_build_order(s.h);
   if (!e.empty()) return e;
   for (uint32_t i = 0; i < s.size(); ++i)
     if (s.index[s.h.order[i].value] != i) return "index of node " + num(s.h.order[i].value) + " is stale";

@@ -120,6 +120,7 @@ std::string check_hierarchy(const Hierarchy& h) {
     if (p.value <= w || p.value >= W) return at() + "parent wedge out of range";
     if (h.wedge_node[p.value] != h.parent[n.value]) return at() + "parent wedge is not on the parent node";
   }
+  if (!(e = check_build_order(h)).empty()) return e;
   return check_order(h, h.order);
 }
 

@@ -10,14 +10,16 @@
 //
 // Grafting renumbers so that every parent keeps an id greater than its children's: leaves
 // keep their ids, the applied interior nodes are compacted in id order, the new nodes
-// follow in creation order; wedges likewise. Faces dead below the cut keep their death
-// node; live faces take the death the builder gave their copy in the cut mesh. Geometric
-// quadrics of the new nodes are the sums of their children's (quadrics are additive). Kept
-// nodes keep their bounds (their subtrees are unchanged); the new nodes' are computed
-// bottom-up from their children's stored ones by the recurrences of hierarchy_bounds.cpp
-// (see there), with a child's stored error_bound standing in for its R: conservative and
-// monotone like compute_bounds', at most slightly looser, and O(new nodes) instead of
-// O(model). O(nodes + wedges + faces) copying plus the build of the cut.
+// follow in creation order; wedges likewise. The build order (Hierarchy::build_order) keeps
+// the kept nodes in their build order, followed by the new nodes in creation order. Faces
+// dead below the cut keep their death node; live faces take the death the builder gave
+// their copy in the cut mesh. Geometric quadrics of the new nodes are the sums of their
+// children's (quadrics are additive). Kept nodes keep their bounds (their subtrees are
+// unchanged); the new nodes' are computed bottom-up from their children's stored ones by the
+// recurrences of hierarchy_bounds.cpp (see there), with a child's stored error_bound
+// standing in for its R: conservative and monotone like compute_bounds', at most slightly
+// looser, and O(new nodes) instead of O(model). O(nodes + wedges + faces) copying plus the
+// build of the cut.
 #include <algorithm>
 #include <cassert>
 #include <cmath>
@@ -41,9 +43,11 @@ void bound_new_nodes(Hierarchy& r, uint32_t first) {
 
 Hierarchy rebuild_above_cut(const Hierarchy& h, const Mesh& mesh, uint32_t position, const BuildOptions& options,
                             std::vector<NodeId>* node_map) {
-  if (std::string e = check_hierarchy(h); !e.empty()) throw Error(ErrorCode::kInvalidArgument, "rebuild: " + e);
+  std::string problem = check_hierarchy(h);
+  if (problem.empty()) problem = check_build_order(h);
+  if (!problem.empty()) throw Error(ErrorCode::kInvalidArgument, "rebuild: " + problem);
   Hierarchy r = detail::rebuild_above_valid_cut(h, mesh, position, options, node_map);
-  if (std::string e = check_hierarchy(r); !e.empty())
+  if (std::string e = check_hierarchy(r); !e.empty() || !(e = check_build_order(r)).empty())
     throw Error(ErrorCode::kInvalidData, "rebuild: the grafted hierarchy is broken: " + e);
   return r;
 }
@@ -182,6 +186,18 @@ Hierarchy detail::rebuild_above_valid_cut(const Hierarchy& h, const Mesh& mesh, 
   r.order.reserve(NN - L);
   for (uint32_t k = 0; k < position; ++k) r.order.push_back(NodeId(nid[h.order[k].value]));
   for (NodeId s : hs.order) r.order.push_back(snode(s));
+  // The build order: h's kept nodes in h's build order, then the rebuild's collapses (new
+  // ids K, K + 1, ... are its creation order). Kept nodes are compacted in id order, so an
+  // h whose build order is its id order gives the id order again: left empty.
+  if (!h.build_order.empty()) {
+    r.build_order.reserve(NN - L);
+    for (NodeId n : h.build_order)
+      if (applied[n.value]) r.build_order.push_back(NodeId(nid[n.value]));
+    for (uint32_t m = K; m < NN; ++m) r.build_order.push_back(NodeId(m));
+    bool id_order = true;
+    for (size_t i = 0; i < r.build_order.size() && id_order; ++i) id_order = r.build_order[i].value == L + i;
+    if (id_order) r.build_order.clear();
+  }
 
   // Kept nodes keep their bounds; the new ones follow from them.
   r.error_bound.assign(NN, 0.0f);
@@ -195,7 +211,7 @@ Hierarchy detail::rebuild_above_valid_cut(const Hierarchy& h, const Mesh& mesh, 
     std::copy_n(&h.cone[4 * size_t(n)], 4, &r.cone[4 * size_t(m)]);
   }
   bound_new_nodes(r, K);
-  assert(check_hierarchy(r).empty());
+  assert(check_hierarchy(r).empty() && check_build_order(r).empty());
   if (node_map) {
     node_map->assign(N, NodeId());
     for (uint32_t n = 0; n < N; ++n)

@@ -9,13 +9,15 @@
 //  * leaves (mesh vertices) in the order a depth-first walk from the roots meets them,
 //    child 0 first; trees in the order of their smallest old leaf id;
 //  * interior nodes in that walk's post-order (interior_post_order: a subtree's interior
-//    nodes are the range ending at its root) or in their old relative order (the builder's
-//    collapse order, so automatic_order(h) stays h.order);
+//    nodes are the range ending at its root) or in their old relative order; the build
+//    order (Hierarchy::build_order) is recorded first and mapped, so automatic_order(h)
+//    names the same collapses in the same order either way;
 //  * wedges by their new node (leaf wedges among leaf wedges, interior among interior),
 //    ties by old id; faces by their new death node, ties by old id, faces that never die last.
 // Invariants kept: a parent's id is above its children's and a wedge's parent's above its
 // own (check_hierarchy), leaves are still the mesh's vertices and leaf wedges its wedges,
-// and the order list names the same collapses; every cut is the same cut up to the map.
+// and the order list and build order name the same collapses; every cut is the same cut
+// up to the map.
 // Every sort is a stable counting sort by the new node id: O(nodes + wedges + faces).
 // Renumbering an already renumbered pair changes nothing (the walk meets the trees and
 // children in id order again).
@@ -61,8 +63,17 @@ namespace detail {
 // An id out of range is left as it is, for check_hierarchy to name.
 void permute_hierarchy(Hierarchy& h, const std::vector<uint32_t>& nid, const std::vector<uint32_t>& wid,
                        const std::vector<uint32_t>& fid) {
-  const uint32_t N = h.node_count(), W = h.wedge_count(), F = h.face_count;
+  const uint32_t N = h.node_count(), W = h.wedge_count(), F = h.face_count, L = h.leaf_count;
   auto map_node = [&](NodeId x) { return x.valid() && x.value < N ? NodeId(nid[x.value]) : x; };
+  // An empty build order is the id order: made explicit when interior ids move, so it
+  // names the same collapses afterwards, and cleared when it is the id order again.
+  bool interior_moves = false;
+  for (uint32_t n = L; n < N && !interior_moves; ++n) interior_moves = nid[n] != n;
+  if (h.build_order.empty() && interior_moves) h.build_order = automatic_order(h);
+  for (auto& n : h.build_order) n = map_node(n);
+  bool id_order = true;
+  for (size_t i = 0; i < h.build_order.size() && id_order; ++i) id_order = h.build_order[i].value == L + i;
+  if (id_order) h.build_order.clear();
   auto map_wedge = [&](WedgeId x) { return x.valid() && x.value < W ? WedgeId(wid[x.value]) : x; };
   for (auto& c : h.children) c = map_node(c);
   for (auto& p : h.parent) p = map_node(p);
@@ -93,8 +104,9 @@ void permute_hierarchy(Hierarchy& h, const std::vector<uint32_t>& nid, const std
 }  // namespace detail
 
 void renumber_depth_first(Mesh& mesh, Hierarchy& h, const DepthFirstOptions& options, IdRenumbering* map) {
-  if (const std::string e = check_hierarchy(h); !e.empty())
-    throw Error(ErrorCode::kInvalidData, "renumber_depth_first: hierarchy: " + e);
+  std::string e = check_hierarchy(h);
+  if (e.empty()) e = check_build_order(h);
+  if (!e.empty()) throw Error(ErrorCode::kInvalidData, "renumber_depth_first: hierarchy: " + e);
   if (mesh.vertex_count() != h.leaf_count || mesh.wedge_count() != h.leaf_wedge_count ||
       mesh.face_count() != h.face_count || mesh.attributes != h.attributes)
     throw Error(ErrorCode::kInvalidData,

@@ -1,8 +1,9 @@
 // Reading and writing .lodh files: converts the authoring library's Mesh and Hierarchy
 // to and from format::Asset (the container's flat arrays, docs/format.md) and goes
 // through the format library's encoder and validating decoder. The conversion is a
-// relabelling of the same arrays (strong ids to plain uint32_t), never a reinterpretation;
-// the only derived field, faces_removed, is recomputed from face_death on read.
+// relabelling of the same arrays (strong ids to plain uint32_t, the build order included),
+// never a reinterpretation; the only derived field, faces_removed, is recomputed from
+// face_death on read.
 #include <algorithm>
 #include <cctype>
 #include <cstring>
@@ -104,6 +105,7 @@ format::Asset to_asset(const Mesh& mesh, const Hierarchy& h, const LodhWriteOpti
   f.interior_wedges = slice_attributes(h, h.leaf_wedge_count, h.wedge_count());
   f.face_death = to_u32(h.face_death);
   f.order = to_u32(h.order);
+  f.build_order = to_u32(h.build_order);
 
   asset.journal = options.journal_json;
   asset.metadata.source_name = mesh.source_path;
@@ -239,12 +241,14 @@ void read_lodh(const std::string& path, Mesh& mesh, Hierarchy& h, std::string* j
   h.weights = mesh.weights;
   append_attributes(f.interior_wedges, h);
   h.order = from_u32<NodeId>(f.order);
-  renumber_children_first(h);
+  h.build_order = from_u32<NodeId>(f.build_order);
+  renumber_children_first(h);  // maps the build order too (permute_hierarchy)
   h.faces_removed.assign(h.node_count(), 0);
   for (NodeId d : h.face_death)
     if (d.valid()) ++h.faces_removed[d.value];
 
   std::string problem = check_hierarchy(h);
+  if (problem.empty()) problem = check_build_order(h);
   if (!problem.empty()) throw Error(ErrorCode::kInvalidData, path + ": " + problem);
   if (journal_json) *journal_json = asset.journal;
 }

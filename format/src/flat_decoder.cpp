@@ -91,6 +91,17 @@ std::span<const T> span_of(const Located& l) {
   return std::span<const T>(reinterpret_cast<const T*>(l.data), size_t(l.count));
 }
 
+/// BORD, when present, into *out (checksum verified by open_flat).
+Status read_flat_build_order(const FlatFile& f, const DecodeOptions& o, std::vector<uint32_t>* out) {
+  out->clear();
+  const SectionRef* s = f.container.find(kSecBuildOrder);
+  if (!s) return Status::Ok();
+  std::vector<uint8_t> scratch;
+  std::span<const uint8_t> p;
+  SEMISIMP_RETURN_IF_ERROR(section_payload(*s, o.max_decoded_bytes, &scratch, &p));
+  return read_build_order(p, span_of<uint32_t>(f.order), out);
+}
+
 }  // namespace
 
 
@@ -138,6 +149,8 @@ Status decode_flat(const uint8_t* data, size_t size, const DecodeOptions& o, Ass
     }
   }
   SEMISIMP_RETURN_IF_ERROR(read_common_sections(f.container, o, i.material_count, a));
+  SEMISIMP_RETURN_IF_ERROR(read_flat_build_order(f, o, &h.build_order));
+  normalize_build_order(&h);
   return validate(*a);
 }
 
@@ -217,6 +230,9 @@ struct ViewAccess {
     SEMISIMP_RETURN_IF_ERROR(validate_partitions(blobs.partitions, i.face_count, i.node_count));
     SEMISIMP_RETURN_IF_ERROR(validate_utf8(blobs.journal, "journal"));
     SEMISIMP_RETURN_IF_ERROR(validate_utf8(blobs.metadata.build_options, "build options"));
+    std::vector<uint32_t> build_order;  // not exposed either (tools decode), but checked
+    SEMISIMP_RETURN_IF_ERROR(read_flat_build_order(f, o, &build_order));
+    SEMISIMP_RETURN_IF_ERROR(validate_build_order(i.leaf_count, i.node_count, v->children_, build_order));
     return Status::Ok();
   }
 };

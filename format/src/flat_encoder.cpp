@@ -58,6 +58,7 @@ Status encode_flat(const Asset& a, std::vector<uint8_t>* out) {
   s.push_back(raw_section(kSecFaceMaterial, a.mesh.face_material));
   s.push_back(raw_section(kSecFaceDeath, h.face_death));
   if (!h.quadrics.empty()) s.push_back(raw_section(kSecQuadrics, h.quadrics));
+  SEMISIMP_RETURN_IF_ERROR(add_build_order_section(h, false, 9, &s));
   if (!a.partitions.empty()) s.push_back(blob(kSecPartitions, write_partitions(a.partitions)));
   if (!a.journal.empty()) s.push_back(blob(kSecJournal, std::vector<uint8_t>(a.journal.begin(), a.journal.end())));
   if (has_textures(a.mesh.materials)) s.push_back(blob(kSecTextures, write_textures(a.mesh.materials)));

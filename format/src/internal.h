@@ -49,6 +49,9 @@ inline constexpr uint32_t kSecTextures = fourcc("TEXS");
 inline constexpr uint32_t kSecPartitions = fourcc("PART");
 inline constexpr uint32_t kSecJournal = fourcc("JOUR");
 inline constexpr uint32_t kSecQuadrics = fourcc("QUAD");
+/// The build order (Hierarchy::build_order), when it is not what a reader assumes without it.
+/// Added without a version change: readers that do not know it skip it (docs/format.md).
+inline constexpr uint32_t kSecBuildOrder = fourcc("BORD");
 // Packed layout.
 inline constexpr uint32_t kSecQuant = fourcc("QUAN");
 inline constexpr uint32_t kSecSkeleton = fourcc("SKEL");
@@ -280,6 +283,23 @@ Status read_textures(std::span<const uint8_t> bytes, const std::vector<uint64_t>
 std::vector<uint8_t> write_partitions(const std::vector<Partition>& partitions);
 Status read_partitions(std::span<const uint8_t> bytes, std::vector<Partition>* out);
 bool has_textures(const std::vector<Material>& materials);
+/// BORD: the build order as build-order places of the order list's entries (numbering-
+/// independent; docs/format.md). Empty when the
+/// reader's assumption holds: the interior id order, or, in a file with streaming ids
+/// (`stream_ids`: its reader numbers interior nodes by order-list place), the order list.
+/// `h.order` and `h.build_order` must be in one numbering and valid (validate()).
+std::vector<uint8_t> write_build_order(const Hierarchy& h, bool stream_ids);
+/// Appends the BORD section of `h` to *sections when one is needed (write_build_order),
+/// compressed at `level` when that makes it smaller.
+Status add_build_order_section(const Hierarchy& h, bool stream_ids, int level, std::vector<SectionOut>* sections);
+/// Reads a BORD payload against `order` (the decoded order list, in any numbering; its values
+/// are only copied) into *build_order, in the order's numbering, not normalized.
+/// kMalformed/kTruncated/kInvalidData naming the entry on a payload that is not a
+/// permutation of the order list's places.
+Status read_build_order(std::span<const uint8_t> bytes, std::span<const uint32_t> order,
+                        std::vector<uint32_t>* build_order);
+/// Clears a build order that equals the interior id order (the canonical form).
+void normalize_build_order(Hierarchy* h);
 /// META, MATL, TEXS, PART, JOUR of a complete file into *a (META and MATL are required).
 Status read_common_sections(const Container& c, const DecodeOptions& o, uint32_t material_count, Asset* a);
 
@@ -317,6 +337,10 @@ Status validate_structure(const Core& core);
 Status validate_values(const Core& core);
 Status validate_utf8(const std::string& text, const char* what);
 Status validate_partitions(const std::vector<Partition>& partitions, uint32_t face_count, uint32_t node_count);
+/// An optional build order (Hierarchy::build_order): empty, or every interior node of
+/// [leaf_count, node_count) once with both children (validated `children`) before it.
+Status validate_build_order(uint32_t leaf_count, uint32_t node_count, std::span<const uint32_t> children,
+                            std::span<const uint32_t> build_order);
 Status validate_materials(const std::vector<Material>& materials);
 Core core_of(const Asset& asset);
 /// Parents from children (kNone for roots); children must already be validated.

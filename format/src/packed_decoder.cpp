@@ -67,13 +67,18 @@ class PackedDecoder {
                         (unsigned long long)(stream_->offset + chunks_[0].offset + chunks_[0].stored_size));
     const bool all_chunks = chunks_done == chunks_.size();
     bool tail_complete = all_chunks;
-    for (uint32_t type : {kSecPartitions, kSecJournal, kSecTextures, kSecQuadrics})
+    for (uint32_t type : {kSecPartitions, kSecJournal, kSecTextures, kSecQuadrics, kSecBuildOrder})
       if (const SectionRef* s = container_.find(type); s && !s->complete()) tail_complete = false;
     if (!prefix_ && !tail_complete)  // cannot happen for a complete file; kept as a guard
       return make_error(StatusCode::kTruncated, "file ends before its last sections");
     SEMISIMP_RETURN_IF_ERROR(read_tail());
-    // The file numbers interior nodes coarse end first; callers get them children first.
+    // Without BORD, a file with streaming ids means "the build order is the order list" (its
+    // reader numbers interior nodes by order-list place), any other file "the id order".
+    if (stream_ids_ && a->hierarchy.build_order.empty()) a->hierarchy.build_order = a->hierarchy.order;
+    // The file numbers interior nodes coarse end first; callers get them children first
+    // (children_first maps the build order and normalizes it).
     if (stream_ids_) children_first(a, nullptr);
+    else normalize_build_order(&a->hierarchy);
     if (tail_complete) {
       SEMISIMP_RETURN_IF_ERROR(validate(*a));
     } else {
@@ -1036,6 +1041,10 @@ class PackedDecoder {
       SEMISIMP_RETURN_IF_ERROR(payload(s));
       SEMISIMP_RETURN_IF_ERROR(read_partitions(p, &a_->partitions));
       SEMISIMP_RETURN_IF_ERROR(validate_partitions(a_->partitions, info_.face_count, info_.node_count));
+    }
+    if (const SectionRef* s = ready(kSecBuildOrder)) {  // places, not ids: any numbering
+      SEMISIMP_RETURN_IF_ERROR(payload(s));
+      SEMISIMP_RETURN_IF_ERROR(read_build_order(p, a_->hierarchy.order, &a_->hierarchy.build_order));
     }
     if (const SectionRef* s = ready(kSecJournal)) {
       SEMISIMP_RETURN_IF_ERROR(payload(s));

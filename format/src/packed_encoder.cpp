@@ -91,6 +91,7 @@ class PackedEncoder {
     sections.emplace_back();
     sections.back().type = kSecStream;
     SEMISIMP_RETURN_IF_ERROR(write_stream(&sections.back().bytes));
+    SEMISIMP_RETURN_IF_ERROR(add_build_order_section(h_, stream_ids_, o_.zstd_level, &sections));
     if (!a_.partitions.empty()) SEMISIMP_RETURN_IF_ERROR(add(kSecPartitions, write_partitions(a_.partitions), true));
     if (!a_.journal.empty())
       SEMISIMP_RETURN_IF_ERROR(add(kSecJournal, std::vector<uint8_t>(a_.journal.begin(), a_.journal.end()), true));

@@ -19,10 +19,11 @@
 // a streaming-ids file produces is the intro numbering followed by children_first():
 // interior node n gets id L + its place in the order list (a valid order lists children
 // first), interior wedges follow their new nodes, leaves, mesh wedges and faces keep their
-// ids. Both maps are fixed points (the traversal visits the new ids in ascending order, and
-// children_first depends only on the order list), so renumbering a renumbered asset
-// changes nothing, which is what lets the decoder's result compare equal to this
-// function's.
+// ids. The build order (Hierarchy::build_order) is mapped by both, made explicit first when
+// it was the id order. Both maps are fixed points (the traversal visits the new ids in
+// ascending order, and children_first depends only on the order list), so renumbering a
+// renumbered asset changes nothing, which is what lets the decoder's result compare equal
+// to this function's.
 #include <new>
 
 #include "packed.h"
@@ -114,6 +115,7 @@ void children_first(Asset* a, Renumbering* map) {
     map->face_rotation.assign(F, 0);
   }
   if (same) {
+    normalize_build_order(&h);
     if (map) {
       map->node = std::move(nid);
       map->wedge = std::move(wid);
@@ -143,6 +145,10 @@ void children_first(Asset* a, Renumbering* map) {
     for (uint32_t i = 0; i < I; ++i) h.parent[to[i]] = id(old[i]);
   }
   for (uint32_t i = 0; i < I; ++i) h.order[i] = L + i;
+  if (h.build_order.empty())  // the old id order, made explicit before the ids change
+    for (uint32_t i = 0; i < I; ++i) h.build_order.push_back(L + i);
+  for (uint32_t& n : h.build_order) n = nid[n];
+  normalize_build_order(&h);
   for (uint32_t& d : h.face_death) d = id(d);
   {
     std::vector<uint32_t> node(h.wedge_node.begin() + ptrdiff_t(Wm), h.wedge_node.end());
@@ -282,6 +288,10 @@ Status renumber_intro(const Asset& in, Asset* out, Renumbering* map) {
   for (uint32_t f = 0; f < F; ++f) o.face_death[r.face[f]] = node_id(h.face_death[f]);
   o.order.resize(I);
   for (uint32_t i = 0; i < I; ++i) o.order[i] = r.node[h.order[i]];
+  // Kept explicit in the file's numbering (whose id order is no order list); children_first
+  // maps it on and normalizes it.
+  o.build_order.resize(I);
+  for (uint32_t i = 0; i < I; ++i) o.build_order[i] = r.node[h.build_order.empty() ? L + i : h.build_order[i]];
 
   a.partitions = in.partitions;
   for (Partition& p : a.partitions) {

@@ -1,6 +1,7 @@
 // The small sections both layouts share — INFO (counts), META (metadata strings), MATL
-// (material parameters), TEXS (embedded texture bytes), PART (partitions) — and the table
-// of which section types each layout requires or allows, with which flags.
+// (material parameters), TEXS (embedded texture bytes), PART (partitions), BORD (the build
+// order, as places) — and the table of which section types each layout requires or allows,
+// with which flags.
 //
 // Each reader consumes its section exactly: a short section is kTruncated, leftover
 // bytes are kMalformed, and every length is checked against what remains before anything
@@ -215,6 +216,98 @@ Status read_partitions(std::span<const uint8_t> bytes, std::vector<Partition>* o
   return finish(r, "PART");
 }
 
+// BORD: u8 kind. Kind 0: the build order is the order list (nothing follows). Kind 1: I
+// zigzag varints q[j] - q[j-1] - 1 (q[-1] = -1), q[j] the build-order place of the node at
+// order-list place j. Places, not ids, so the section reads the same in every numbering (a
+// file with streaming ids renumbers interior nodes by place). Indexed by order-list place:
+// an order edit moves windows of the order list, which leaves runs of q ascending by one
+// (zero bytes); the other direction (order-list place per build-order entry) measured 2.7x
+// larger after zstd on an edited bunny (1,876 vs 702 bytes). Compressed when that is smaller.
+enum : uint8_t { kBuildOrderIsOrder = 0, kBuildOrderPlaces = 1 };
+
+void normalize_build_order(Hierarchy* h) {
+  const uint32_t L = h->leaf_count;
+  for (size_t i = 0; i < h->build_order.size(); ++i)
+    if (h->build_order[i] != L + i) return;
+  h->build_order.clear();
+}
+
+std::vector<uint8_t> write_build_order(const Hierarchy& h, bool stream_ids) {
+  const uint32_t L = h.leaf_count, I = h.node_count - L;
+  if (h.build_order.empty() && !stream_ids) return {};  // the id order: what a reader assumes
+  auto built = [&](uint32_t i) { return h.build_order.empty() ? L + i : h.build_order[i]; };
+  std::vector<uint32_t> built_place(I);  // per interior node: its place in the build order
+  bool is_order = true, is_ids = true;
+  for (uint32_t i = 0; i < I; ++i) {
+    built_place[built(i) - L] = i;
+    is_order = is_order && built(i) == h.order[i];
+    is_ids = is_ids && built(i) == L + i;
+  }
+  if (stream_ids ? is_order : is_ids) return {};
+  ByteWriter w;
+  if (is_order) {
+    w.u8(kBuildOrderIsOrder);
+    return std::move(w.bytes);
+  }
+  w.u8(kBuildOrderPlaces);
+  int64_t prev = -1;
+  for (uint32_t j = 0; j < I; ++j) {
+    const int64_t q = built_place[h.order[j] - L];
+    w.svarint(q - prev - 1);
+    prev = q;
+  }
+  return std::move(w.bytes);
+}
+
+Status add_build_order_section(const Hierarchy& h, bool stream_ids, int level, std::vector<SectionOut>* sections) {
+  const std::vector<uint8_t> raw = write_build_order(h, stream_ids);
+  if (raw.empty()) return Status::Ok();
+  SectionOut z;
+  SEMISIMP_RETURN_IF_ERROR(make_section(kSecBuildOrder, raw, true, level, &z));
+  if (z.bytes.size() >= raw.size()) SEMISIMP_RETURN_IF_ERROR(make_section(kSecBuildOrder, raw, false, level, &z));
+  sections->push_back(std::move(z));
+  return Status::Ok();
+}
+
+Status read_build_order(std::span<const uint8_t> bytes, std::span<const uint32_t> order, std::vector<uint32_t>* out) {
+  ByteReader r(bytes.data(), bytes.size());
+  const uint8_t kind = r.u8();
+  if (r.failed()) return make_error(StatusCode::kTruncated, "section BORD: empty (expected a kind byte)");
+  const uint32_t I = uint32_t(order.size());
+  out->clear();
+  if (kind == kBuildOrderIsOrder) {
+    SEMISIMP_RETURN_IF_ERROR(finish(r, "BORD"));
+    out->assign(order.begin(), order.end());
+  } else if (kind == kBuildOrderPlaces) {
+    if (r.remaining() < I)  // one byte at least per entry
+      return make_error(StatusCode::kTruncated, "section BORD: %u entries cannot fit in %zu bytes", I, r.remaining());
+    std::vector<uint8_t> seen(I, 0);
+    out->resize(I);
+    int64_t prev = -1;
+    for (uint32_t j = 0; j < I; ++j) {
+      const int64_t d = r.svarint();
+      if (r.failed()) return make_error(StatusCode::kTruncated, "section BORD: ends at entry %u of %u", j, I);
+      if (d > int64_t(I) || d < -int64_t(I))  // also keeps prev + 1 + d from overflowing
+        return make_error(StatusCode::kInvalidData, "section BORD: entry %u has a delta of %lld, beyond the %u places", j,
+                          (long long)d, I);
+      const int64_t q = prev + 1 + d;
+      if (q < 0 || q >= int64_t(I))
+        return make_error(StatusCode::kInvalidData, "section BORD: entry %u is build-order place %lld, expected [0, %u)", j,
+                          (long long)q, I);
+      if (seen[size_t(q)])
+        return make_error(StatusCode::kInvalidData, "section BORD: entry %u repeats build-order place %lld (not a permutation)",
+                          j, (long long)q);
+      seen[size_t(q)] = 1;
+      (*out)[size_t(q)] = order[j];
+      prev = q;
+    }
+    SEMISIMP_RETURN_IF_ERROR(finish(r, "BORD"));
+  } else {
+    return make_error(StatusCode::kMalformed, "section BORD: kind %u, expected 0 (the order list) or 1 (places)", kind);
+  }
+  return Status::Ok();
+}
+
 }  // namespace semisimp::format::detail
 
 namespace semisimp::format::detail {
@@ -233,7 +326,8 @@ constexpr Rule kRules[] = {
     {kSecInfo, kBoth, 0, 0, true},          {kSecMeta, kBoth, C, C, true},
     {kSecMaterials, kBoth, C, C, true},     {kSecTextures, kBoth, C, C, false},
     {kSecPartitions, kBoth, C, C, false},   {kSecJournal, kBoth, C, C, false},
-    {kSecQuadrics, kBoth, C, 0, false},     {kSecQuant, kPacked, 0, 0, false},
+    {kSecQuadrics, kBoth, C, 0, false},     {kSecBuildOrder, kBoth, C, C, false},
+    {kSecQuant, kPacked, 0, 0, false},
     {kSecSkeleton, kPacked, C, 0, true},    {kSecStream, kPacked, 0, 0, true},
     {kSecPositions, kFlat, 0, 0, true},     {kSecChildren, kFlat, 0, 0, true},
     {kSecParent, kFlat, 0, 0, true},        {kSecErrorBound, kFlat, 0, 0, true},

@@ -216,6 +216,32 @@ Status validate_partitions(const std::vector<Partition>& partitions, uint32_t fa
   return Status::Ok();
 }
 
+Status validate_build_order(uint32_t L, uint32_t N, std::span<const uint32_t> children,
+                            std::span<const uint32_t> build_order) {
+  if (build_order.empty()) return Status::Ok();
+  const uint32_t I = N - L;
+  if (build_order.size() != I) return size_error("build order", build_order.size(), I);
+  std::vector<uint32_t> position(I, kNone);
+  for (uint32_t i = 0; i < I; ++i) {
+    const uint32_t n = build_order[i];
+    if (n < L || n >= N)
+      return make_error(StatusCode::kInvalidData, "build order entry %u is node %u, not an interior node [%u, %u)", i, n, L, N);
+    if (position[n - L] != kNone)
+      return make_error(StatusCode::kInvalidData, "build order entry %u repeats node %u (first at entry %u)", i, n,
+                        position[n - L]);
+    position[n - L] = i;
+  }
+  for (uint32_t n = L; n < N; ++n)
+    for (int k = 0; k < 2; ++k) {
+      const uint32_t ch = children[2 * size_t(n) + size_t(k)];
+      if (ch >= L && ch < N && position[ch - L] >= position[n - L])
+        return make_error(StatusCode::kInvalidData,
+                          "build order entry %u is node %u, before its child %u (entry %u): children must come first",
+                          position[n - L], n, ch, position[ch - L]);
+    }
+  return Status::Ok();
+}
+
 Status validate_materials(const std::vector<Material>& materials) {
   for (size_t i = 0; i < materials.size(); ++i) {
     const Material& m = materials[i];
@@ -308,6 +334,7 @@ Status validate(const Asset& a) {
   SEMISIMP_RETURN_IF_ERROR(validate_values(core));
   SEMISIMP_RETURN_IF_ERROR(validate_materials(m.materials));
   SEMISIMP_RETURN_IF_ERROR(validate_partitions(a.partitions, m.face_count(), h.node_count));
+  SEMISIMP_RETURN_IF_ERROR(validate_build_order(h.leaf_count, h.node_count, h.children, h.build_order));
   SEMISIMP_RETURN_IF_ERROR(validate_utf8(a.journal, "journal"));
   SEMISIMP_RETURN_IF_ERROR(validate_utf8(a.metadata.build_options, "build options"));
   return Status::Ok();

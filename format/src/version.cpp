@@ -3,5 +3,5 @@
 
 
 namespace semisimp::format {
-const char* version_string() { return "3.1"; }
+const char* version_string() { return "3.2"; }
 }  // namespace semisimp::format

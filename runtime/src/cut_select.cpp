@@ -37,20 +37,18 @@
 // neighbourhood, which splitting neighbours cannot undo; see bench/RESULTS.md.)
 //
 // The full pass four slots at a time. Most front nodes neither split nor collapse in a
-// frame, so without skip_settled the pass first screens blocks of four slots with SSE2:
-// the same sphere transform, projected error, plane and cone tests as below, lane by lane,
-// each comparison shifted by a small relative slack toward "might act". It reads a
-// structure-of-arrays copy of finfo (InstanceData::screen_rows: per block of four slots,
-// one aligned row of four lanes per float, plus a lane mask "the sibling is in the front",
-// without which a collapse cannot happen), kept in step by select() through its own
-// operations (the slots they vacate and fill) and rebuilt when anything else changed the
-// front (the cut version counters.splits + collapses moved, a layout switch, a refill of
-// finfo). A block none of whose slots might split or coarsen is passed over; otherwise the
-// scalar code takes over at the first slot that might, and runs only the test (split or
-// coarsen) the screen could not rule out, the split test from the block's copy. So the
-// screen never decides anything: the operations, their order and every counter are those
-// of the scalar pass (tested against it), and a slot the screen flags needlessly only costs
-// its scalar tests.
+// frame, so without skip_settled the pass first screens aligned blocks of four slots with
+// SSE2: the same sphere transform, projected error, plane and cone tests as below, lane by
+// lane (FrontInfo read as five 16-byte rows per slot and transposed), each comparison
+// shifted by a small relative slack toward "might act". A block none of whose slots might
+// split or coarsen is passed over; otherwise the scalar code takes over at the first slot
+// that might, and runs only the test (split or coarsen) the screen could not rule out. So
+// the screen never decides anything: the operations, their order and every counter are
+// those of the scalar pass (tested against it), and a slot the screen flags needlessly only
+// costs its scalar tests. (Session 6 screened a structure-of-arrays copy of finfo kept in
+// step by select()'s operations: the pure pass was faster, but in-process alternated frames
+// of the 1.11M fly-through were 11% slower with it than with this screen; see
+// bench/RESULTS.md, session 7.)
 //
 // Settled nodes (SelectOptions::skip_settled). A node whose split test and whose parent's
 // collapse test both fail is given a margin: how far its eye-space sphere centre q may move
@@ -75,7 +73,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
-#include <initializer_list>
 #include <limits>
 
 #if defined(__SSE2__)
@@ -384,94 +381,41 @@ struct Screen {
     return _mm_and_ps(_mm_and_ps(_mm_cmpgt_ps(cs, cmin), _mm_cmpgt_ps(al, zero)), hit);
   }
 
-  // Bit j set when lane j of a block of InstanceData::screen_rows might split (its error
-  // above τ, not surely culled), bit 4 + j when it might coarsen (its sibling is in the
-  // front and its parent's error is below τ(1 − h), or the grown parent possibly culled).
-  int flags(const float* rows) const {
-    // Row k: float k (from FrontInfo::sphere) of the block's four slots, loaded where used
-    // (copying the block to locals first made the compiler emit a 320-byte rep movs).
-    auto row = [rows](int k) { return _mm_load_ps(rows + 4 * k); };
-    const __m128 sphere[4] = {row(0), row(1), row(2), row(3)};
-    const __m128 error_b = row(4);
+  // Bit j set when slot j of f[0..3] might split (its error above τ, not surely culled),
+  // bit 4 + j when it might coarsen (its parent's error below τ(1 − h), or the grown parent
+  // possibly culled).
+  int flags(const InstanceData::FrontInfo* f) const {
+    using FI = InstanceData::FrontInfo;
+    __m128 row[5][4];  // row[k][slot]: floats 4k..4k+3 from `sphere`
+    for (int j = 0; j < 4; ++j) {
+      const float* base = reinterpret_cast<const float*>(reinterpret_cast<const char*>(f + j) + offsetof(FI, sphere));
+      for (int k = 0; k < 5; ++k) row[k][j] = _mm_loadu_ps(base + 4 * k);
+    }
+    for (int k = 0; k < 5; ++k) _MM_TRANSPOSE4_PS(row[k][0], row[k][1], row[k][2], row[k][3]);
+    // After the transposes row[k][l] holds float 4k + l of the four slots.
+    const __m128 sphere[4] = {row[0][0], row[0][1], row[0][2], row[0][3]};
+    const __m128 error_b = row[1][0], axis[3] = {row[1][1], row[1][2], row[1][3]};
+    const __m128 cs = row[2][0], sn = row[2][1];
+    const __m128 psphere[4] = {row[2][2], row[2][3], row[3][0], row[3][1]};
+    const __m128 perror_b = row[3][2], paxis[3] = {row[3][3], row[4][0], row[4][1]};
+    const __m128 pcs = row[4][2], psn = row[4][3];
 
     __m128 c[3], r;
     transform(sphere, c, &r);
     __m128 split = _mm_cmpgt_ps(error(error_b, c, r), tau_hi);
     if (_mm_movemask_ps(split)) {
-      const __m128 axis[3] = {row(5), row(6), row(7)};
-      const __m128 culled = _mm_or_ps(outside(c, r, true), away(axis, row(8), row(9), c, r, true));
+      const __m128 culled = _mm_or_ps(outside(c, r, true), away(axis, cs, sn, c, r, true));
       split = _mm_andnot_ps(culled, split);
     }
-    const __m128 psphere[4] = {row(10), row(11), row(12), row(13)};
-    const __m128 perror_b = row(14), paxis[3] = {row(15), row(16), row(17)};
-    const __m128 pcs = row(18), psn = row(19);
     __m128 pc[3], pr;
     transform(psphere, pc, &pr);
     const __m128 prg = _mm_mul_ps(pr, grow1);
     const __m128 coarsen = _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(error(perror_b, pc, pr), low_hi), outside(pc, prg, false)),
                                      away(paxis, pcs, psn, pc, prg, false));
-    return _mm_movemask_ps(split) | _mm_movemask_ps(_mm_and_ps(coarsen, row(20))) << 4;
+    return _mm_movemask_ps(split) | _mm_movemask_ps(coarsen) << 4;
   }
 };
 #endif
-
-// InstanceData::screen_rows: the copy of finfo the screen reads, and when it is in step.
-// Rows 0–19 are FrontInfo's floats from `sphere` to `psin`; row 20 is a lane mask, all
-// ones when the slot's node has a parent and its sibling is in the front (else its
-// collapse cannot happen and the screen need not flag it for coarsening).
-constexpr size_t kRowFloats = 84;  // per block of four slots: 21 rows of four lanes
-inline float* screen_lane(InstanceData& s, uint32_t i) { return &s.screen_rows[kRowFloats * (i / 4) + i % 4]; }
-inline void screen_store_mask(InstanceData& s, uint32_t i) {
-  const InstanceData::FrontInfo& f = s.finfo[i];
-  const uint32_t bits = f.parent != kNone && in_front(s, f.sibling) ? ~0u : 0u;
-  std::memcpy(screen_lane(s, i) + 4 * 20, &bits, sizeof bits);
-}
-inline void screen_store(InstanceData& s, uint32_t i) {
-  float src[20];
-  std::memcpy(src, reinterpret_cast<const char*>(&s.finfo[i]) + offsetof(InstanceData::FrontInfo, sphere), sizeof src);
-  float* dst = screen_lane(s, i);
-  for (int k = 0; k < 20; ++k) dst[4 * k] = src[k];
-  screen_store_mask(s, i);
-}
-// After an operation of select(): the slots whose contents changed (those its leaving
-// nodes had, filled from the end, and those of the nodes it added), and the masks of the
-// front nodes whose sibling left or joined the front.
-void screen_restore(InstanceData& s, std::initializer_list<uint32_t> gone_slots, std::initializer_list<uint32_t> gone,
-                    std::initializer_list<uint32_t> added) {
-  const HierarchyData& h = *s.h;
-  const uint32_t n = uint32_t(s.front.size());
-  for (uint32_t slot : gone_slots)
-    if (slot < n) screen_store(s, slot);
-  for (uint32_t x : added) screen_store(s, s.front_pos[x]);
-  for (std::initializer_list<uint32_t> nodes : {gone, added})
-    for (uint32_t x : nodes) {
-      const uint32_t p = h.parent[x];
-      if (p == kNone) continue;
-      const uint32_t y = h.children[2 * size_t(p)] == x ? h.children[2 * size_t(p) + 1] : h.children[2 * size_t(p)];
-      if (in_front(s, y)) screen_store_mask(s, s.front_pos[y]);
-    }
-}
-// Brings screen_rows in step with finfo (a full copy unless it already is); false when it
-// cannot be allocated (the pass then runs unscreened). The copy holds the front plus some
-// headroom (twice the front, at most one slot per leaf, grown here, never in the pass): a
-// pass whose front outgrows it stops screening (screen_capacity). Unused lanes stay zero or
-// hold a slot that left the front: finite either way, and masked out by select().
-inline size_t screen_capacity(const InstanceData& s) { return s.screen_rows.size() / kRowFloats * 4; }
-bool screen_in_step(InstanceData& s) noexcept {
-  const size_t n = s.front.size(), most = std::max<size_t>(n, s.h->L);
-  if (screen_capacity(s) < std::min(most, n + 64)) {
-    try {  // existing rows are kept: a copy in step stays in step
-      s.screen_rows.resize(kRowFloats * (std::min(most, 2 * n + 256) / 4 + 1), 0.0f);
-    } catch (...) {
-      return false;
-    }
-  }
-  if (s.screen_version == cut_version(s) && s.screen_size == n) return true;
-  for (uint32_t i = 0; i < n; ++i) screen_store(s, i);
-  s.screen_version = cut_version(s);
-  s.screen_size = uint32_t(n);
-  return true;
-}
 
 inline bool culled(const NodeView& v) { return v.outside_frustum || v.back_facing; }
 
@@ -545,21 +489,11 @@ bool update_motion(InstanceData& s, const Eval& ev, const Camera& cam, const Sel
 
 int Instance::check_selection_cache() const noexcept {
   const InstanceData& s = *d_;
-  if (s.screen_version != cut_version(s) || s.screen_size != s.front.size()) return -1;
+  if (s.slider) return -1;  // the slider layout leaves finfo to ensure_general()
   int bad = 0;
   for (uint32_t i = 0; i < s.front.size(); ++i) {
-    float want[21];
-    std::memcpy(want, reinterpret_cast<const char*>(&s.finfo[i]) + offsetof(InstanceData::FrontInfo, sphere),
-                20 * sizeof(float));
-    const InstanceData::FrontInfo& f = s.finfo[i];
-    const uint32_t mask = f.parent != kNone && in_front(s, f.sibling) ? ~0u : 0u;
-    std::memcpy(&want[20], &mask, sizeof mask);
-    const float* got = &s.screen_rows[kRowFloats * (i / 4) + i % 4];
-    for (int k = 0; k < 21; ++k)
-      if (std::memcmp(&got[4 * k], &want[k], sizeof(float)) != 0) {
-        ++bad;
-        break;
-      }
+    const InstanceData::FrontInfo want = front_info(s, s.front[i]);
+    if (std::memcmp(&want, &s.finfo[i], sizeof want) != 0) ++bad;
   }
   return bad;
 }
@@ -573,7 +507,6 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
   InstanceData& s = *d_;
   // Leaving the slider layout refills finfo in a new slot order and resets the stamps.
   const bool layout_switch = s.slider;
-  if (layout_switch) s.screen_version = ~uint64_t(0);
   ensure_general(s);
   // Refusals are remembered only while no position override is set: an override of a node
   // outside the cut moves where a split or collapse would draw it without stamping.
@@ -594,7 +527,6 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
   if (s.finfo_grow != grow) {  // the cached widened cones are for another hysteresis
     s.finfo_grow = grow;
     for (uint32_t i = 0; i < s.front.size(); ++i) fill_front_info(s, i);
-    s.screen_version = ~uint64_t(0);
   }
   const bool backface = o.backface_cull;
   // Skipping settled nodes: a node is settled when its split test and its parent's
@@ -620,28 +552,15 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
                                               std::fabs(s.motion_c0[2])));
   constexpr double kNever = -std::numeric_limits<double>::infinity();
 #if defined(__SSE2__)
-  bool screen = !track && o.screen_full_pass && screen_in_step(s);
-  const size_t screen_slots = screen ? screen_capacity(s) : 0;
-  // After an operation: stop screening if the front outgrew the copy (it is rebuilt, with
-  // more room, at the next call).
-  auto screen_fits = [&]() {
-    if (screen && s.front.size() > screen_slots) {
-      screen = false;
-      s.screen_version = ~uint64_t(0);
-    }
-    return screen;
-  };
+  const bool screen = !track && o.screen_full_pass;
   const Screen sc(ev, tau, low, grow);
 #else
   constexpr bool screen = false;
-  auto screen_fits = []() { return false; };
 #endif
   size_t i = amortized ? s.visit_cursor : 0;
   while (i < std::min(stop, s.front.size()) && budget > 0) {
     // Which exact tests the slot needs: both, unless the screen showed one cannot pass.
     bool test_split = true, test_coarsen = true;
-    float hot[10];  // the screened slot's floats from FrontInfo::sphere to ::sin
-    const float* own = nullptr;
 #if defined(__SSE2__)
     if (screen) {  // pass over quiet slots by blocks of four; the scalar tests start at the first flagged one
       const size_t end = std::min(stop, s.front.size());
@@ -651,16 +570,13 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
         const size_t b = i & ~size_t(3);
         unsigned lanes = (0xFu << (i - b)) & 0xFu;  // slots i.. of the block
         if (end - b < 4) lanes &= (1u << (end - b)) - 1;
-        bits = unsigned(sc.flags(&s.screen_rows[kRowFloats * (b / 4)])) & (lanes | lanes << 4);
+        // A last block reaching past the front is not screened: its slots run the exact tests.
+        bits = (b + 4 <= s.front.size() ? unsigned(sc.flags(&s.finfo[b])) : 0xFFu) & (lanes | lanes << 4);
         if (bits) {
           const unsigned lane = unsigned(__builtin_ctz(bits | bits >> 4));
           test_split = (bits >> lane & 1) != 0;
           test_coarsen = (bits >> (4 + lane) & 1) != 0;
           i = b + lane;
-          // The exact split test reads the block's copy (in cache) instead of finfo[i].
-          const float* lane0 = &s.screen_rows[kRowFloats * (b / 4) + lane];
-          for (int k = 0; k < 10; ++k) hot[k] = lane0[4 * k];
-          own = hot;
           break;
         }
         i = std::min(end, b + 4);
@@ -669,9 +585,6 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
       if (i >= end) break;
     }
 #endif
-    if (!own)
-      own = reinterpret_cast<const float*>(reinterpret_cast<const char*>(&s.finfo[i]) +
-                                           offsetof(InstanceData::FrontInfo, sphere));
     if (track) {
       const InstanceData::Settled& k = s.skip[i];
       if (k.until > ma * k.rho + mb + me) {
@@ -684,10 +597,11 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
     // error and cone) in sequence; the hierarchy is read only to operate.
     const uint32_t n = s.front[i];
     const InstanceData::FrontInfo& f = s.finfo[i];
+    // The node's sphere, error bound, cone axis, cosine and sine (FrontInfo's order).
+    const float* own = f.sphere;
     bool settled = true;
     float margin = kInf;
     if (n >= h.L && test_split) {
-      // own: the node's sphere, error bound, cone axis, cosine and sine (FrontInfo's order).
       const Eval::Sphere q = ev.sphere_of(own);
       const bool big = ev.error_of(own[4], q) > tau;
       if (big && !ev.outside(q, 0) && !(backface && ev.cone_away(own + 5, own[8], own[9], q.c, q.r))) {
@@ -699,7 +613,6 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
           const uint64_t refused_before = s.counters.refused_foldovers;
           if (op_split(s, n, o.prevent_foldovers)) {
             after_op();
-            if (screen_fits()) screen_restore(s, {uint32_t(i)}, {n}, {h.children[2 * size_t(n)], h.children[2 * size_t(n) + 1]});
             st.splits++;
             --budget;
             continue;
@@ -727,8 +640,7 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
       if (coarsen) {
         settled = false;
         const uint32_t parent = f.parent, sibling = f.sibling;
-        const uint32_t sibling_slot = in_front(s, sibling) ? s.front_pos[sibling] : kNone;
-        if (sibling_slot != kNone) {
+        if (in_front(s, sibling)) {
           const uint32_t key = remember_collapses ? std::max(s.nbr_stamp[n], s.nbr_stamp[sibling]) : 0;
           if (remember_collapses && s.collapse_key[parent] == key) {
             s.counters.refused_foldovers++;  // refused before, and nothing around either child changed since
@@ -737,7 +649,6 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
             const uint64_t refused_before = s.counters.refused_foldovers;
             if (op_collapse(s, parent, o.prevent_foldovers)) {
               after_op();
-              if (screen_fits()) screen_restore(s, {uint32_t(i), sibling_slot}, {n, sibling}, {parent});
               st.collapses++;
               --budget;
               continue;
@@ -768,12 +679,6 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
   }
   if (amortized) s.visit_cursor = uint32_t(i < s.front.size() ? i : 0);
   s.collapse_version = cut_version(s);  // the keys stay valid through this pass's own operations
-#if defined(__SSE2__)
-  if (screen) {  // in step through this pass's operations
-    s.screen_version = cut_version(s);
-    s.screen_size = uint32_t(s.front.size());
-  }
-#endif
   finish_stats(s, st, refused);
   return st;
 }

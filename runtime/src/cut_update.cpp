@@ -25,7 +25,9 @@
 // survives it would have its normal reversed or flattened (dot(before, after) <= 0).
 // Every operation first stamps (nbr_stamp) the cut nodes of each face with a corner at the
 // changed node(s), and of the faces it adds: a node whose stamp has not moved has the same
-// faces around it at the same positions, so select() can trust a remembered refusal.
+// faces around it at the same positions, so select() can trust a remembered refusal. The
+// checks gather the corners around the node first and then read their faces' slots, index
+// rows and vertices in independent loops (chunk_folds), so misses of different faces overlap.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -310,16 +312,62 @@ bool folds(const InstanceData& s, uint32_t f, Moved&& moved) {
   return nb2 > 0 && dot <= 0;
 }
 
+// The faces a fold-over check reads are gathered first (one walk of the corner lists) and
+// checked kFoldChunk at a time: their slots, index rows and vertices are fetched in
+// independent loops, so the cache misses of different faces overlap instead of forming one
+// dependent chain per face. Same faces, same order, same answer as checking them one by one.
+constexpr uint32_t kFoldChunk = 64;
+
+template <class Moved, class Fetch>
+bool chunk_folds(const InstanceData& s, const uint32_t* corners, uint32_t count, Moved&& moved, Fetch&& fetch) {
+  const HierarchyData& h = *s.h;
+  uint32_t slot[kFoldChunk];
+  for (uint32_t k = 0; k < count; ++k) slot[k] = s.face_slot[corners[k] / 3];
+  for (uint32_t k = 0; k < count; ++k) {
+    fetch(corners[k]);
+    const uint32_t* row = &s.indices[3 * size_t(slot[k])];
+    for (uint32_t j = 0; j < 3; ++j) {
+      __builtin_prefetch(&s.vertices[size_t(row[j]) * h.stride]);
+      __builtin_prefetch(&s.slot_node[row[j]]);
+    }
+  }
+  for (uint32_t k = 0; k < count; ++k) {
+    const uint32_t* row = &s.indices[3 * size_t(slot[k])];
+    for (uint32_t j = 0; j < 3; ++j) __builtin_prefetch(&s.nbr_stamp[s.slot_node[row[j]]], 1);
+    if (folds(s, corners[k] / 3, moved)) return true;
+  }
+  return false;
+}
+
 bool collapse_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
   const HierarchyData& h = *s.h;
   auto moved = [&](uint32_t node, uint32_t) -> const float* {
     return node == a || node == b ? node_position(s, n) : nullptr;
   };
+  // The faces that leave with the collapse (death n) are n's added faces: compared here
+  // instead of reading face_death (one more random line per corner).
+  const uint32_t* gone = h.added_faces.data() + h.added_offset[n];
+  const uint32_t gone_count = h.added_offset[n + 1] - h.added_offset[n];
+  // The corner moves that follow a passing check set the leaf's hint and mark the face's slot.
+  auto fetch = [&](uint32_t c) {
+    __builtin_prefetch(&s.leaf_hint[s.corner[c].leaf], 1);
+    __builtin_prefetch(&s.fdirty[s.face_slot[c / 3]], 1);
+  };
+  uint32_t buf[kFoldChunk], count = 0;
   for (uint32_t x : {a, b})
     for (uint32_t w = s.node_whead[x]; w != kNone; w = s.wedge_wnext[w])
-      for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner[c].next)
-        if (h.face_death[c / 3] != n && folds(s, c / 3, moved)) return true;
-  return false;
+      for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner[c].next) {
+        const uint32_t f = c / 3;
+        bool leaves = false;
+        for (uint32_t i = 0; i < gone_count; ++i) leaves |= gone[i] == f;
+        if (leaves) continue;
+        buf[count++] = c;
+        if (count == kFoldChunk) {
+          if (chunk_folds(s, buf, count, moved, fetch)) return true;
+          count = 0;
+        }
+      }
+  return count && chunk_folds(s, buf, count, moved, fetch);
 }
 
 bool split_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
@@ -328,10 +376,27 @@ bool split_folds(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
     if (node != n) return nullptr;
     return node_position(s, h.node_contains(a, h.wedge_node[s.corner[corner].leaf]) ? a : b);
   };
+  // moved() of a corner at n reads its leaf wedge's node and that node's leaf interval.
+  // The corner moves that follow a passing check read the leaf's interval and hint and
+  // mark the face's slot.
+  auto fetch = [&](uint32_t c) {
+    const uint32_t leaf = s.corner[c].leaf;
+    __builtin_prefetch(&h.node_lo[h.wedge_node[leaf]]);
+    __builtin_prefetch(&h.wedge_lo[leaf]);
+    __builtin_prefetch(&s.leaf_hint[leaf], 1);
+    __builtin_prefetch(&s.fdirty[s.face_slot[c / 3]], 1);
+  };
+  uint32_t buf[kFoldChunk], count = 0;
   for (uint32_t w = s.node_whead[n]; w != kNone; w = s.wedge_wnext[w])
-    for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner[c].next)
-      if (folds(s, c / 3, moved)) return true;
-  return false;
+    for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner[c].next) {
+      __builtin_prefetch(&h.wedge_node[s.corner[c].leaf]);
+      buf[count++] = c;
+      if (count == kFoldChunk) {
+        if (chunk_folds(s, buf, count, moved, fetch)) return true;
+        count = 0;
+      }
+    }
+  return count && chunk_folds(s, buf, count, moved, fetch);
 }
 
 // Stamps the cut nodes of every corner of the face in slot `slot`.
@@ -355,29 +420,19 @@ void forget_refusals(InstanceData& s) noexcept {
   s.op_serial = 2;
 }
 
-void fill_front_info(InstanceData& s, uint32_t i) noexcept {
+InstanceData::FrontInfo front_info(const InstanceData& s, uint32_t n) noexcept {
   const HierarchyData& h = *s.h;
-  const uint32_t n = s.front[i], p = h.parent[n];
-  InstanceData::FrontInfo& f = s.finfo[i];
-  if (s.skip.size() != s.finfo.size()) s.skip.resize(s.finfo.size());  // within the capacity reserved at create
+  const uint32_t p = h.parent[n];
+  InstanceData::FrontInfo f{};
   std::memcpy(f.sphere, &h.spheres[4 * size_t(n)], sizeof f.sphere);
-  auto from_c0 = [&](const float* c) {
-    const float x = c[0] - s.motion_c0[0], y = c[1] - s.motion_c0[1], z = c[2] - s.motion_c0[2];
-    return std::sqrt(x * x + y * y + z * z);
-  };
-  s.skip[i] = InstanceData::Settled{-std::numeric_limits<double>::infinity(),
-                                    std::max(from_c0(f.sphere), p == kNone ? 0.0f : from_c0(&h.spheres[4 * size_t(p)])),
-                                    0};
   f.error = h.error_bound[n];
   const float* own = &h.cones[4 * size_t(n)];
   std::memcpy(f.axis, own, sizeof f.axis);
   f.cos = own[3];
   f.sin = std::sqrt(std::max(0.0f, 1 - f.cos * f.cos));
   f.parent = p;
-  if (p == kNone) {
-    f.sibling = kNone;
-    return;
-  }
+  f.sibling = kNone;
+  if (p == kNone) return f;
   const uint32_t a = h.children[2 * size_t(p)];
   f.sibling = a == n ? h.children[2 * size_t(p) + 1] : a;
   std::memcpy(f.psphere, &h.spheres[4 * size_t(p)], sizeof f.psphere);
@@ -389,12 +444,59 @@ void fill_front_info(InstanceData& s, uint32_t i) noexcept {
   if (s.finfo_grow > 0 && cs > 0) cs = std::cos(std::min(1.5707964f, h.cone_angle[p] + 0.5f * s.finfo_grow));
   f.pcos = cs;
   f.psin = std::sqrt(std::max(0.0f, 1 - cs * cs));
+  return f;
 }
+
+void fill_front_info(InstanceData& s, uint32_t i) noexcept {
+  if (s.skip.size() != s.finfo.size()) s.skip.resize(s.finfo.size());  // within the capacity reserved at create
+  InstanceData::FrontInfo& f = s.finfo[i];
+  f = front_info(s, s.front[i]);
+  auto from_c0 = [&](const float* c) {
+    const float x = c[0] - s.motion_c0[0], y = c[1] - s.motion_c0[1], z = c[2] - s.motion_c0[2];
+    return std::sqrt(x * x + y * y + z * z);
+  };
+  s.skip[i] = InstanceData::Settled{-std::numeric_limits<double>::infinity(),
+                                    std::max(from_c0(f.sphere), f.parent == kNone ? 0.0f : from_c0(f.psphere)), 0};
+}
+
+namespace {
+// What an operation reads beyond the faces around it, fetched before its fold-over check
+// (independent lines, each a cache and TLB miss otherwise, read only after the check): the
+// hierarchy lines fill_front_info reads for the nodes joining the front, and for a split
+// the corner records of the faces it adds.
+inline void prefetch_node(const HierarchyData& h, uint32_t n) {
+  __builtin_prefetch(&h.spheres[4 * size_t(n)]);
+  __builtin_prefetch(&h.cones[4 * size_t(n)]);
+  __builtin_prefetch(&h.error_bound[n]);
+  __builtin_prefetch(&h.cone_angle[n]);
+}
+void prefetch_split(const InstanceData& s, uint32_t n, uint32_t a, uint32_t b) {
+  const HierarchyData& h = *s.h;
+  for (uint32_t x : {a, b}) {
+    prefetch_node(h, x);
+    __builtin_prefetch(&h.parent[x]);
+  }
+  prefetch_node(h, n);
+  for (uint32_t i = h.added_offset[n]; i < h.added_offset[n + 1]; ++i) {
+    __builtin_prefetch(&s.corner[3 * size_t(h.added_faces[i])]);
+    __builtin_prefetch(&s.corner[3 * size_t(h.added_faces[i]) + 2]);
+  }
+}
+void prefetch_collapse(const InstanceData& s, uint32_t n) {
+  const HierarchyData& h = *s.h;
+  prefetch_node(h, n);
+  const uint32_t p = h.parent[n];
+  if (p == kNone) return;
+  prefetch_node(h, p);
+  __builtin_prefetch(&h.children[2 * size_t(p)]);
+}
+}  // namespace
 
 bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
   const HierarchyData& h = *s.h;
   if (n >= h.N || n < h.L || !in_front(s, n)) return false;
   const uint32_t a = h.children[2 * size_t(n)], b = h.children[2 * size_t(n) + 1];
+  prefetch_split(s, n, a, b);
   s.counters.foldover_checks += check_foldover;
   if (check_foldover && split_folds(s, n, a, b)) {
     s.counters.refused_foldovers++;
@@ -447,6 +549,7 @@ bool op_collapse(InstanceData& s, uint32_t n, bool check_foldover) noexcept {
   if (n >= h.N || n < h.L || s.applied[n]) return false;
   const uint32_t a = h.children[2 * size_t(n)], b = h.children[2 * size_t(n) + 1];
   if (!in_front(s, a) || !in_front(s, b)) return false;
+  prefetch_collapse(s, n);
   s.counters.foldover_checks += check_foldover;
   if (check_foldover && collapse_folds(s, n, a, b)) {
     s.counters.refused_foldovers++;

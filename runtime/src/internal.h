@@ -104,19 +104,6 @@ struct InstanceData {
     float pad;
   };
   std::vector<Settled> skip;
-  // The full pass's screen copy of finfo (cut_select.cpp): per block of four front slots,
-  // 21 rows of four lanes (slot 4b + j in lane j of block b: row k of slot i at
-  // screen_rows[84 (i / 4) + 4k + i % 4]): rows 0–19 FrontInfo's floats from `sphere` to
-  // `psin`, row 20 a lane mask (all ones: a parent, and the sibling in the front), so the
-  // SSE2 screen streams aligned rows instead of transposing 88-byte records. select()
-  // keeps it in step with finfo through its own operations; any other change of the front
-  // (operations outside select(), which all count in counters.splits + collapses, a layout
-  // switch, a refill of finfo) makes select() rebuild it: it is in step only while
-  // screen_version equals that sum and screen_size the front's size. Sized by select()
-  // (before its pass) to about twice the front, at most one slot per leaf.
-  std::vector<float> screen_rows;
-  uint64_t screen_version = ~uint64_t(0);
-  uint32_t screen_size = 0;
   // Camera motion accumulated over select() calls while the key (projection, viewport,
   // transform, options) stays the same: a = Σ‖ΔL‖_F (L the 3×3 of view·model), b = Σ|ΔL c0 + Δt|,
   // e = Σ s·|Δeye| (s the view's scale, eye in model space).
@@ -237,6 +224,8 @@ inline bool in_front(const InstanceData& s, uint32_t n) noexcept { return s.fron
 void forget_refusals(InstanceData& s) noexcept;
 /// Fills s.finfo[i] for the node front[i] (hysteresis s.finfo_grow).
 void fill_front_info(InstanceData& s, uint32_t i) noexcept;
+/// What fill_front_info stores for front node n (Instance::check_selection_cache compares).
+InstanceData::FrontInfo front_info(const InstanceData& s, uint32_t n) noexcept;
 void init_roots(InstanceData& s);
 /// A new operation serial and the stamps of the faces around a cut node (see nbr_stamp).
 void next_serial(InstanceData& s) noexcept;

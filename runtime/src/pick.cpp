@@ -6,15 +6,31 @@
 // vertex stay inside it). Scene and geometry live as long as the instance's picker. The
 // first pick after a split or collapse updates them in place: the shared buffers are
 // re-declared only when their item count (or address) changed, otherwise marked with
-// rtcUpdateGeometryBuffer, then geometry and scene are committed again. The scene is
-// RTC_SCENE_FLAG_DYNAMIC with RTC_BUILD_QUALITY_LOW (Embree's fast morton builder): on the
-// bunny its update measured 3-5x cheaper than RTC_BUILD_QUALITY_MEDIUM (1.7 against 5.9-8.2
-// ms at 13.7k faces) for about 15-25 % slower rays, so LOW wins below roughly 40k rays per
-// cut change (see bench/RESULTS.md). Refit (RTC_BUILD_QUALITY_REFIT) is not used: it needs
-// an unchanged topology, and every cut change replaces faces (positions change alone only
-// through position overrides, an editor's drag, which rebuild too; geomorphs are a separate
-// buffer). The ray is taken to model space with the inverse of the instance's transform
-// (cached in the picker), which keeps t.
+// rtcUpdateGeometryBuffer, then geometry and scene are committed again. Refit
+// (RTC_BUILD_QUALITY_REFIT) is not used: it needs an unchanged topology, and every cut
+// change replaces faces (positions change alone only through position overrides, an
+// editor's drag, which rebuild too; geomorphs are a separate buffer). The ray is taken to
+// model space with the inverse of the instance's transform (cached in the picker), which
+// keeps t.
+//
+// Build quality (PickOptions): the scene is RTC_SCENE_FLAG_DYNAMIC and built after a cut
+// change at RTC_BUILD_QUALITY_LOW (Embree's morton builder, ~0.1 µs per face), which keeps
+// the update of an interactive pick cheap. Incoherent rays then cost ~440 ns each on the
+// 1.11M mesh's 90k-face cut, almost all of it Embree's traversal (perf: our wrapper is
+// 3-7 %); MEDIUM (binned SAH, SAH cost 18.6 against LOW's 28.4) traces them 1.25-1.5× faster
+// and HIGH (spatial splits, 14.3) 1.4-1.8×, for 4-5× and 25-30× the build. So the picker
+// counts the rays traced against the current cut and rebuilds at MEDIUM, then HIGH, once
+// the count reaches the measured break-even (build time over the time saved per ray, in
+// rays per face of the cut): a ski-rental rule, so a caller whose rays stop right after a
+// rebuild pays at most about twice the cheaper choice in hindsight. The count includes the
+// rays of the call about to be traced, so one large pick_many is traced on the scene it
+// pays for. pick_pixels' coherent rays count 1/8: each costs ~1/5 of an incoherent one and
+// MEDIUM saves them only 5-20 % (one 1920×1080 viewport at 121k faces: 12.2 M rays/s at LOW
+// against 10.2 with a MEDIUM rebuild triggered at a quarter weight). Ray streams and
+// packets for incoherent rays were measured and not kept (bench/RESULTS.md, session 7):
+// rtcIntersect1M traces as fast as rtcIntersect1, and 16-ray packets of rays sorted by
+// direction octant and Morton code win only for batches of ~16k rays or more at LOW (about
+// even at HIGH); in pick_many's 1024-ray chunks they lose 4-50 %.
 //
 // pick_pixels: primary rays of a pixel rectangle, unprojected through the inverse of
 // projection × view, traced in 4×4 pixel tiles as rtcIntersect16 packets with the
@@ -45,6 +61,10 @@ struct Picker {
   float model[16] = {};          // the transform `inverse` was computed for
   double inverse[12] = {};       // its affine inverse (invert_affine), when inverse_ok
   bool inverse_ok = false;
+  PickOptions options;
+  PickQuality quality = PickQuality::kLow;  // of the scene's last build
+  uint64_t rays_on_cut = 0;                 // counted since the cut's build (PickOptions)
+  uint64_t builds = 0, upgrades = 0;
   ~Picker() {
     if (scene) rtcReleaseScene(scene);
     if (device) rtcReleaseDevice(device);
@@ -82,46 +102,83 @@ bool model_inverse(const InstanceData& s, double scratch[12], const double** inv
   return p->inverse_ok;
 }
 
-// Brings the picker's scene up to the current cut; nullptr with *status set on failure.
-Picker* up_to_date(InstanceData& s, Status* status) {
-  if (!s.picker) {
-    auto p = std::make_shared<Picker>();
-    p->device = rtcNewDevice("threads=1");
-    if (!p->device) {
+Picker* picker_of(InstanceData& s) {
+  if (!s.picker) s.picker = std::make_shared<Picker>();
+  return static_cast<Picker*>(s.picker.get());
+}
+
+uint64_t cut_version(const InstanceData& s) { return s.counters.splits + s.counters.collapses + s.geometry_serial; }
+
+RTCBuildQuality embree_quality(PickQuality q) {
+  return q == PickQuality::kHigh ? RTC_BUILD_QUALITY_HIGH
+         : q == PickQuality::kMedium ? RTC_BUILD_QUALITY_MEDIUM
+                                     : RTC_BUILD_QUALITY_LOW;
+}
+
+// The quality the options ask for after `rays` rays against a cut of `faces` faces.
+PickQuality wanted_quality(const PickOptions& o, uint64_t rays, uint32_t faces) {
+  PickQuality q = o.after_change;
+  const double r = double(rays), f = double(faces);
+  if (o.medium_after_rays_per_face > 0 && r >= double(o.medium_after_rays_per_face) * f)
+    q = std::max(q, PickQuality::kMedium);
+  if (o.high_after_rays_per_face > 0 && r >= double(o.high_after_rays_per_face) * f) q = PickQuality::kHigh;
+  return q;
+}
+
+// Brings the picker's scene up to the current cut, at the quality the options ask for once
+// `rays` more rays are counted against it (and counts them); nullptr with *status set on
+// failure.
+Picker* up_to_date(InstanceData& s, uint64_t rays, Status* status) {
+  Picker& p = *picker_of(s);
+  if (!p.device) {
+    p.device = rtcNewDevice("threads=1");
+    if (!p.device) {
       *status = Status(ErrorCode::kInternal, "pick: rtcNewDevice failed");
       return nullptr;
     }
-    s.picker = p;
   }
-  Picker& p = *static_cast<Picker*>(s.picker.get());
-  const uint64_t version = s.counters.splits + s.counters.collapses + s.geometry_serial;
-  if (p.scene && s.picker_version == version) return &p;
+  const uint64_t version = cut_version(s);
+  const bool stale = !p.scene || s.picker_version != version;
+  const uint64_t counted = (stale ? 0 : p.rays_on_cut) + rays;
+  const PickQuality want =
+      std::max(stale ? PickQuality::kLow : p.quality, wanted_quality(p.options, counted, s.face_count));
+  if (!stale && want <= p.quality) {
+    p.rays_on_cut = counted;
+    return &p;
+  }
   if (!p.scene) {
     p.scene = rtcNewScene(p.device);
     rtcSetSceneFlags(p.scene, RTC_SCENE_FLAG_DYNAMIC);
-    rtcSetSceneBuildQuality(p.scene, RTC_BUILD_QUALITY_LOW);
     p.geom = rtcNewGeometry(p.device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    rtcSetGeometryBuildQuality(p.geom, RTC_BUILD_QUALITY_LOW);
     rtcAttachGeometry(p.scene, p.geom);
     rtcReleaseGeometry(p.geom);  // the scene holds it
     p.vptr = p.iptr = nullptr;
     p.vcount = p.fcount = 0;
+    p.quality = PickQuality::kLow;
+    rtcSetSceneBuildQuality(p.scene, RTC_BUILD_QUALITY_LOW);
+    rtcSetGeometryBuildQuality(p.geom, RTC_BUILD_QUALITY_LOW);
   }
-  if (p.vptr != s.vertices.data() || p.vcount != s.vertex_count) {
-    rtcSetSharedGeometryBuffer(p.geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s.vertices.data(), 0,
-                               sizeof(float) * s.h->stride, s.vertex_count);
-    p.vptr = s.vertices.data();
-    p.vcount = s.vertex_count;
-  } else {
-    rtcUpdateGeometryBuffer(p.geom, RTC_BUFFER_TYPE_VERTEX, 0);
+  if (want != p.quality) {  // Embree re-creates its acceleration structure at the next commit
+    rtcSetSceneBuildQuality(p.scene, embree_quality(want));
+    rtcSetGeometryBuildQuality(p.geom, embree_quality(want));
   }
-  if (p.iptr != s.indices.data() || p.fcount != s.face_count) {
-    rtcSetSharedGeometryBuffer(p.geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, s.indices.data(), 0,
-                               3 * sizeof(uint32_t), s.face_count);
-    p.iptr = s.indices.data();
-    p.fcount = s.face_count;
-  } else {
-    rtcUpdateGeometryBuffer(p.geom, RTC_BUFFER_TYPE_INDEX, 0);
+  if (stale) {
+    if (p.vptr != s.vertices.data() || p.vcount != s.vertex_count) {
+      rtcSetSharedGeometryBuffer(p.geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s.vertices.data(), 0,
+                                 sizeof(float) * s.h->stride, s.vertex_count);
+      p.vptr = s.vertices.data();
+      p.vcount = s.vertex_count;
+    } else {
+      rtcUpdateGeometryBuffer(p.geom, RTC_BUFFER_TYPE_VERTEX, 0);
+    }
+    if (p.iptr != s.indices.data() || p.fcount != s.face_count) {
+      rtcSetSharedGeometryBuffer(p.geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, s.indices.data(), 0,
+                                 3 * sizeof(uint32_t), s.face_count);
+      p.iptr = s.indices.data();
+      p.fcount = s.face_count;
+    } else {
+      rtcUpdateGeometryBuffer(p.geom, RTC_BUFFER_TYPE_INDEX, 0);
+    }
   }
   rtcCommitGeometry(p.geom);
   rtcCommitScene(p.scene);
@@ -129,9 +186,13 @@ Picker* up_to_date(InstanceData& s, Status* status) {
     rtcReleaseScene(p.scene);
     p.scene = nullptr;
     p.geom = nullptr;
+    s.picker_version = ~uint64_t(0);
     *status = Status(ErrorCode::kInternal, "pick: Embree could not build the scene");
     return nullptr;
   }
+  p.quality = want;
+  ++(stale ? p.builds : p.upgrades);
+  p.rays_on_cut = counted;
   s.picker_version = version;
   return &p;
 }
@@ -198,7 +259,7 @@ Status Instance::pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uin
   if (s.face_count == 0) return Status();
   try {
     Status st;
-    Picker* p = up_to_date(s, &st);
+    Picker* p = up_to_date(s, (count + 7) / 8, &st);  // coherent packet rays count 1/8 (PickOptions)
     if (!p) return st;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -281,7 +342,7 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
   if (s.face_count == 0) return Status();
   try {
     Status st;
-    Picker* p = up_to_date(s, &st);
+    Picker* p = up_to_date(s, count, &st);
     if (!p) return st;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -307,6 +368,39 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
   } catch (...) {
     return Status(ErrorCode::kInternal, "pick: unexpected exception");
   }
+}
+
+Status Instance::set_pick_options(const PickOptions& options) noexcept {
+  const auto bad = [](float x) { return !std::isfinite(x) || x < 0; };
+  if (bad(options.medium_after_rays_per_face) || bad(options.high_after_rays_per_face))
+    return Status(ErrorCode::kInvalidArgument,
+                  "set_pick_options: a rays-per-face threshold is negative or not finite (expected >= 0; 0 = never)");
+  if (options.after_change != PickQuality::kLow && options.after_change != PickQuality::kMedium &&
+      options.after_change != PickQuality::kHigh)
+    return Status(ErrorCode::kInvalidArgument, "set_pick_options: after_change is not a PickQuality");
+  try {
+    picker_of(*d_)->options = options;
+  } catch (const std::bad_alloc&) {
+    return Status(ErrorCode::kOutOfMemory, "set_pick_options: out of memory");
+  }
+  return Status();
+}
+
+PickOptions Instance::pick_options() const noexcept {
+  const Picker* p = static_cast<const Picker*>(d_->picker.get());
+  return p ? p->options : PickOptions{};
+}
+
+PickStats Instance::pick_stats() const noexcept {
+  PickStats st;
+  const Picker* p = static_cast<const Picker*>(d_->picker.get());
+  if (!p) return st;
+  st.up_to_date = p->scene && d_->picker_version == cut_version(*d_);
+  st.quality = p->quality;
+  st.rays_on_cut = p->rays_on_cut;
+  st.builds = p->builds;
+  st.upgrades = p->upgrades;
+  return st;
 }
 
 }  // namespace semisimp::runtime

@@ -395,4 +395,36 @@ ssr_result ssr_instance_pick_pixels(ssr_instance* i, const ssr_camera* c, uint32
   });
 }
 
+
+void ssr_pick_options_default(ssr_pick_options* o) {
+  if (!o) return;
+  PickOptions d;
+  *o = ssr_pick_options{int32_t(d.after_change), d.medium_after_rays_per_face, d.high_after_rays_per_face};
+}
+ssr_result ssr_instance_set_pick_options(ssr_instance* i, const ssr_pick_options* o) {
+  if (!i || !o) return bad("ssr_instance_set_pick_options");
+  // Range-checked here: PickQuality is 8 bits wide, a C int would wrap into a valid value.
+  if (o->after_change < SSR_PICK_QUALITY_LOW || o->after_change > SSR_PICK_QUALITY_HIGH)
+    return report(Status(ErrorCode::kInvalidArgument, "ssr_instance_set_pick_options: after_change " +
+                                                          std::to_string(o->after_change) +
+                                                          " is not an SSR_PICK_QUALITY_* value"));
+  PickOptions p;
+  p.after_change = PickQuality(uint8_t(o->after_change));
+  p.medium_after_rays_per_face = o->medium_after_rays_per_face;
+  p.high_after_rays_per_face = o->high_after_rays_per_face;
+  return report(i->instance->set_pick_options(p));
+}
+ssr_result ssr_instance_pick_options(const ssr_instance* i, ssr_pick_options* o) {
+  if (!i || !o) return bad("ssr_instance_pick_options");
+  const PickOptions p = i->instance->pick_options();
+  *o = ssr_pick_options{int32_t(p.after_change), p.medium_after_rays_per_face, p.high_after_rays_per_face};
+  return report(Status());
+}
+ssr_result ssr_instance_pick_stats(const ssr_instance* i, ssr_pick_stats* o) {
+  if (!i || !o) return bad("ssr_instance_pick_stats");
+  const PickStats p = i->instance->pick_stats();
+  *o = ssr_pick_stats{p.up_to_date ? 1 : 0, int32_t(p.quality), p.rays_on_cut, p.builds, p.upgrades};
+  return report(Status());
+}
+
 }  // extern "C"

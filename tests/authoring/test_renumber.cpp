@@ -153,15 +153,21 @@ TEST(RenumberDepthFirst, IsTheIdentityTheSecondTimeAndCanKeepTheBuildOrder) {
     for (uint32_t f = 0; f < once.h.face_count; ++f) ASSERT_EQ(twice.map.face[f], f);
     EXPECT_EQ(twice.h.children, once.h.children);
     EXPECT_EQ(twice.mesh.corners, once.mesh.corners);
-    // Post-order moves interior nodes (the order list is no longer the id order)...
-    EXPECT_NE(once.h.order, automatic_order(once.h));
-    // ...build order keeps them, and with them the automatic order list.
+    // Post-order moves interior nodes (the order list is no longer the id order), and the
+    // build order is recorded, so the automatic order list is still the order list...
+    Hierarchy ids_only = once.h;
+    ids_only.build_order.clear();
+    EXPECT_NE(once.h.order, automatic_order(ids_only));
+    EXPECT_FALSE(once.h.build_order.empty());
+    EXPECT_EQ(once.h.order, automatic_order(once.h));
+    // ...build order keeps them (nothing to record), and with them the automatic order list.
     DepthFirstOptions keep;
     keep.interior_post_order = false;
     const Renumbered kept = renumbered(m->mesh, m->h, keep);
     ASSERT_EQ(check_hierarchy(kept.h), "");
     for (uint32_t n = m->h.leaf_count; n < m->h.node_count(); ++n) ASSERT_EQ(kept.map.node[n], n);
     EXPECT_EQ(kept.h.order, automatic_order(kept.h));
+    EXPECT_TRUE(kept.h.build_order.empty());
     for (uint32_t n = 0; n < m->h.leaf_count; ++n) ASSERT_EQ(kept.map.node[n], once.map.node[n]);
   }
 }
@@ -182,6 +188,8 @@ TEST(RenumberDepthFirst, RoundTripsThroughLodhFilesWithItsIds) {
     ASSERT_EQ(check_hierarchy(h), "");
     EXPECT_EQ(h.children, r.h.children);
     EXPECT_EQ(h.order, r.h.order);
+    EXPECT_EQ(h.build_order, r.h.build_order);
+    EXPECT_EQ(automatic_order(h), h.order) << "a fresh depth-first file's order list is automatic";
     EXPECT_EQ(h.face_death, r.h.face_death);
     EXPECT_EQ(h.wedge_node, r.h.wedge_node);
     EXPECT_EQ(h.wedge_parent, r.h.wedge_parent);

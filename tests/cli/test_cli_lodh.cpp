@@ -47,10 +47,13 @@ TEST(CliLodh, BuildThenUseTheStoredHierarchy) {
   EXPECT_EQ(info(dir + "/a.obj")["faces"], info(dir + "/b.obj")["faces"]);
   EXPECT_EQ(info(dir + "/a.obj")["vertices"], info(dir + "/b.obj")["vertices"]);
 
-  // Exact layouts reproduce the cut bit for bit.
+  // Exact layouts with the builder's ids reproduce the cut bit for bit (the default
+  // depth-first ids list the same cut's vertices and faces in another order).
   for (const char* flag : {"--exact", "--flat"}) {
     std::string exact = dir + "/cow_exact.lodh";
-    ASSERT_EQ(run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(exact) + " " + flag).exit_code, 0) << flag;
+    ASSERT_EQ(run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(exact) + " --build-order-ids " + flag).exit_code,
+              0)
+        << flag;
     std::string other = temp_dir();  // same file name, so the mtllib lines agree too
     ASSERT_EQ(run(cli() + " simplify " + q(exact) + " -o " + q(other + "/b.obj") + " --faces 588").exit_code, 0);
     EXPECT_TRUE(read_text(other + "/b.obj") == read_text(dir + "/b.obj")) << flag << ": cuts differ";

@@ -36,7 +36,7 @@ target_compile_options(semisimp_fuzz_decode PRIVATE -fsanitize=fuzzer ${fuzz_san
 target_link_options(semisimp_fuzz_decode PRIVATE -fsanitize=fuzzer ${fuzz_sanitize})
 target_link_libraries(semisimp_fuzz_decode PRIVATE semisimp_format_fuzz ${fuzz_zstd})
 
-# A short run over the golden files as a test (the full bounded run is scripts/fuzz.sh).
+# A short run over the golden files and seeds/ (sections no golden has) as a test (the full bounded run is scripts/fuzz.sh).
 # libFuzzer writes what it finds into the first corpus directory: a scratch one in the
 # build tree, never the golden directory, which is only read.
 if(BUILD_TESTING OR SEMISIMP_BUILD_TESTS)
@@ -45,5 +45,6 @@ if(BUILD_TESTING OR SEMISIMP_BUILD_TESTS)
   add_test(NAME fuzz_decode_smoke
            COMMAND semisimp_fuzz_decode -max_total_time=20 -rss_limit_mb=2048 -timeout=10
                    -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/
-                   ${CMAKE_CURRENT_BINARY_DIR}/corpus ${CMAKE_CURRENT_LIST_DIR}/../format/golden)
+                   ${CMAKE_CURRENT_BINARY_DIR}/corpus ${CMAKE_CURRENT_LIST_DIR}/../format/golden
+                   ${CMAKE_CURRENT_LIST_DIR}/seeds)
 endif()

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "runtime_test_support.h"
 #include "semisimp/runtime_c.h"
@@ -278,6 +279,69 @@ TEST(RuntimeCApi, PicksMatchCpp) {
   const float xyz[3] = {0, 0, 0};
   ASSERT_EQ(ssr_instance_set_position_overrides(c.inst, &node, xyz, 1), SSR_OK);
   EXPECT_EQ(ssr_instance_position_override_count(c.inst), 1u);
+}
+
+TEST(RuntimeCApi, PickOptionsAndStatsMatchCpp) {
+  const Built& b = built("cow.obj");
+  CHandles c;
+  open(b, &c);
+  ssr_pick_options d{};
+  ssr_pick_options_default(&d);
+  const rt::PickOptions cd;
+  EXPECT_EQ(d.after_change, int32_t(cd.after_change));
+  EXPECT_EQ(d.medium_after_rays_per_face, cd.medium_after_rays_per_face);
+  EXPECT_EQ(d.high_after_rays_per_face, cd.high_after_rays_per_face);
+  ssr_pick_options got{};
+  ASSERT_EQ(ssr_instance_pick_options(c.inst, &got), SSR_OK);
+  EXPECT_EQ(got.after_change, d.after_change);
+  ssr_pick_stats st{};
+  ASSERT_EQ(ssr_instance_pick_stats(c.inst, &st), SSR_OK);
+  EXPECT_EQ(st.up_to_date, 0);
+  EXPECT_EQ(st.builds, 0u);
+  // Bad values are refused by name and change nothing; 256 would wrap to LOW in 8 bits.
+  for (int32_t q : {-1, 3, 256}) {
+    ssr_pick_options bad_q = d;
+    bad_q.after_change = q;
+    EXPECT_EQ(ssr_instance_set_pick_options(c.inst, &bad_q), SSR_ERROR_INVALID_ARGUMENT) << q;
+    EXPECT_NE(std::string(ssr_last_error_message()).find("after_change"), std::string::npos) << q;
+  }
+  ssr_pick_options bad_t = d;
+  bad_t.high_after_rays_per_face = std::nanf("");
+  EXPECT_EQ(ssr_instance_set_pick_options(c.inst, &bad_t), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(ssr_instance_set_pick_options(c.inst, nullptr), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(ssr_instance_pick_stats(c.inst, nullptr), SSR_ERROR_INVALID_ARGUMENT);
+  ASSERT_EQ(ssr_instance_pick_options(c.inst, &got), SSR_OK);
+  EXPECT_EQ(got.after_change, d.after_change);
+  EXPECT_EQ(got.high_after_rays_per_face, d.high_after_rays_per_face);
+  // A fixed HIGH build: one build at the first pick, at that quality, no upgrade; the hit is
+  // the C++ twin's with the same options.
+  ssr_pick_options high = d;
+  high.after_change = SSR_PICK_QUALITY_HIGH;
+  ASSERT_EQ(ssr_instance_set_pick_options(c.inst, &high), SSR_OK) << ssr_last_error_message();
+  auto ref = make_instance(b);
+  rt::PickOptions rhigh;
+  rhigh.after_change = rt::PickQuality::kHigh;
+  ASSERT_TRUE(ref->set_pick_options(rhigh).ok());
+  const uint32_t k = b.rh->interior_count() / 4;  // a cut with faces (the roots have none)
+  ASSERT_EQ(ssr_instance_set_lod_position(c.inst, k, nullptr), SSR_OK);
+  ref->set_lod_position(k);
+  const float eye[3] = {b.center[0], b.center[1], b.center[2] + 4 * b.radius};
+  const float dir[3] = {0, 0, -1};
+  ssr_pick_hit hit{};
+  ASSERT_EQ(ssr_instance_pick(c.inst, eye, dir, 1e30f, &hit), SSR_OK);
+  rt::PickHit rhit;
+  ASSERT_TRUE(ref->pick(eye, dir, 1e30f, &rhit).ok());
+  EXPECT_EQ(hit.hit != 0, rhit.hit);
+  EXPECT_EQ(hit.face, rhit.face);
+  ASSERT_EQ(ssr_instance_pick_stats(c.inst, &st), SSR_OK);
+  const rt::PickStats rst = ref->pick_stats();
+  EXPECT_EQ(st.up_to_date, 1);
+  EXPECT_EQ(st.quality, SSR_PICK_QUALITY_HIGH);
+  EXPECT_EQ(st.quality, int32_t(rst.quality));
+  EXPECT_EQ(st.builds, rst.builds);
+  EXPECT_EQ(st.builds, 1u);
+  EXPECT_EQ(st.upgrades, 0u);
+  EXPECT_EQ(st.rays_on_cut, rst.rays_on_cut);
 }
 
 }  // namespace

@@ -18,6 +18,9 @@ Model load_model(const std::string& path) {
   } else {
     m.mesh = import_mesh(path);
     m.hierarchy = build_hierarchy(m.mesh);
+    // The ids `semisimp build` writes (depth-first: faster runtime cuts); the builder's
+    // order is kept in build_order, which automatic_order() and the journal's replay use.
+    renumber_depth_first(m.mesh, m.hierarchy);
   }
   return m;
 }

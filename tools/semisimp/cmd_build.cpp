@@ -1,4 +1,5 @@
-// `semisimp build IN -o OUT.lodh`: import, build the whole hierarchy, write the container.
+// `semisimp build IN -o OUT.lodh`: import, build the whole hierarchy, write the container
+// (depth-first ids by default; the build order is stored, so the order list stays automatic).
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -9,7 +10,8 @@ namespace semisimp::cli {
 void add_build_command(CLI::App& app, Globals& g, Action& action) {
   struct Args {
     std::string in, out;
-    bool flat = false, exact = false, quadrics = false, streaming = false, compact = false, dfs = false;
+    bool flat = false, exact = false, quadrics = false, streaming = false, compact = false, dfs = false,
+         build_order_ids = false;
     uint32_t position_bits = 16, error_mantissa_bits = 8;
     std::string partition, placement = "optimal";
   };
@@ -24,8 +26,13 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
   sub->add_flag("--streaming-ids", args->streaming,
                 "Format 2.0: store ids in streaming order (smaller packed file; readers get children-first ids)");
   sub->add_flag("--dfs-ids", args->dfs,
-                "Number vertices, nodes, wedges and faces in depth-first order (each subtree contiguous): faster "
-                "view-dependent cut updates in the runtime; not with --streaming-ids or --compact");
+                "The default: number vertices, nodes, wedges and faces in depth-first order (each subtree "
+                "contiguous, interior nodes in post-order): faster view-dependent cut updates in the runtime and a "
+                "smaller packed file; the build order is recorded, so the order list still reads as automatic. "
+                "Skipped with --streaming-ids or --compact (they renumber again)");
+  sub->add_flag("--build-order-ids", args->build_order_ids,
+                "Keep the builder's ids instead (vertices as imported, interior nodes in collapse order; a .lodh "
+                "input keeps its stored ids): the default before depth-first ids");
   sub->add_flag("--compact", args->compact,
                 "Format 3.2: streaming ids and range-coded positions, tree, error bounds and faces (smallest file)");
   sub->add_option("--error-mantissa-bits", args->error_mantissa_bits,
@@ -46,8 +53,8 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
       throw CLI::ValidationError("--position-bits", "must be in [8, 24]");
     if (args->compact && (args->flat || args->exact))
       throw CLI::ValidationError("--compact", "applies to packed quantized files, not --flat or --exact");
-    if (args->dfs && (args->streaming || args->compact))
-      throw CLI::ValidationError("--dfs-ids", "cannot be combined with --streaming-ids or --compact (they renumber again)");
+    if (args->dfs && args->build_order_ids)
+      throw CLI::ValidationError("--dfs-ids", "cannot be combined with --build-order-ids (choose one numbering)");
     if (args->error_mantissa_bits < 4 || args->error_mantissa_bits > 23)
       throw CLI::ValidationError("--error-mantissa-bits", "must be in [4, 23]");
     action = [&g, args] {
@@ -67,7 +74,14 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
         input.hierarchy = build_hierarchy(input.mesh, bo);
       }
       (void)hierarchy_of(g, input);  // sets input.hierarchy
-      if (args->dfs) renumber_depth_first(input.mesh, *input.hierarchy);
+      // Depth-first ids unless the layout renumbers again (streaming ids) or the caller
+      // keeps the builder's; the build order is recorded either way (Hierarchy::build_order).
+      const bool renumbers = args->streaming || args->compact;
+      const bool dfs = !args->build_order_ids && !renumbers;
+      if (args->dfs && renumbers)
+        note(g, "--dfs-ids skipped: " + std::string(args->compact ? "--compact" : "--streaming-ids") +
+                    " numbers the file in streaming order");
+      if (dfs) renumber_depth_first(input.mesh, *input.hierarchy);
       const Hierarchy& h = *input.hierarchy;
       LodhWriteOptions options;
       options.flat = args->flat;
@@ -80,7 +94,8 @@ void add_build_command(CLI::App& app, Globals& g, Action& action) {
       nlohmann::json build = {{"builder", "quadric edge collapse"}, {"defaults", args->partition.empty() && !endpoint}};
       if (!args->partition.empty()) build["partition"] = args->partition;
       if (endpoint) build["placement"] = "endpoint";
-      if (args->dfs) build["ids"] = "depth-first";
+      const bool stored = input.hierarchy && is_lodh_path(args->in) && args->partition.empty() && !endpoint;
+      build["ids"] = dfs ? "depth-first" : renumbers ? "streaming" : stored ? "as stored" : "build-order";
       options.build_options_json = build.dump();
       write_lodh(args->out, input.mesh, h, options);
       size_t bytes = read_file(args->out).size();

@@ -11,7 +11,7 @@ namespace semisimp::cli {
 void add_edit_command(CLI::App& app, Globals& g, Action& action) {
   struct Args {
     std::string in, out, script, journal_out;
-    bool verify = false, flat = false, exact = false, quadrics = false;
+    bool verify = false, flat = false, exact = false, quadrics = false, build_order_ids = false;
     uint32_t position_bits = 16;
   };
   auto args = std::make_shared<Args>();
@@ -27,6 +27,9 @@ void add_edit_command(CLI::App& app, Globals& g, Action& action) {
   sub->add_flag("--exact", args->exact, "Packed but not quantized");
   sub->add_option("--position-bits", args->position_bits, "Quantization of positions, bits per axis (8..24)");
   sub->add_flag("--quadrics", args->quadrics, "Also store per-node quadrics");
+  sub->add_flag("--build-order-ids", args->build_order_ids,
+                "A mesh input: keep the builder's ids instead of the depth-first ids `build` gives by default "
+                "(the script's node ids are read in the numbering chosen)");
   sub->callback([&g, &action, args] {
     if (!args->out.empty() && !is_lodh_path(args->out)) throw CLI::ValidationError("--output", "must end in .lodh");
     if (args->out.empty() && args->journal_out.empty() && !args->verify)
@@ -40,7 +43,13 @@ void add_edit_command(CLI::App& app, Globals& g, Action& action) {
         script_text.assign(bytes.begin(), bytes.end());
       }
       Input input = load_input(g, args->in);
-      Hierarchy h = hierarchy_of(g, input);
+      const bool built = !input.hierarchy;
+      (void)hierarchy_of(g, input);
+      // A mesh input gets the ids `semisimp build` would give it (depth-first by default), so
+      // node ids in a script mean the same as in that file; renumbered before any edit, as the
+      // journal names ids. A .lodh input keeps its ids (its journal names them).
+      if (built && !args->build_order_ids) renumber_depth_first(input.mesh, *input.hierarchy);
+      Hierarchy h = std::move(*input.hierarchy);
       // The replay base for --verify: the hierarchy as loaded. With no earlier journal it is
       // what the whole journal starts from; with one, only order edits can be undone by
       // resetting the order list (moves, segments and partitions change the hierarchy itself).

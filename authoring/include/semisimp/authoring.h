@@ -488,6 +488,17 @@ struct Hierarchy {
 
   /// The automatic order list: every interior node once, children before parents.
   std::vector<NodeId> order;
+  /// The automatic (build) order: the order the builders collapsed the interior nodes in,
+  /// which automatic_order() returns, edit journals replay from and tools call
+  /// "automatic". Empty — what build_hierarchy leaves — means the interior nodes in id
+  /// order. Every renumbering that moves interior ids (renumber_depth_first's post-order,
+  /// streaming ids on .lodh read) makes it explicit and maps it, and clears it again when
+  /// it becomes the id order. After a segment or partition (rebuild_above_cut) it is the
+  /// kept nodes in their build order, then the rebuild's collapses in the order the
+  /// rebuild made them: the hierarchy's own builds, not the order of an earlier hierarchy
+  /// (whose journal replays only on that hierarchy). Otherwise, like `order`, every
+  /// interior node once, children first (check_build_order). Stored in .lodh files.
+  std::vector<NodeId> build_order;
 
   uint32_t node_count() const { return uint32_t(parent.size()); }
   uint32_t interior_count() const { return node_count() - leaf_count; }
@@ -583,8 +594,9 @@ Mesh extract_cut_at_position(const Hierarchy& h, const Mesh& source, uint32_t k,
 struct DepthFirstOptions {
   /// Interior nodes numbered in the depth-first walk's post-order, so every subtree's
   /// interior nodes are one id range ending at its root (what the runtime's fly-through
-  /// measured fastest; bench/RESULTS.md). false keeps their relative build order, so
-  /// automatic_order(h) is still h.order (tools that replay journals from it need that).
+  /// measured fastest; bench/RESULTS.md). false keeps their relative build order (ids of
+  /// interior nodes unchanged). Either way automatic_order(h) is still the build order:
+  /// post-order ids record it in Hierarchy::build_order.
   bool interior_post_order = true;
 };
 
@@ -599,8 +611,8 @@ struct IdRenumbering {
 /// (see DepthFirstOptions), wedges by their new node, faces by their new death node (ties
 /// by old id). Every subtree's leaves, wedges and faces are then contiguous, which is what
 /// a view-dependent runtime touches together. The result is the same mesh and hierarchy up
-/// to the permutation: the same cuts, order list (remapped), positions and bounds; parents
-/// stay above children; check_hierarchy passes. Renumbering twice is the identity the
+/// to the permutation: the same cuts, order list and build order (remapped), positions and
+/// bounds; parents stay above children; check_hierarchy passes. Renumbering twice is the identity the
 /// second time. `map` (when not null) receives the permutation, e.g. to remap per-vertex
 /// partition labels or ids kept elsewhere (an edit journal names node ids: renumber before
 /// editing, not after). Throws Error{kInvalidData} when the hierarchy fails check_hierarchy
@@ -619,6 +631,8 @@ void renumber_depth_first(Mesh& mesh, Hierarchy& h, const DepthFirstOptions& opt
 /// renumbered: leaves keep theirs, applied interior nodes are compacted in id order), the
 /// nodes above the cut are replaced, and the order list is h.order's first `position`
 /// entries followed by the new collapses; positions up to `position` give the same cuts.
+/// The build order (Hierarchy::build_order) becomes h's restricted to the kept nodes, then
+/// the new collapses (empty again when that is the id order, as it is for an h without one).
 /// `node_map` (when not null) receives, per node of h, its id in the result, or invalid
 /// for a replaced node. `options.partition`, when not empty, holds one label per node of
 /// h (only the cut nodes' labels matter): the cut is then simplified partition by
@@ -853,8 +867,16 @@ class EditSession {
   std::unique_ptr<Impl> impl_;
 };
 
-/// The automatic order list of a built hierarchy: its interior nodes in id order, which is
-/// the order the builder collapsed them. Replaying a journal starts from this order.
+/// The automatic order list of a built hierarchy: Hierarchy::build_order when set, else its
+/// interior nodes in id order — the order the builder collapsed them either way, whatever
+/// the ids. Replaying a journal starts from this order; `semisimp info` calls an order list
+/// equal to it "automatic". O(interior nodes).
 std::vector<NodeId> automatic_order(const Hierarchy& h);
+
+/// Checks Hierarchy::build_order: "" when it is empty or an order list of h (every interior
+/// node once, each after both of its children), else a one-line description of the first
+/// violation ("build_order: order[3]: node 40 before its child 37"). EditSession and
+/// read_lodh refuse a hierarchy that fails it, .lodh encoding and decoding too.
+std::string check_build_order(const Hierarchy& h);
 
 }  // namespace semisimp

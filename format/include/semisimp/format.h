@@ -38,11 +38,12 @@ namespace semisimp::format {
 ///
 /// The writer stamps each file with the oldest version whose layout holds it: 1.0 unless
 /// EncodeOptions::renumber made a packed file use the 2.0 "streaming ids" coding (ids
-/// implied by the streaming order), or 3.1 when EncodeOptions::compact asked for the
-/// "compact" coding (range-coded core values; 3.0 files, its first coding, are still read),
+/// implied by the streaming order), or 3.2 when EncodeOptions::compact asked for the
+/// "compact" coding (range-coded core values; 3.0 and 3.1 files, its earlier codings, are
+/// still read),
 /// so files a 1.0 reader can read stay readable by it.
 inline constexpr uint16_t kVersionMajor = 3;
-inline constexpr uint16_t kVersionMinor = 1;
+inline constexpr uint16_t kVersionMinor = 2;
 inline constexpr uint16_t kOldestReadableMajor = 1;
 
 /// "MAJOR.MINOR" of the newest layout, for tools and diagnostics. Never null.
@@ -208,6 +209,15 @@ struct Hierarchy {
                                      ///< it, or kNone if no collapse does
   std::vector<uint32_t> order;       ///< the order list: every interior node exactly once,
                                      ///< both children of a node before it
+  /// The automatic (build) order: the builder's collapse order, which an edit journal
+  /// replays from and tools call "automatic". Optional: empty means the interior nodes in
+  /// id order (leaf_count, leaf_count + 1, ...), which is what every file without a BORD
+  /// section means (docs/format.md); otherwise, like `order`, every interior node exactly
+  /// once, both children of a node before it. A build_order equal to the id order is the
+  /// same as an empty one: encode() stores neither and decode() returns it empty. Every
+  /// renumbering (renumber_for_streaming) maps it. Stored in a few bytes: none when it is
+  /// what a reader assumes, one when it equals `order` (an order list never edited).
+  std::vector<uint32_t> build_order;
   bool operator==(const Hierarchy&) const = default;
 
   uint32_t interior_count() const { return node_count - leaf_count; }
@@ -247,8 +257,8 @@ struct Asset {
 
 /// Checks every invariant documented above: array sizes agree with the counts and masks,
 /// every id in range, children/parent consistent, no cycles, the order list a permutation
-/// of the interior nodes with children first, the wedge hierarchy following the node
-/// hierarchy, floats finite, error bounds non-negative and monotone, radii >= 0, cone
+/// of the interior nodes with children first (the build order too, when set), the wedge
+/// hierarchy following the node hierarchy, floats finite, error bounds non-negative and monotone, radii >= 0, cone
 /// cosines in [-1, 1], JSON texts valid UTF-8. O(size). Returns kInvalidData naming the
 /// first violation. encode() refuses what this refuses, and every decoded Asset passes.
 Status validate(const Asset& asset);
@@ -333,7 +343,8 @@ struct Renumbering {
 /// (docs/format.md), ties by old id; a face removed by a collapse has its corners rotated
 /// (orientation kept) to start at its corner in the collapse's child0 subtree. (The file
 /// itself numbers interior nodes coarse end first, which is what lets it store none of
-/// them; the decoder maps them back.) Every array of `in` is permuted accordingly;
+/// them; the decoder maps them back.) Every array of `in` is permuted accordingly (the
+/// build order too: made explicit when it was the id order, cleared when it becomes it);
 /// partitions of kind kPartitionFaces and kPartitionNodes have their ids mapped, other
 /// kinds are copied. The result passes validate(), and renumbering it again changes
 /// nothing. `in` must pass validate() and have no journal (kInvalidArgument otherwise).
@@ -392,8 +403,8 @@ StatusOr<FileInfo> read_info(const uint8_t* data, size_t size);
 /// wedge attributes of those nodes) is set for the loaded nodes and zero elsewhere;
 /// faces are set for the loaded faces — those alive at the cut, which are exactly the faces
 /// whose face_death is kNone or one of the last k order entries — and for the others
-/// corners are kNone, face_material 0 and face_death kNone. Partitions, journal, textures
-/// and quadrics are present once their sections have fully arrived.
+/// corners are kNone, face_material 0 and face_death kNone. Partitions, journal, textures,
+/// quadrics and the build order are present once their sections have fully arrived.
 struct Prefix {
   Asset asset;
   uint32_t collapses_loaded = 0;  ///< k: the last k order entries have their children loaded

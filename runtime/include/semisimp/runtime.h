@@ -259,6 +259,46 @@ struct PickHit {
   float u = 0, v = 0;           ///< barycentrics of corners 1 and 2 of the face slot
 };
 
+/// Embree build quality of an instance's picking scene (see PickOptions). Costs measured on
+/// the 1.11M mesh's 90k-face cut, one thread (bench/RESULTS.md, "Session 7, picking").
+enum class PickQuality : uint8_t {
+  kLow = 0,     ///< Embree's morton builder: cheapest build (~0.1 µs per face), slowest rays
+  kMedium = 1,  ///< binned SAH: ~4-5× kLow's build, ~1.25-1.5× its incoherent rays per second
+  kHigh = 2,    ///< SAH with spatial splits: ~25-30× kLow's build, ~1.4-1.8× its rays per second
+};
+
+/// How an instance builds its Embree scene for picking (Instance::set_pick_options). The
+/// defaults: a cheap kLow build at the first pick after a cut change (what an interactive
+/// pick per frame wants), then rebuilds at kMedium and kHigh once enough rays have been
+/// traced against the same cut for the better scene to pay for itself. The rebuild runs
+/// inside the pick call that crosses a threshold (on 90k faces ~35 ms for kMedium, ~200 ms
+/// for kHigh, one thread): a caller that cannot take such a pause sets the thresholds to 0.
+struct PickOptions {
+  /// Quality of the build at the first pick after a cut change (the "update").
+  PickQuality after_change = PickQuality::kLow;
+  /// Rebuild at kMedium, before tracing, when the rays traced against the current cut
+  /// (this call's included) reach this many per face of the cut; 0 never. Rays of pick()
+  /// and pick_many() count 1, pick_pixels()' coherent packet rays 1/8 (each costs about a
+  /// fifth of an incoherent ray, and a better scene saves it less: 5-20 % against 35-50 %).
+  /// 4 is the measured break-even for incoherent rays (kMedium build time over the time it
+  /// saves per ray: 2.6-3.1 rays per face at 90k faces, 4.5-5.7 at 19k), so a cut whose
+  /// rays stop right after the rebuild costs at most about twice what staying at kLow would
+  /// have (ski rental); a single 1920×1080 pick_pixels does not trigger it.
+  float medium_after_rays_per_face = 4;
+  /// The same for kHigh; 0 never. Measured break-even from kMedium: 40-55 rays per face at
+  /// 90k faces, 75-95 at 19k.
+  float high_after_rays_per_face = 60;
+};
+
+/// The state of an instance's picking scene (Instance::pick_stats).
+struct PickStats {
+  bool up_to_date = false;                  ///< a scene exists and matches the current cut
+  PickQuality quality = PickQuality::kLow;  ///< quality of the scene's last build
+  uint64_t rays_on_cut = 0;                 ///< rays counted against the scene's cut (see PickOptions)
+  uint64_t builds = 0;                      ///< builds at a cut change (or the first pick)
+  uint64_t upgrades = 0;                    ///< rebuilds at a higher quality on an unchanged cut
+};
+
 /// Lifetime counters of an Instance.
 struct Counters {
   uint64_t splits = 0, collapses = 0, refused_foldovers = 0;
@@ -289,9 +329,8 @@ class Instance {
   /// face, 20 per wedge, 41 + 4 × stride per leaf wedge and 108 per leaf for the front, its
   /// selection cache and its settled-node margins). Only these allocate later: position
   /// overrides (set_position_overrides: 8 bytes per node at the first call, 16 per
-  /// overridden node), apply() its scratch, and select() its screening copy of the front and
-  /// its collapse-refusal keys (about 84 bytes per slot for twice the front, plus 4 per node;
-  /// grown only at the start of a select(), never inside its pass). On Linux, arrays of 4 MB
+  /// overridden node), apply() its scratch, and select() its collapse-refusal keys (4 bytes
+  /// per node, at its first call, never inside its pass). On Linux, arrays of 4 MB
   /// or more are asked for transparent huge pages (madvise): they are read at random, and
   /// with 4 KB pages most such reads on a 1M-face model also miss the TLB.
   static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<Instance>* out);
@@ -396,7 +435,9 @@ class Instance {
   /// cut with Embree. The first call after the cut changed updates the instance's Embree
   /// scene in place over its own buffers (shared, not copied; dynamic scene, low-quality
   /// rebuild: O(faces)); the first call also creates an Embree device and scene for this
-  /// instance. Returns kOutOfMemory / kInternal if Embree fails.
+  /// instance. With the default PickOptions a call whose rays bring the cut's count past a
+  /// threshold rebuilds the scene at a higher quality first (set_pick_options). Returns
+  /// kOutOfMemory / kInternal if Embree fails.
   Status pick(const float origin[3], const float direction[3], float t_max, PickHit* hit) noexcept;
 
   /// pick() for `count` rays at once (Embree ray streams, rtcIntersect1M): ray i has
@@ -416,6 +457,15 @@ class Instance {
   /// kInvalidArgument for a null `hits`, an empty viewport, a singular camera or transform.
   Status pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uint32_t width, uint32_t height,
                      PickHit* hits) noexcept;
+
+  /// Sets how picks build the Embree scene (PickOptions). Takes effect at the next pick:
+  /// a scene built below the quality the options now ask for is rebuilt then; a better one
+  /// is kept until the cut changes. Errors: kInvalidArgument for a negative or non-finite
+  /// threshold or an unknown quality (nothing changes).
+  Status set_pick_options(const PickOptions& options) noexcept;
+  PickOptions pick_options() const noexcept;
+  /// The picking scene's quality, ray count and build counts (PickStats).
+  PickStats pick_stats() const noexcept;
 
   /// Position overrides, for editors: show moved vertices (a drag) on this instance
   /// without loading a new Hierarchy. Sets the override of each listed node to
@@ -442,9 +492,10 @@ class Instance {
 
   Counters counters() const noexcept;
 
-  /// For tests of selection's caches: -1 when the full pass's screen copy of the front is
-  /// not in step (the next screened select() rebuilds it), else the number of front slots
-  /// whose copy differs from a rebuild from the front's records (0 when consistent).
+  /// For tests of selection's caches: -1 while the instance is in the slider layout (the
+  /// next select() refills the cache), else the number of front slots whose cached node and
+  /// parent records (spheres, errors, cones, parent, sibling) differ from a rebuild from the
+  /// hierarchy (0 when consistent).
   int check_selection_cache() const noexcept;
 
   explicit Instance(std::unique_ptr<InstanceData> d);  ///< internal: use create()

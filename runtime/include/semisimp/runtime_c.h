@@ -185,6 +185,31 @@ ssr_result ssr_instance_pick_many(ssr_instance* instance, const float* origins, 
 ssr_result ssr_instance_pick_pixels(ssr_instance* instance, const ssr_camera* camera, uint32_t x0, uint32_t y0,
                                     uint32_t width, uint32_t height, ssr_pick_hit* hits);
 
+/* How picks build the Embree scene (Instance::set_pick_options, PickOptions in runtime.h):
+ * after_change is the quality of the build at the first pick after a cut change (one of
+ * SSR_PICK_QUALITY_*); the scene is rebuilt at MEDIUM / HIGH once the rays traced against
+ * the same cut reach that many per face of the cut (0: never). Start from
+ * ssr_pick_options_default (fields may be appended in later versions). */
+enum { SSR_PICK_QUALITY_LOW = 0, SSR_PICK_QUALITY_MEDIUM = 1, SSR_PICK_QUALITY_HIGH = 2 };
+typedef struct ssr_pick_options {
+  int32_t after_change;
+  float medium_after_rays_per_face;
+  float high_after_rays_per_face;
+} ssr_pick_options;
+void ssr_pick_options_default(ssr_pick_options* options);
+/* SSR_ERROR_INVALID_ARGUMENT (nothing changed) for an unknown quality or a negative or
+ * non-finite threshold. */
+ssr_result ssr_instance_set_pick_options(ssr_instance* instance, const ssr_pick_options* options);
+ssr_result ssr_instance_pick_options(const ssr_instance* instance, ssr_pick_options* options);
+
+/* The picking scene's state (Instance::pick_stats). */
+typedef struct ssr_pick_stats {
+  int32_t up_to_date; /* bool: a scene exists and matches the current cut */
+  int32_t quality;    /* SSR_PICK_QUALITY_* of its last build */
+  uint64_t rays_on_cut, builds, upgrades;
+} ssr_pick_stats;
+ssr_result ssr_instance_pick_stats(const ssr_instance* instance, ssr_pick_stats* stats);
+
 #ifdef __cplusplus
 }
 #endif

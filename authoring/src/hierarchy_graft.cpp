@@ -26,6 +26,7 @@
 
 #include "bounds_merge.h"
 #include "edit_internal.h"
+#include "hierarchy_renumber.h"
 
 namespace semisimp {
 namespace {
@@ -194,9 +195,7 @@ Hierarchy detail::rebuild_above_valid_cut(const Hierarchy& h, const Mesh& mesh, 
     for (NodeId n : h.build_order)
       if (applied[n.value]) r.build_order.push_back(NodeId(nid[n.value]));
     for (uint32_t m = K; m < NN; ++m) r.build_order.push_back(NodeId(m));
-    bool id_order = true;
-    for (size_t i = 0; i < r.build_order.size() && id_order; ++i) id_order = r.build_order[i].value == L + i;
-    if (id_order) r.build_order.clear();
+    detail::clear_build_order_if_id_order(r);
   }
 
   // Kept nodes keep their bounds; the new ones follow from them.

@@ -57,6 +57,12 @@ void permute(std::vector<T>& a, size_t width, const std::vector<uint32_t>& to, s
 
 namespace detail {
 
+void clear_build_order_if_id_order(Hierarchy& h) {
+  for (size_t i = 0; i < h.build_order.size(); ++i)
+    if (h.build_order[i].value != h.leaf_count + i) return;
+  h.build_order.clear();
+}
+
 // Moves every per-node, per-wedge and per-face array of h to the new ids (old → new maps;
 // an empty fid keeps the faces' ids) and maps the ids stored in them. One list of the
 // Hierarchy's arrays for every renumbering (depth-first here, children-first in lodh_io.cpp).
@@ -71,9 +77,7 @@ void permute_hierarchy(Hierarchy& h, const std::vector<uint32_t>& nid, const std
   for (uint32_t n = L; n < N && !interior_moves; ++n) interior_moves = nid[n] != n;
   if (h.build_order.empty() && interior_moves) h.build_order = automatic_order(h);
   for (auto& n : h.build_order) n = map_node(n);
-  bool id_order = true;
-  for (size_t i = 0; i < h.build_order.size() && id_order; ++i) id_order = h.build_order[i].value == L + i;
-  if (id_order) h.build_order.clear();
+  clear_build_order_if_id_order(h);
   auto map_wedge = [&](WedgeId x) { return x.valid() && x.value < W ? WedgeId(wid[x.value]) : x; };
   for (auto& c : h.children) c = map_node(c);
   for (auto& p : h.parent) p = map_node(p);

@@ -15,4 +15,7 @@ namespace semisimp::detail {
 void permute_hierarchy(Hierarchy& h, const std::vector<uint32_t>& nid, const std::vector<uint32_t>& wid,
                        const std::vector<uint32_t>& fid);
 
+// Clears h.build_order when it is the interior id order (its canonical, empty form).
+void clear_build_order_if_id_order(Hierarchy& h);
+
 }  // namespace semisimp::detail

@@ -42,6 +42,34 @@ std::vector<uint32_t> parents_from_children(uint32_t node_count, std::span<const
   return parent;
 }
 
+namespace {
+// A list of N - L entries (the order list, the build order) holds every interior node once,
+// each after both of its children. Children must be in range (checked before for the order list).
+Status check_interior_list(const char* what, uint32_t L, uint32_t N, std::span<const uint32_t> children,
+                           std::span<const uint32_t> list) {
+  std::vector<uint32_t> position(N - L, kNone);
+  for (uint32_t i = 0; i < N - L; ++i) {
+    const uint32_t n = list[i];
+    if (n < L || n >= N)
+      return make_error(StatusCode::kInvalidData, "%s entry %u is node %u, not an interior node [%u, %u)", what, i, n, L, N);
+    if (position[n - L] != kNone)
+      return make_error(StatusCode::kInvalidData, "%s entry %u repeats node %u (first at entry %u)", what, i, n,
+                        position[n - L]);
+    position[n - L] = i;
+  }
+  for (uint32_t n = L; n < N; ++n)
+    for (int k = 0; k < 2; ++k) {
+      const uint32_t ch = children[2 * size_t(n) + size_t(k)];
+      if (ch >= L && ch < N && position[ch - L] >= position[n - L])
+        return make_error(StatusCode::kInvalidData,
+                          "%s entry %u is node %u, before its child %u (entry %u): children must come first "
+                          "(a cycle or an order violation)",
+                          what, position[n - L], n, ch, position[ch - L]);
+    }
+  return Status::Ok();
+}
+}  // namespace
+
 Status validate_structure(const Core& c) {
   const uint32_t L = c.leaf_count, N = c.node_count, Wm = c.mesh_wedge_count, W = c.wedge_count, F = c.face_count;
   if (L > N) return make_error(StatusCode::kInvalidData, "leaf count %u exceeds node count %u", L, N);
@@ -73,25 +101,7 @@ Status validate_structure(const Core& c) {
       owner[ch] = n;
     }
   }
-  std::vector<uint32_t> position(I, kNone);
-  for (uint32_t i = 0; i < I; ++i) {
-    const uint32_t n = c.order[i];
-    if (n < L || n >= N)
-      return make_error(StatusCode::kInvalidData, "order list entry %u is node %u, not an interior node [%u, %u)", i, n, L, N);
-    if (position[n - L] != kNone)
-      return make_error(StatusCode::kInvalidData, "order list entry %u repeats node %u (first at entry %u)", i, n,
-                        position[n - L]);
-    position[n - L] = i;
-  }
-  for (uint32_t n = L; n < N; ++n)
-    for (int k = 0; k < 2; ++k) {
-      const uint32_t ch = c.children[2 * size_t(n) + size_t(k)];
-      if (ch >= L && position[ch - L] >= position[n - L])
-        return make_error(StatusCode::kInvalidData,
-                          "interior node %u (order entry %u) has child %u at order entry %u: children must come first "
-                          "(a cycle or an order violation)",
-                          n, position[n - L], ch, position[ch - L]);
-    }
+  SEMISIMP_RETURN_IF_ERROR(check_interior_list("order list", L, N, c.children, c.order));
   if (!c.parent.empty())
     for (uint32_t n = 0; n < N; ++n)
       if (c.parent[n] != owner[n])
@@ -219,27 +229,8 @@ Status validate_partitions(const std::vector<Partition>& partitions, uint32_t fa
 Status validate_build_order(uint32_t L, uint32_t N, std::span<const uint32_t> children,
                             std::span<const uint32_t> build_order) {
   if (build_order.empty()) return Status::Ok();
-  const uint32_t I = N - L;
-  if (build_order.size() != I) return size_error("build order", build_order.size(), I);
-  std::vector<uint32_t> position(I, kNone);
-  for (uint32_t i = 0; i < I; ++i) {
-    const uint32_t n = build_order[i];
-    if (n < L || n >= N)
-      return make_error(StatusCode::kInvalidData, "build order entry %u is node %u, not an interior node [%u, %u)", i, n, L, N);
-    if (position[n - L] != kNone)
-      return make_error(StatusCode::kInvalidData, "build order entry %u repeats node %u (first at entry %u)", i, n,
-                        position[n - L]);
-    position[n - L] = i;
-  }
-  for (uint32_t n = L; n < N; ++n)
-    for (int k = 0; k < 2; ++k) {
-      const uint32_t ch = children[2 * size_t(n) + size_t(k)];
-      if (ch >= L && ch < N && position[ch - L] >= position[n - L])
-        return make_error(StatusCode::kInvalidData,
-                          "build order entry %u is node %u, before its child %u (entry %u): children must come first",
-                          position[n - L], n, ch, position[ch - L]);
-    }
-  return Status::Ok();
+  if (build_order.size() != N - L) return size_error("build order", build_order.size(), N - L);
+  return check_interior_list("build order", L, N, children, build_order);
 }
 
 Status validate_materials(const std::vector<Material>& materials) {

@@ -54,6 +54,28 @@ float merged_cos(const float axis[3], const float* child) {
 
 }  // namespace
 
+std::vector<uint32_t> random_topological_order(const Hierarchy& h, uint64_t seed) {
+  const uint32_t L = h.leaf_count, N = h.node_count;
+  std::vector<uint32_t> ready, pending(N, 0), out;
+  for (uint32_t n = L; n < N; ++n) {
+    for (int k = 0; k < 2; ++k)
+      if (h.children[2 * size_t(n) + size_t(k)] >= L) ++pending[n];
+    if (pending[n] == 0) ready.push_back(n);
+  }
+  uint64_t r = seed;
+  while (!ready.empty()) {
+    r = splitmix(r);
+    const size_t pick = size_t(r % ready.size());
+    const uint32_t n = ready[pick];
+    ready[pick] = ready.back();
+    ready.pop_back();
+    out.push_back(n);
+    const uint32_t p = h.parent[n];
+    if (p != kNone && --pending[p] == 0) ready.push_back(p);
+  }
+  return out;
+}
+
 Asset make_synthetic(const SyntheticOptions& o) {
   Asset a;
   Mesh& m = a.mesh;
@@ -300,26 +322,7 @@ Asset make_synthetic(const SyntheticOptions& o) {
   };
   make_parents();
   // Random topological order: repeatedly pick a random ready collapse.
-  auto random_order = [&](uint64_t salt) {
-    std::vector<uint32_t> ready, pending(N, 0), out;
-    for (uint32_t n = L; n < N; ++n) {
-      for (int k = 0; k < 2; ++k)
-        if (h.children[2 * size_t(n) + size_t(k)] >= L) ++pending[n];
-      if (pending[n] == 0) ready.push_back(n);
-    }
-    uint64_t r = o.seed * 977 + salt;
-    while (!ready.empty()) {
-      r = splitmix(r);
-      const size_t pick = size_t(r % ready.size());
-      const uint32_t n = ready[pick];
-      ready[pick] = ready.back();
-      ready.pop_back();
-      out.push_back(n);
-      const uint32_t p = h.parent[n];
-      if (p != kNone && --pending[p] == 0) ready.push_back(p);
-    }
-    return out;
-  };
+  auto random_order = [&](uint64_t salt) { return random_topological_order(h, o.seed * 977 + salt); };
   if (o.greedy_ids) {
     const std::vector<uint32_t> collapse_order = random_order(1);
     std::vector<uint32_t> new_id(N);

@@ -35,6 +35,10 @@ struct SyntheticOptions {
 
 Asset make_synthetic(const SyntheticOptions& options = {});
 
+/// A random topological order of h's interior nodes (children first; h.parent set), as
+/// another build could collapse them: Kahn's algorithm drawing from the ready set.
+std::vector<uint32_t> random_topological_order(const Hierarchy& h, uint64_t seed);
+
 /// A spread of SyntheticOptions every codec test runs over (synthetic.cpp lists them).
 std::vector<SyntheticOptions> synthetic_variety();
 

@@ -16,27 +16,9 @@
 namespace semisimp::format::test {
 namespace {
 
-// A random topological order of the interior nodes (children first), as another build
-// would collapse them: Kahn's algorithm drawing from the ready set with a seeded hash.
+// A random topological order of the interior nodes, as another build would collapse them.
 std::vector<uint32_t> random_build_order(const Hierarchy& h, uint64_t seed) {
-  const uint32_t L = h.leaf_count, N = h.node_count;
-  std::vector<uint32_t> waiting(N, 0), ready, out;
-  for (uint32_t n = L; n < N; ++n)
-    for (int k = 0; k < 2; ++k) waiting[n] += h.children[2 * size_t(n) + size_t(k)] >= L ? 1 : 0;
-  for (uint32_t n = L; n < N; ++n)
-    if (waiting[n] == 0) ready.push_back(n);
-  uint64_t x = seed * 0x9E3779B97F4A7C15ull + 1;
-  while (!ready.empty()) {
-    x ^= x << 13, x ^= x >> 7, x ^= x << 17;
-    const size_t pick = size_t(x % ready.size());
-    const uint32_t n = ready[pick];
-    ready[pick] = ready.back();
-    ready.pop_back();
-    out.push_back(n);
-    const uint32_t p = h.parent[n];
-    if (p != kNone && --waiting[p] == 0) ready.push_back(p);
-  }
-  return out;
+  return random_topological_order(h, seed * 0x9E3779B97F4A7C15ull + 1);
 }
 
 std::vector<uint32_t> id_order(const Hierarchy& h) {

@@ -18,8 +18,10 @@
 //      path's nearest frame (primary rays, 4×4 packets; the model fills the view), and the Embree scene update (first pick after a cut
 //      change, minus one ray) over 20 frames. All with the default PickOptions (a LOW build
 //      after a cut change, rebuilt at MEDIUM / HIGH once enough rays hit one cut); the report
-//      adds, per fixed build quality, the same pick() rays and the update, and a 2M-ray
-//      pick_many stream on one cut with the default options, upgrades included.
+//      adds, per fixed build quality, the same pick() rays and the update, a 2M-ray
+//      pick_many stream on one cut with the default options, upgrades included, and the
+//      steady state: pick() on that cut once the default options made their last upgrade
+//      (the figure the 5 M rays/s target is about; the first 200k rays run on the kLow scene).
 //  (d) memory: bytes per node of the shared hierarchy (mapped arrays + derived arrays) and of
 //      one Instance (allocation counter around Instance::create) per node, per active face
 //      and per active vertex, against Hoppe 1998 (48 B per vertex + 60 B per active vertex).
@@ -49,6 +51,9 @@
 // projected error is above tau (left by fold-over refusals or an amortized pass) and the largest;
 // --probe-pass times, after each fly-through frame, a second full-pass select() on the same
 // camera (the pure cost of the pass; printed as pass_ms / pass_changes by the fly cases);
+// --twin runs, beside the skipping ("incremental") fly-through, a second instance making the
+// full pass on the same cameras in the same process, alternately before and after it, and
+// prints twin_ratio = skipping CPU / full-pass CPU and twin_same (the cuts agree at the end);
 // --report-only
 // skips the Google Benchmark cases and prints the fixed-format report only; --no-report
 // runs the cases only (for profiling one case with --benchmark_filter).
@@ -84,6 +89,7 @@ namespace rt = semisimp::runtime;
 bool g_quick = false;
 bool g_streaming_ids = false;  // --streaming-ids: the file is written renumbered (format 2.0 ids)
 bool g_probe_pass = false;     // --probe-pass: time a second full-pass select after each frame
+bool g_twin = false;           // --twin: the skipping fly-through timed against a full-pass twin instance
 bool g_dfs_ids = true;         // mesh and hierarchy renumbered depth-first before writing (--build-order-ids: not)
 bool g_dfs_build_order = false;  // --dfs-build-order: the same with interior nodes in build order
 bool g_build_order_ids = false;  // --build-order-ids
@@ -254,6 +260,8 @@ struct FlyResult {
   double screened = 0, probe_screened = 0;  // visits the full pass's screen passed over (per frame)
   double over_tau = 0, max_px = 0;  // --tau-audit: visible front nodes above tau (mean per frame), largest error
   double unresolved = 0;  // splits left refused (SelectStats::unresolved_splits; per frame)
+  double twin_ratio = 0;  // --twin: CPU of this run over the full-pass twin's in the same frames
+  bool twin_same = false;  // --twin: the two cuts are equal at the end
   double mean(const std::vector<double>& v) const {
     double s = 0;
     for (double x : v) s += x;
@@ -282,8 +290,29 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
   r.cpu_ms.reserve(frames);
   r.wall_ms.reserve(frames);
   const rt::Counters before = inst.counters();
+  // --twin: a second instance makes the full pass on the same cameras in the same process,
+  // before this one on odd frames and after it on even ones (separate processes scatter by
+  // ±10% on a shared machine; this ratio reproduces to about ±0.5%).
+  const bool twin = g_twin && skip && !scratch;
+  std::unique_ptr<rt::Instance> full;
+  double twin_cpu = 0;
+  rt::SelectOptions full_opt = opt;
+  full_opt.skip_settled = false;
+  auto run_twin = [&](const rt::Camera& cam) {
+    const double t0 = thread_cpu();
+    (void)full->select(cam, full_opt);
+    (void)full->refresh();
+    twin_cpu += thread_cpu() - t0;
+  };
+  if (twin) {
+    full = new_instance(m);
+    full->set_lod_position(roots);
+    for (int k = 0; k < 4; ++k) full->select(camera_at(m, 0, frames), full_opt);
+    (void)full->refresh();
+  }
   for (uint32_t i = 0; i < frames; ++i) {
     const rt::Camera cam = camera_at(m, i, frames);
+    if (twin && (i & 1)) run_twin(cam);
     const double c0 = thread_cpu(), w0 = wall();
     uint64_t changes = 0;
     if (scratch) {
@@ -294,6 +323,7 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
     const rt::BufferUpdate up = inst.refresh();
     benchmark::DoNotOptimize(up.index_count);
     r.cpu_ms.push_back(1e3 * (thread_cpu() - c0));
+    if (twin && !(i & 1)) run_twin(cam);
     r.wall_ms.push_back(1e3 * (wall() - w0));
     changes += uint64_t(st.splits) + st.collapses;
     if (g_tau_audit) {  // what the cut leaves above tau (fold-over refusals, or an amortized pass)
@@ -324,6 +354,10 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
     r.skipped += st.skipped;
     r.screened += st.screened;
     r.front += st.front_nodes;
+  }
+  if (twin) {
+    r.twin_ratio = r.mean(r.cpu_ms) * frames / (1e3 * twin_cpu);
+    r.twin_same = std::ranges::equal(full->front(), inst.front()) && std::ranges::equal(full->indices(), inst.indices());
   }
   r.faces /= frames;
   r.skipped /= frames;
@@ -358,6 +392,10 @@ void set_fly_counters(benchmark::State& state, const FlyResult& r) {
   state.counters["checks"] = r.checks;
   state.counters["unresolved"] = r.unresolved;
   state.counters["remembered"] = r.remembered;
+  if (r.twin_ratio > 0) {
+    state.counters["twin_ratio"] = r.twin_ratio;
+    state.counters["twin_same"] = r.twin_same;
+  }
   if (g_probe_pass) {
     state.counters["pass_ms"] = r.probe_ms;
     state.counters["pass_changes"] = r.probe_changes;
@@ -478,6 +516,12 @@ struct PickQualityResult {
   double stream_mrays = 0;
   uint64_t stream_rays = 0;
   rt::PickStats stream_end;
+  // The target's figure: the same instance, default options, pick() one ray per call over
+  // the rays again and again until the options' last upgrade (kHigh), then one more pass.
+  uint64_t ramp_rays = 0;     // rays on the cut when it reached its last quality (stream's included)
+  double ramp_mrays = 0;      // pick() rays/s over the ramp after the stream, rebuilds included
+  double steady_mrays = 0;    // the pass after it
+  rt::PickStats steady_end;
 };
 
 PickQualityResult pick_quality_run(const Model& m, uint32_t rays) {
@@ -521,6 +565,23 @@ PickQualityResult pick_quality_run(const Model& m, uint32_t rays) {
     }
   r.stream_mrays = r.stream_rays / (thread_cpu() - c1) / 1e6;
   r.stream_end = inst->pick_stats();
+  {
+    const rt::PickOptions def;  // the count at which the defaults make their last upgrade
+    const uint64_t last = uint64_t(
+        std::ceil(double(std::max(def.medium_after_rays_per_face, def.high_after_rays_per_face)) * r.faces));
+    uint64_t ramp = 0;
+    const double c2 = thread_cpu();
+    while (inst->pick_stats().rays_on_cut < last) {
+      for (uint32_t i = 0; i < rays; ++i) (void)inst->pick(o.data(), &d[3 * size_t(i)], 1e30f, &hit);
+      ramp += rays;
+    }
+    r.ramp_mrays = ramp ? ramp / (thread_cpu() - c2) / 1e6 : 0;
+    r.ramp_rays = inst->pick_stats().rays_on_cut;
+    const double c3 = thread_cpu();
+    for (uint32_t i = 0; i < rays; ++i) (void)inst->pick(o.data(), &d[3 * size_t(i)], 1e30f, &hit);
+    r.steady_mrays = rays / (thread_cpu() - c3) / 1e6;
+    r.steady_end = inst->pick_stats();
+  }
   return r;
 }
 
@@ -743,6 +804,13 @@ void run_report() {
                 "upgrades, ends on %s\n",
                 (unsigned long long)pq.stream_rays, pq.stream_mrays, (unsigned long long)pq.stream_end.upgrades,
                 quality_name(pq.stream_end.quality));
+    const double steady = pq.steady_mrays;
+    std::printf("(c) pick steady %llu rays on one cut (%.0f per face) until the default options reached %s (%llu "
+                "upgrades; %6.3f Mrays/s over them after the stream, rebuilds included), then pick() %6.3f Mrays/s  "
+                "(the target's figure; target 5 Mrays/s: %.3fx %s)\n",
+                (unsigned long long)pq.ramp_rays, double(pq.ramp_rays) / pq.faces, quality_name(pq.steady_end.quality),
+                (unsigned long long)pq.steady_end.upgrades, pq.ramp_mrays, steady, steady / 5.0,
+                steady >= 5 ? "met" : "NOT met");
     std::printf("(c) pick_pixels rays %8llu  hit %5.1f%%  %6.3f Mrays/s at %u faces (whole 1920x1080 viewport of frame "
                 "%u, 1.2 radii; 4x4 packets)  (target 5 Mrays/s: %.3fx %s)\n",
                 (unsigned long long)p.pixel_rays, 100.0 * double(p.pixel_hits) / double(p.pixel_rays), mrays_pixels,
@@ -791,6 +859,8 @@ int main(int argc, char** argv) {
       g_visit_fraction = float(std::atof(argv[i] + 17));
     } else if (std::strcmp(argv[i], "--dfs-build-order") == 0) {
       g_dfs_build_order = true;
+    } else if (std::strcmp(argv[i], "--twin") == 0) {
+      g_twin = true;
     } else if (std::strcmp(argv[i], "--probe-pass") == 0) {
       g_probe_pass = true;
     } else if (std::strcmp(argv[i], "--streaming-ids") == 0) {

@@ -51,17 +51,23 @@
 // bench/RESULTS.md, session 7.)
 //
 // Settled nodes (SelectOptions::skip_settled). A node whose split test and whose parent's
-// collapse test both fail is given a margin: how far its eye-space sphere centre q may move
-// before either answer can change (the error bound re-evaluated at the worst q + Δq, the
-// plane distances, and the cone test's distance, which for a similarity view depends on
-// the eye position only). Between calls, q of a model-space centre c moves by at most
-// ‖ΔL‖_F·|c − c0| + |ΔL·c0 + Δt| (L, t the linear part and translation of view·model, c0
-// the roots' centre) and the eye by |Δeye|; their sums since the node's test are kept per
-// instance, so a settled node costs one multiply-add and a compare until its margin is
-// used up. Skipped visits are visits the full pass would have ended without an operation,
-// so the cut, the order of operations and every counter are unchanged (tested against
-// the full pass along camera paths). A changed projection, viewport, transform or option,
-// or a view that is not a similarity, restarts (or disables) the bound.
+// collapse test both fail is given margins: how far its eye-space sphere centres q may move
+// before the error or plane tests can change their answers, and how far the eye may move
+// before the cone tests can (for a similarity view they depend on the eye position only).
+// Between calls, q of a model-space centre c moves by at most ‖ΔL‖₂·|c − c0| + |ΔL·c0 + Δt|
+// (L, t the linear part and translation of view·model, c0 the roots' centre; the spectral
+// norm, a turning view's Frobenius norm over √2) and the eye by |Δeye|; their sums since the
+// node's test are kept per instance, so a settled node costs two compares until a margin is
+// used up. With the screen, the slots due for a test are gathered four at a time: the lanes
+// the screen clears get their margins from the same SIMD code (single precision, a further
+// relative 1e-4 of the eye distance less), only flagged lanes run the scalar tests. Skipped
+// visits are visits the full pass would have ended without an operation, so the cut, the
+// order of operations and every counter are unchanged (tested against the full pass along
+// camera paths). A changed projection, viewport, transform or option, or a view that is
+// not a similarity, restarts (or disables) the bound. (Session 8 measured a front cache by
+// leaf slot, the pass in surface order: the order changes the cut through the fold-over
+// refusals, +26% faces on the 1.11M fly-through, and the pass is not cheaper per node; see
+// bench/RESULTS.md.)
 //
 // Budget (select_budget). Greedy best-first with two lazy heaps (splittable front nodes by
 // largest error, collapsible parents by smallest): split the largest while its faces fit,
@@ -302,10 +308,12 @@ static_assert(front_info_float(offsetof(InstanceData::FrontInfo, error)) == 4 &&
 struct Screen {
   static constexpr float kSlack = 1e-5f;
   __m128 m[15], plane[5][4], pslack[5];
-  __m128 K, tanx, tany, scale, tau_hi, low_hi, grow1, one, zero, inf, eps, cmin, sign;
+  __m128 K, tanx, tany, scale, tau_hi, low_hi, grow1, one, zero, inf, eps, cmin, sign, tau_in, low_in;
   bool frustum, backface;
 
   Screen(const Eval& ev, float tau, float low, float grow) {
+    tau_in = _mm_set1_ps(tau * (1 - 1e-4f));  // as select()'s margins
+    low_in = _mm_set1_ps(low * (1 + 1e-4f));
     for (int k = 0; k < 15; ++k) m[k] = _mm_set1_ps(ev.mv[k]);
     for (int p = 0; p < 5; ++p) {
       for (int k = 0; k < 4; ++k) plane[p][k] = _mm_set1_ps(ev.planes[p][k]);
@@ -385,10 +393,18 @@ struct Screen {
   // bit 4 + j when it might coarsen (its parent's error below τ(1 − h), or the grown parent
   // possibly culled).
   int flags(const InstanceData::FrontInfo* f) const {
+    const InstanceData::FrontInfo* const four[4] = {f, f + 1, f + 2, f + 3};
+    return flags<false>(four, nullptr, nullptr);
+  }
+  // As above for four slots anywhere; with `margin` and `margin_eye`, also each lane's
+  // settled margins (as select()'s scalar code computes them for skip_settled, in single
+  // precision), meaningful for the lanes whose flags are both clear.
+  template <bool kMargins>
+  int flags(const InstanceData::FrontInfo* const* f, __m128* margin, __m128* margin_eye) const {
     using FI = InstanceData::FrontInfo;
     __m128 row[5][4];  // row[k][slot]: floats 4k..4k+3 from `sphere`
     for (int j = 0; j < 4; ++j) {
-      const float* base = reinterpret_cast<const float*>(reinterpret_cast<const char*>(f + j) + offsetof(FI, sphere));
+      const float* base = reinterpret_cast<const float*>(reinterpret_cast<const char*>(f[j]) + offsetof(FI, sphere));
       for (int k = 0; k < 5; ++k) row[k][j] = _mm_loadu_ps(base + 4 * k);
     }
     for (int k = 0; k < 5; ++k) _MM_TRANSPOSE4_PS(row[k][0], row[k][1], row[k][2], row[k][3]);
@@ -412,7 +428,91 @@ struct Screen {
     const __m128 prg = _mm_mul_ps(pr, grow1);
     const __m128 coarsen = _mm_or_ps(_mm_or_ps(_mm_cmplt_ps(error(perror_b, pc, pr), low_hi), outside(pc, prg, false)),
                                      away(paxis, pcs, psn, pc, prg, false));
+    if constexpr (kMargins) {
+      // Not split: small (error ≤ τ's screen threshold), else culled: by a plane (a margin
+      // of the centres' motion) if one holds, else by the cone (of the eye's); then the
+      // coarsening tests.
+      const __m128 small = _mm_cmple_ps(error(error_b, c, r), tau_hi);
+      const __m128 out = _mm_sub_ps(zero, plane_distance(c, r));
+      const __m128 by_plane = _mm_or_ps(small, _mm_cmpgt_ps(out, zero));
+      __m128 m = _mm_or_ps(_mm_and_ps(small, margin_below(error_b, c, r)), _mm_andnot_ps(small, _mm_max_ps(out, zero)));
+      m = _mm_and_ps(by_plane, m);
+      m = _mm_or_ps(m, _mm_andnot_ps(by_plane, inf));
+      __m128 me = inf;
+      if (backface) {
+        const __m128 cd = cone_distance(axis, cs, sn, c, r);  // NaN lanes: no cone test
+        const __m128 cdv = _mm_max_ps(zero, _mm_and_ps(_mm_cmpord_ps(cd, cd), cd));
+        me = _mm_or_ps(_mm_and_ps(by_plane, inf), _mm_andnot_ps(by_plane, cdv));
+      } else {
+        m = _mm_and_ps(m, by_plane);  // (culled only by planes then: by_plane holds)
+      }
+      m = _mm_min_ps(m, margin_above(perror_b, pc, pr));
+      m = _mm_min_ps(m, plane_distance(pc, prg));
+      if (backface) {
+        const __m128 cd = cone_distance(paxis, pcs, psn, pc, prg);
+        me = _mm_min_ps(me, _mm_or_ps(_mm_and_ps(_mm_cmpord_ps(cd, cd), _mm_sub_ps(zero, cd)), _mm_andnot_ps(_mm_cmpord_ps(cd, cd), inf)));
+      }
+      // Single precision: a relative 1e-4 of the eye distance less (the scalar code's
+      // margins are doubles; its 0.99 factor and rounding allowance come on top).
+      const __m128 dist = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(c[0], c[0]), _mm_mul_ps(c[1], c[1])), _mm_mul_ps(c[2], c[2])));
+      const __m128 slack = _mm_mul_ps(_mm_set1_ps(1e-4f), _mm_add_ps(dist, r));
+      *margin = _mm_max_ps(_mm_sub_ps(m, slack), zero);
+      *margin_eye = _mm_max_ps(_mm_sub_ps(me, slack), zero);
+    }
     return _mm_movemask_ps(split) | _mm_movemask_ps(coarsen) << 4;
+  }
+  // Eval::margin_below(bound, q, τ_in), four lanes, single precision.
+  __m128 margin_below(__m128 bound, const __m128 c[3], __m128 r) const {
+    const __m128 e = _mm_mul_ps(bound, scale);
+    const __m128 D = _mm_sub_ps(_mm_xor_ps(c[2], sign), r);
+    const __m128 X = _mm_add_ps(abs(c[0]), r), Y = _mm_add_ps(abs(c[1]), r);
+    const __m128 l = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(D, D), _mm_mul_ps(X, X)), _mm_mul_ps(Y, Y)));
+    const __m128 ek = _mm_mul_ps(e, K);
+    const __m128 cq = _mm_sub_ps(_mm_mul_ps(tau_in, _mm_mul_ps(D, D)), _mm_mul_ps(ek, l));
+    const __m128 p = _mm_add_ps(_mm_mul_ps(_mm_add_ps(tau_in, tau_in), D), ek);
+    const __m128 disc = _mm_max_ps(zero, _mm_sub_ps(_mm_mul_ps(p, p), _mm_mul_ps(_mm_set1_ps(4.0f), _mm_mul_ps(tau_in, cq))));
+    __m128 m = _mm_div_ps(_mm_add_ps(cq, cq), _mm_add_ps(p, _mm_sqrt_ps(disc)));
+    m = _mm_and_ps(m, _mm_and_ps(_mm_cmpgt_ps(cq, zero), _mm_cmpgt_ps(D, zero)));  // else 0
+    const __m128 none = _mm_cmple_ps(e, zero);                                      // no error: never splits
+    return _mm_or_ps(_mm_andnot_ps(none, m), _mm_and_ps(none, inf));
+  }
+  // Eval::margin_above(bound, q, τ(1 − h)_in), four lanes, single precision.
+  __m128 margin_above(__m128 bound, const __m128 c[3], __m128 r) const {
+    const __m128 e = _mm_mul_ps(bound, scale);
+    const __m128 D = _mm_sub_ps(_mm_xor_ps(c[2], sign), r);
+    const __m128 cap = _mm_mul_ps(_mm_set1_ps(0.5f), D), far = _mm_add_ps(D, cap);
+    const __m128 tx = _mm_min_ps(tanx, _mm_div_ps(_mm_max_ps(zero, _mm_sub_ps(_mm_add_ps(abs(c[0]), r), cap)), far));
+    const __m128 ty = _mm_min_ps(tany, _mm_div_ps(_mm_max_ps(zero, _mm_sub_ps(_mm_add_ps(abs(c[1]), r), cap)), far));
+    const __m128 S = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(one, _mm_mul_ps(tx, tx)), _mm_mul_ps(ty, ty)));
+    __m128 m = _mm_sub_ps(_mm_div_ps(_mm_mul_ps(_mm_mul_ps(e, K), S), low_in), D);
+    m = _mm_min_ps(_mm_max_ps(m, zero), cap);
+    return _mm_and_ps(m, _mm_and_ps(_mm_cmpgt_ps(e, zero), _mm_cmpgt_ps(D, zero)));  // else 0
+  }
+  // Eval::plane_distance(q, grow) with rg given, four lanes.
+  __m128 plane_distance(const __m128 c[3], __m128 rg) const {
+    if (!frustum) return inf;
+    __m128 m = inf;
+    for (int p = 0; p < 5; ++p) {
+      const __m128 d = _mm_add_ps(
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(plane[p][0], c[0]), _mm_mul_ps(plane[p][1], c[1])), _mm_mul_ps(plane[p][2], c[2])),
+          plane[p][3]);
+      m = _mm_min_ps(m, _mm_add_ps(d, rg));
+    }
+    return m;
+  }
+  // Eval::cone_distance, four lanes (NaN where the test cannot be true).
+  __m128 cone_distance(const __m128 axis[3], __m128 cs, __m128 sn, const __m128 c[3], __m128 rg) const {
+    __m128 a[3];
+    for (int k = 0; k < 3; ++k)
+      a[k] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(m[k], axis[0]), _mm_mul_ps(m[4 + k], axis[1])), _mm_mul_ps(m[8 + k], axis[2]));
+    const __m128 al = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], a[0]), _mm_mul_ps(a[1], a[1])), _mm_mul_ps(a[2], a[2])));
+    const __m128 dist =
+        _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(c[0], c[0]), _mm_mul_ps(c[1], c[1])), _mm_mul_ps(c[2], c[2])));
+    const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], c[0]), _mm_mul_ps(a[1], c[1])), _mm_mul_ps(a[2], c[2]));
+    const __m128 opn = _mm_add_ps(one, sn);
+    const __m128 d = _mm_div_ps(_mm_sub_ps(_mm_div_ps(dot, al), _mm_add_ps(_mm_mul_ps(sn, dist), _mm_mul_ps(rg, opn))), opn);
+    const __m128 valid = _mm_and_ps(_mm_cmpgt_ps(cs, cmin), _mm_cmpgt_ps(al, zero));
+    return _mm_or_ps(_mm_and_ps(valid, d), _mm_andnot_ps(valid, _mm_set1_ps(std::numeric_limits<float>::quiet_NaN())));
   }
 };
 #endif
@@ -423,6 +523,38 @@ void finish_stats(const InstanceData& s, SelectStats& st, uint64_t refused_befor
   st.refused_foldovers = uint32_t(s.counters.refused_foldovers - refused_before);
   st.front_nodes = uint32_t(s.front.size());
   st.faces = s.face_count;
+}
+
+// An upper bound of ‖ΔL‖₂, ΔL the change of the 3×3 part of view·model from `p` to `m`
+// (column-major 4×4), frob2 its squared Frobenius norm: the square root of the largest
+// eigenvalue of ΔLᵀΔL (closed form for symmetric 3×3), raised by a relative 1e-6 for
+// rounding, and never above the Frobenius norm. For a rotation step the spectral norm is
+// the Frobenius norm over √2, so the motion bound of a turning view grows √2 slower.
+double spectral_norm_bound(const float* m, const float* p, double frob2) {
+  double d[3][3];  // d[c][r]
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r) d[c][r] = double(m[4 * c + r]) - p[4 * c + r];
+  double a[3][3];  // ΔLᵀΔL
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) a[i][j] = d[i][0] * d[j][0] + d[i][1] * d[j][1] + d[i][2] * d[j][2];
+  const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
+  double top;
+  if (off == 0) {
+    top = std::max({a[0][0], a[1][1], a[2][2]});
+  } else {
+    const double q = (a[0][0] + a[1][1] + a[2][2]) / 3;
+    const double p2 = (a[0][0] - q) * (a[0][0] - q) + (a[1][1] - q) * (a[1][1] - q) + (a[2][2] - q) * (a[2][2] - q) + 2 * off;
+    const double pp = std::sqrt(p2 / 6);
+    double b[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) b[i][j] = (a[i][j] - (i == j ? q : 0)) / pp;
+    const double det = b[0][0] * (b[1][1] * b[2][2] - b[1][2] * b[2][1]) - b[0][1] * (b[1][0] * b[2][2] - b[1][2] * b[2][0]) +
+                       b[0][2] * (b[1][0] * b[2][1] - b[1][1] * b[2][0]);
+    const double phi = std::acos(std::clamp(det / 2, -1.0, 1.0)) / 3;
+    top = q + 2 * pp * std::cos(phi);
+  }
+  const double bound = std::sqrt(std::max(0.0, top) * (1 + 1e-6) + 1e-12 * frob2);
+  return std::min(bound, std::sqrt(frob2) * (1 + 1e-12));
 }
 
 // Accumulates the camera motion since the previous select() (InstanceData::motion_*);
@@ -456,7 +588,7 @@ bool update_motion(InstanceData& s, const Eval& ev, const Camera& cam, const Sel
     std::memcpy(s.motion_key, key, sizeof key);
     std::memcpy(s.motion_mv, m, sizeof s.motion_mv);
     s.motion_a = s.motion_b = s.motion_e = 0;
-    for (auto& k : s.skip) k.until = -std::numeric_limits<double>::infinity();
+    for (auto& k : s.skip) k.until = k.until_eye = -std::numeric_limits<double>::infinity();
     s.motion_valid = true;
     return true;
   }
@@ -478,7 +610,7 @@ bool update_motion(InstanceData& s, const Eval& ev, const Camera& cam, const Sel
                   (double(p[0]) * p[0] + double(p[1]) * p[1] + double(p[2]) * p[2]);
   }
   const double de[3] = {eye_now[0] - eye_then[0], eye_now[1] - eye_then[1], eye_now[2] - eye_then[2]};
-  s.motion_a += std::sqrt(dl2);
+  s.motion_a += spectral_norm_bound(m, p, dl2);
   s.motion_b += std::sqrt(db[0] * db[0] + db[1] * db[1] + db[2] * db[2]);
   s.motion_e += std::sqrt(s2) * std::sqrt(de[0] * de[0] + de[1] * de[1] + de[2] * de[2]);
   std::memcpy(s.motion_mv, m, sizeof s.motion_mv);
@@ -551,9 +683,25 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
                                   ev.scale * (std::fabs(s.motion_c0[0]) + std::fabs(s.motion_c0[1]) +
                                               std::fabs(s.motion_c0[2])));
   constexpr double kNever = -std::numeric_limits<double>::infinity();
+  // A settled node's margins (of its centres' motion, of the eye's) made into the motion
+  // totals at which it is tested again, less a relative allowance for rounding.
+  auto settle = [&](InstanceData::Settled& k, float margin, float margin_eye) {
+    const float allowance = rounding + 2e-5f * ev.scale * k.rho;
+    const float m = 0.99f * margin - allowance, m_eye = 0.99f * margin_eye - allowance;
+    const bool ok = m > 0 && m_eye > 0;
+    k.until = ok ? ma * k.rho + mb + double(m) : kNever;
+    k.until_eye = ok ? (m_eye < kInf ? me + double(m_eye) : std::numeric_limits<double>::infinity()) : kNever;
+  };
 #if defined(__SSE2__)
   const bool screen = !track && o.screen_full_pass;
+  const bool screen_track = track && o.screen_full_pass;
   const Screen sc(ev, tau, low, grow);
+  // Skipping with the screen: the last group of up to four slots due for a test, its
+  // flags, the next lane to look at and the slot after it (valid until an operation).
+  // Slots before g_counted were gathered before (a group an operation cut short is gathered
+  // again from its slot): their skips are counted once.
+  size_t g_slot[4] = {0, 0, 0, 0}, g_end = 0, g_counted = 0;
+  unsigned g_bits = 0, g_count = 0, g_next = 0;
 #else
   constexpr bool screen = false;
 #endif
@@ -585,9 +733,64 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
       if (i >= end) break;
     }
 #endif
+#if defined(__SSE2__)
+    if (screen_track) {
+      // The slots due for a test, four at a time: the screen's flags and margins settle the
+      // lanes it clears; the scalar tests (both) run at the flagged ones, in slot order.
+      bool found = false;
+      for (;;) {
+        if (g_count) {
+          unsigned lane = g_next;
+          while (lane < g_count && !(g_bits >> lane & 0x11u)) ++lane;
+          if (lane < g_count) {
+            i = g_slot[lane];
+            g_next = lane + 1;
+            found = true;
+            break;
+          }
+          g_count = g_next = 0;
+          i = g_end;
+        }
+        const size_t end = s.front.size();
+        if (i >= end) break;
+        const InstanceData::FrontInfo* f4[4];
+        unsigned k = 0;
+        size_t q = i;
+        for (; k < 4 && q < end; ++q) {
+          const InstanceData::Settled& sk = s.skip[q];
+          if (sk.until > ma * sk.rho + mb && sk.until_eye > me) {
+            st.skipped += q >= g_counted;
+            continue;
+          }
+          g_slot[k] = q;
+          f4[k++] = &s.finfo[q];
+        }
+        g_end = q;
+        g_counted = std::max(g_counted, q);
+        if (!k) {
+          i = q;
+          continue;
+        }
+        for (unsigned j = k; j < 4; ++j) f4[j] = f4[0];  // repeated lanes, masked off
+        const unsigned lanes = (1u << k) - 1;
+        __m128 margins, margins_eye;
+        g_bits = unsigned(sc.flags<true>(f4, &margins, &margins_eye)) & (lanes | lanes << 4);
+        alignas(16) float mg[4], mge[4];
+        _mm_store_ps(mg, margins);
+        _mm_store_ps(mge, margins_eye);
+        for (unsigned j = 0; j < k; ++j) {
+          if (g_bits >> j & 0x11u) continue;  // flagged: the scalar tests set its margins
+          settle(s.skip[g_slot[j]], mg[j], mge[j]);
+        }
+        g_count = k;
+        g_next = 0;
+      }
+      if (!found) break;
+    } else
+#endif
     if (track) {
       const InstanceData::Settled& k = s.skip[i];
-      if (k.until > ma * k.rho + mb + me) {
+      if (k.until > ma * k.rho + mb && k.until_eye > me) {
         st.skipped++;
         ++i;
         continue;
@@ -600,7 +803,7 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
     // The node's sphere, error bound, cone axis, cosine and sine (FrontInfo's order).
     const float* own = f.sphere;
     bool settled = true;
-    float margin = kInf;
+    float margin = kInf, margin_eye = kInf;  // of the centres' motion, of the eye's
     if (n >= h.L && test_split) {
       const Eval::Sphere q = ev.sphere_of(own);
       const bool big = ev.error_of(own[4], q) > tau;
@@ -615,6 +818,9 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
             after_op();
             st.splits++;
             --budget;
+#if defined(__SSE2__)
+            g_count = g_next = 0;
+#endif
             continue;
           }
           if (remember && s.counters.refused_foldovers != refused_before) s.refused_key[n] = s.nbr_stamp[n];
@@ -624,11 +830,12 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
         // Not split: small enough, or culled (then any one culling test that holds).
         if (!big) {
           margin = ev.margin_below(own[4], q, tau_in);
-        } else {
+        } else {  // culled by a plane if one holds, else by the cone
           margin = std::max(0.0f, -ev.plane_distance(q, 0));
-          if (backface) {
+          if (!(margin > 0) && backface) {
             const float c = ev.cone_distance(own + 5, own[8], own[9], q.c, q.r);
-            if (c > margin) margin = c;
+            margin = kInf;
+            margin_eye = c > 0 ? c : 0.0f;
           }
         }
       }
@@ -651,6 +858,9 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
               after_op();
               st.collapses++;
               --budget;
+#if defined(__SSE2__)
+              g_count = g_next = 0;
+#endif
               continue;
             }
             if (remember_collapses && s.counters.refused_foldovers != refused_before) {
@@ -659,21 +869,20 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
             }
           }
         }
-      } else if (track && settled && margin > 0) {
+      } else if (track && settled && margin > 0 && margin_eye > 0) {
         // Not collapsed: every coarsening test fails, each with its margin.
         margin = std::min(margin, ev.margin_above(f.perror, q, low_in));
         margin = std::min(margin, ev.plane_distance(q, grow));
         if (backface) {
           const float c = ev.cone_distance(f.paxis, f.pcos, f.psin, q.c, q.r * (1 + grow));
-          if (c == c) margin = std::min(margin, -c);
+          if (c == c) margin_eye = std::min(margin_eye, -c);
         }
       }
     }
     if (track) {
       InstanceData::Settled& k = s.skip[i];
-      const float allowance = rounding + 2e-5f * ev.scale * k.rho;
-      const float m = 0.99f * margin - allowance;
-      k.until = settled && m > 0 ? ma * k.rho + mb + me + double(m) : kNever;
+      if (settled) settle(k, margin, margin_eye);
+      else k.until = k.until_eye = kNever;
     }
     ++i;
   }

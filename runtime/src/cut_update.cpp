@@ -455,7 +455,8 @@ void fill_front_info(InstanceData& s, uint32_t i) noexcept {
     const float x = c[0] - s.motion_c0[0], y = c[1] - s.motion_c0[1], z = c[2] - s.motion_c0[2];
     return std::sqrt(x * x + y * y + z * z);
   };
-  s.skip[i] = InstanceData::Settled{-std::numeric_limits<double>::infinity(),
+  constexpr double kNever = -std::numeric_limits<double>::infinity();
+  s.skip[i] = InstanceData::Settled{kNever, kNever,
                                     std::max(from_c0(f.sphere), f.parent == kNone ? 0.0f : from_c0(f.psphere)), 0};
 }
 

@@ -96,17 +96,18 @@ struct InstanceData {
   };
   std::vector<FrontInfo> finfo;
   // Per front slot (parallel to `front`; cut_select.cpp, SelectOptions::skip_settled): the
-  // node is settled while the camera motion accumulated since its last test, bounded by
-  // motion_a · rho + motion_b + motion_e, stays below `until`. -inf: test it.
+  // node is settled while the motion of its eye-space sphere centres accumulated since its
+  // last test, bounded by motion_a · rho + motion_b, stays below `until`, and the eye's
+  // (for the normal-cone tests), motion_e, below `until_eye`. -inf: test it.
   struct Settled {
-    double until;
+    double until, until_eye;
     float rho;  // model-space distance of its (and its parent's) sphere centre from motion_c0
     float pad;
   };
   std::vector<Settled> skip;
   // Camera motion accumulated over select() calls while the key (projection, viewport,
-  // transform, options) stays the same: a = Σ‖ΔL‖_F (L the 3×3 of view·model), b = Σ|ΔL c0 + Δt|,
-  // e = Σ s·|Δeye| (s the view's scale, eye in model space).
+  // transform, options) stays the same: a = Σ‖ΔL‖₂ (L the 3×3 of view·model; spectral norm),
+  // b = Σ|ΔL c0 + Δt|, e = Σ s·|Δeye| (s the view's scale, eye in model space).
   double motion_a = 0, motion_b = 0, motion_e = 0;
   float motion_c0[3] = {0, 0, 0};
   float motion_mv[16] = {};

@@ -3,8 +3,8 @@
 // The scene is one triangle geometry whose vertex and index buffers are the instance's own
 // render buffers, shared (Embree reads them in place: the vertex buffer's stride is the
 // render stride and it keeps one spare vertex, so Embree's 16-byte reads of the last
-// vertex stay inside it). Scene and geometry live as long as the instance's picker. The
-// first pick after a split or collapse updates them in place: the shared buffers are
+// vertex stay inside it). Scene and geometry live as long as the instance's picker, or
+// until the build quality moves to another Embree device (below). The first pick after a split or collapse updates them in place: the shared buffers are
 // re-declared only when their item count (or address) changed, otherwise marked with
 // rtcUpdateGeometryBuffer, then geometry and scene are committed again. Refit
 // (RTC_BUILD_QUALITY_REFIT) is not used: it needs an unchanged topology, and every cut
@@ -16,21 +16,36 @@
 // Build quality (PickOptions): the scene is RTC_SCENE_FLAG_DYNAMIC and built after a cut
 // change at RTC_BUILD_QUALITY_LOW (Embree's morton builder, ~0.1 µs per face), which keeps
 // the update of an interactive pick cheap. Incoherent rays then cost ~440 ns each on the
-// 1.11M mesh's 90k-face cut, almost all of it Embree's traversal (perf: our wrapper is
-// 3-7 %); MEDIUM (binned SAH, SAH cost 18.6 against LOW's 28.4) traces them 1.25-1.5× faster
-// and HIGH (spatial splits, 14.3) 1.4-1.8×, for 4-5× and 25-30× the build. So the picker
-// counts the rays traced against the current cut and rebuilds at MEDIUM, then HIGH, once
-// the count reaches the measured break-even (build time over the time saved per ray, in
-// rays per face of the cut): a ski-rental rule, so a caller whose rays stop right after a
-// rebuild pays at most about twice the cheaper choice in hindsight. The count includes the
-// rays of the call about to be traced, so one large pick_many is traced on the scene it
-// pays for. pick_pixels' coherent rays count 1/8: each costs ~1/5 of an incoherent one and
-// MEDIUM saves them only 5-20 % (one 1920×1080 viewport at 121k faces: 12.2 M rays/s at LOW
-// against 10.2 with a MEDIUM rebuild triggered at a quarter weight). Ray streams and
-// packets for incoherent rays were measured and not kept (bench/RESULTS.md, session 7):
-// rtcIntersect1M traces as fast as rtcIntersect1, and 16-ray packets of rays sorted by
-// direction octant and Morton code win only for batches of ~16k rays or more at LOW (about
-// even at HIGH); in pick_many's 1024-ray chunks they lose 4-50 %.
+// 1.11M mesh's 90k-face cut, almost all of it Embree's traversal. kMedium is Embree's HIGH
+// build with spatial pre-splits (device option presplits=1, up to 1.5× the faces): it traces
+// as fast as Embree's default HIGH build (SAH cost 13.4 against 14.3; binned SAH, the
+// former kMedium, 18.6) for ~1/4 of its build time (~60 ms at 90k faces), 1.7-1.9× LOW's
+// rays. kHigh is the full spatial-split build with up to 2× the faces replicated (Embree's
+// default 1.2×; SAH cost 12.1): ~5 % faster again for ~5× kMedium's build (~320 ms).
+// Embree takes these builder settings per device, so the picker keeps one device per
+// setting (kDeviceConfig; a device costs ~0.1 ms and ~0.1 MB) and moves to a fresh scene
+// when the quality changes device: a fresh scene builds as fast as a rebuilt one, and
+// neither the scene flag DYNAMIC nor the geometry's own quality changes a HIGH build.
+// The picker counts the rays traced against the current cut and rebuilds at kMedium, then
+// kHigh, once the count reaches the measured break-even (build time over the time saved per
+// ray, in rays per face of the cut): a ski-rental rule, so a caller whose rays stop right
+// after a rebuild pays at most about twice the cheaper choice in hindsight. The count
+// includes the rays of the call about to be traced, so one large pick_many is traced on the
+// scene it pays for. pick_pixels' coherent rays count 1/8: each costs ~1/5 of an incoherent
+// one and a better scene saves them only 5-20 % (one 1920×1080 viewport at 121k faces:
+// 12.2 M rays/s at LOW against 10.2 with a rebuild triggered at a quarter weight). Ray
+// streams and packets for incoherent rays were measured and not kept (bench/RESULTS.md,
+// session 7): rtcIntersect1M traces as fast as rtcIntersect1, and 16-ray packets of rays
+// sorted by direction octant and Morton code win only for batches of ~16k rays or more at
+// LOW (about even at HIGH); in pick_many's 1024-ray chunks they lose 4-50 %.
+//
+// The per-ray path (session 8): pick() traces its ray itself (not through pick_many), the
+// common case of the scene update is an inline test (current(): cut version and a
+// precomputed ray count for the next upgrade, no floating-point threshold per ray), and the
+// identity transform skips the double-precision world → model product (it would give the
+// same floats). What remains of the wrapper, ~2-9 % of a ray against bare rtcIntersect1 on
+// the same scene, is mostly the slot → face lookup of the hit: a random read of slot_face
+// after Embree's traversal has evicted it from L2 (perf: most of pick()'s own samples).
 //
 // pick_pixels: primary rays of a pixel rectangle, unprojected through the inverse of
 // projection × view, traced in 4×4 pixel tiles as rtcIntersect16 packets with the
@@ -50,9 +65,23 @@
 namespace semisimp::runtime {
 namespace {
 
+// Embree device configurations (rtcNewDevice), one per builder setting: one build thread
+// (the caller's: instances are picked on different threads at once), and the spatial-split
+// SAH builder tuned per quality. [0] builds kLow (morton) and kMedium (RTC_BUILD_QUALITY_HIGH
+// with spatial pre-splits, up to 1.5× the primitives); [1] builds kHigh (the full
+// spatial-split SAH, up to 2× the primitives; Embree's default is 1.2×). Measured on the
+// 1.11M mesh's 90.7k-face cut, same process, alternated (bench/RESULTS.md, session 8): the
+// pre-split build traces as fast as the default HIGH build for ~1/4 of its build time, and
+// 2× replications trace ~5-9 % faster than 1.2× for ~1.45× the build (more than 2×: no gain).
+constexpr const char* kDeviceConfig[2] = {"threads=1,presplits=1,max_spatial_split_replications=1.5",
+                                          "threads=1,max_spatial_split_replications=2"};
+
+int device_of(PickQuality q) { return q == PickQuality::kHigh ? 1 : 0; }
+
 struct Picker {
-  RTCDevice device = nullptr;
+  RTCDevice devices[2] = {};   // kDeviceConfig, created when first needed
   RTCScene scene = nullptr;
+  int scene_device = 0;        // the device the scene and geometry belong to
   RTCGeometry geom = nullptr;  // owned by the scene
   const void* vptr = nullptr;  // shared buffers as last declared to Embree
   const void* iptr = nullptr;
@@ -61,13 +90,18 @@ struct Picker {
   float model[16] = {};          // the transform `inverse` was computed for
   double inverse[12] = {};       // its affine inverse (invert_affine), when inverse_ok
   bool inverse_ok = false;
+  bool identity = false;         // `model` is the identity: rays are used as given
   PickOptions options;
   PickQuality quality = PickQuality::kLow;  // of the scene's last build
   uint64_t rays_on_cut = 0;                 // counted since the cut's build (PickOptions)
+  // rays_on_cut at which the options ask for a better scene (wanted_quality rises above
+  // `quality`); 0 forces the full check (after set_pick_options).
+  uint64_t next_upgrade = 0;
   uint64_t builds = 0, upgrades = 0;
   ~Picker() {
     if (scene) rtcReleaseScene(scene);
-    if (device) rtcReleaseDevice(device);
+    for (RTCDevice d : devices)
+      if (d) rtcReleaseDevice(d);
   }
 };
 
@@ -86,19 +120,31 @@ bool invert_affine(const float m[16], double inv[12]) {
   return true;
 }
 
+constexpr float kIdentity[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+
+// World → model space for one call: the inverse of the instance's transform, or nothing to
+// do for the identity (the double path would give the same floats for finite rays).
+struct ToModel {
+  const double* inv = nullptr;
+  bool identity = false;
+};
+
 // The inverse of the instance's transform: cached in the picker (a pick per mouse event
 // should not redo a 3×3 inverse in double); false when singular.
-bool model_inverse(const InstanceData& s, double scratch[12], const double** inv) {
+bool model_inverse(const InstanceData& s, double scratch[12], ToModel* out) {
   Picker* p = static_cast<Picker*>(s.picker.get());
   if (!p) {
-    *inv = scratch;
+    out->inv = scratch;
+    out->identity = std::memcmp(s.model, kIdentity, sizeof kIdentity) == 0;
     return invert_affine(s.model, scratch);
   }
   if (!p->inverse_ok || std::memcmp(p->model, s.model, sizeof p->model) != 0) {
     p->inverse_ok = invert_affine(s.model, p->inverse);
+    p->identity = std::memcmp(s.model, kIdentity, sizeof kIdentity) == 0;
     std::memcpy(p->model, s.model, sizeof p->model);
   }
-  *inv = p->inverse;
+  out->inv = p->inverse;
+  out->identity = p->identity;
   return p->inverse_ok;
 }
 
@@ -109,10 +155,9 @@ Picker* picker_of(InstanceData& s) {
 
 uint64_t cut_version(const InstanceData& s) { return s.counters.splits + s.counters.collapses + s.geometry_serial; }
 
+// kMedium and kHigh are both Embree's HIGH build, on devices configured differently.
 RTCBuildQuality embree_quality(PickQuality q) {
-  return q == PickQuality::kHigh ? RTC_BUILD_QUALITY_HIGH
-         : q == PickQuality::kMedium ? RTC_BUILD_QUALITY_MEDIUM
-                                     : RTC_BUILD_QUALITY_LOW;
+  return q == PickQuality::kLow ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_HIGH;
 }
 
 // The quality the options ask for after `rays` rays against a cut of `faces` faces.
@@ -125,18 +170,33 @@ PickQuality wanted_quality(const PickOptions& o, uint64_t rays, uint32_t faces) 
   return q;
 }
 
+// The smallest ray count at which wanted_quality(o, count, faces) exceeds `q` (~0: never).
+uint64_t next_upgrade(const PickOptions& o, PickQuality q, uint32_t faces) {
+  uint64_t next = ~uint64_t(0);
+  const auto at = [&](float per_face) {  // the first integer r with double(r) >= per_face · faces
+    const double x = std::ceil(double(per_face) * double(faces));
+    next = std::min(next, x >= 1.8e19 ? ~uint64_t(0) : uint64_t(x));
+  };
+  if (q < PickQuality::kMedium && o.medium_after_rays_per_face > 0) at(o.medium_after_rays_per_face);
+  if (q < PickQuality::kHigh && o.high_after_rays_per_face > 0) at(o.high_after_rays_per_face);
+  return next;
+}
+
+// up_to_date's common case, inline in the per-ray path: the scene shows the current cut
+// and the `rays` more do not reach the next upgrade; counts them.
+inline Picker* current(InstanceData& s, uint64_t rays) {
+  Picker* p = static_cast<Picker*>(s.picker.get());
+  if (!p || !p->scene || s.picker_version != cut_version(s) || p->rays_on_cut + rays >= p->next_upgrade) return nullptr;
+  p->rays_on_cut += rays;
+  return p;
+}
+
 // Brings the picker's scene up to the current cut, at the quality the options ask for once
 // `rays` more rays are counted against it (and counts them); nullptr with *status set on
 // failure.
 Picker* up_to_date(InstanceData& s, uint64_t rays, Status* status) {
+  if (Picker* p = current(s, rays)) return p;
   Picker& p = *picker_of(s);
-  if (!p.device) {
-    p.device = rtcNewDevice("threads=1");
-    if (!p.device) {
-      *status = Status(ErrorCode::kInternal, "pick: rtcNewDevice failed");
-      return nullptr;
-    }
-  }
   const uint64_t version = cut_version(s);
   const bool stale = !p.scene || s.picker_version != version;
   const uint64_t counted = (stale ? 0 : p.rays_on_cut) + rays;
@@ -144,12 +204,27 @@ Picker* up_to_date(InstanceData& s, uint64_t rays, Status* status) {
       std::max(stale ? PickQuality::kLow : p.quality, wanted_quality(p.options, counted, s.face_count));
   if (!stale && want <= p.quality) {
     p.rays_on_cut = counted;
+    p.next_upgrade = next_upgrade(p.options, p.quality, s.face_count);
     return &p;
   }
-  if (!p.scene) {
-    p.scene = rtcNewScene(p.device);
+  const int dev = device_of(want);
+  if (!p.devices[dev]) {
+    p.devices[dev] = rtcNewDevice(kDeviceConfig[dev]);
+    if (!p.devices[dev]) {
+      *status = Status(ErrorCode::kInternal, "pick: rtcNewDevice failed");
+      return nullptr;
+    }
+  }
+  if (p.scene && p.scene_device != dev) {  // Embree objects do not move between devices
+    rtcReleaseScene(p.scene);
+    p.scene = nullptr;
+  }
+  const bool fresh = !p.scene;
+  if (fresh) {
+    p.scene = rtcNewScene(p.devices[dev]);
+    p.scene_device = dev;
     rtcSetSceneFlags(p.scene, RTC_SCENE_FLAG_DYNAMIC);
-    p.geom = rtcNewGeometry(p.device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    p.geom = rtcNewGeometry(p.devices[dev], RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcAttachGeometry(p.scene, p.geom);
     rtcReleaseGeometry(p.geom);  // the scene holds it
     p.vptr = p.iptr = nullptr;
@@ -162,7 +237,7 @@ Picker* up_to_date(InstanceData& s, uint64_t rays, Status* status) {
     rtcSetSceneBuildQuality(p.scene, embree_quality(want));
     rtcSetGeometryBuildQuality(p.geom, embree_quality(want));
   }
-  if (stale) {
+  if (stale || fresh) {
     if (p.vptr != s.vertices.data() || p.vcount != s.vertex_count) {
       rtcSetSharedGeometryBuffer(p.geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, s.vertices.data(), 0,
                                  sizeof(float) * s.h->stride, s.vertex_count);
@@ -182,7 +257,7 @@ Picker* up_to_date(InstanceData& s, uint64_t rays, Status* status) {
   }
   rtcCommitGeometry(p.geom);
   rtcCommitScene(p.scene);
-  if (rtcGetDeviceError(p.device) != RTC_ERROR_NONE) {
+  if (rtcGetDeviceError(p.devices[dev]) != RTC_ERROR_NONE) {
     rtcReleaseScene(p.scene);
     p.scene = nullptr;
     p.geom = nullptr;
@@ -193,15 +268,21 @@ Picker* up_to_date(InstanceData& s, uint64_t rays, Status* status) {
   p.quality = want;
   ++(stale ? p.builds : p.upgrades);
   p.rays_on_cut = counted;
+  p.next_upgrade = next_upgrade(p.options, p.quality, s.face_count);
   s.picker_version = version;
   return &p;
 }
 
-void to_model(const double inv[12], const float origin[3], const float direction[3], float t_max, RTCRayHit* rh) {
+void to_model(const ToModel& m, const float origin[3], const float direction[3], float t_max, RTCRayHit* rh) {
   float o[3], d[3];
-  for (int r = 0; r < 3; ++r) {
-    o[r] = float(inv[3 * r] * origin[0] + inv[3 * r + 1] * origin[1] + inv[3 * r + 2] * origin[2] + inv[9 + r]);
-    d[r] = float(inv[3 * r] * direction[0] + inv[3 * r + 1] * direction[1] + inv[3 * r + 2] * direction[2]);
+  if (m.identity) {
+    for (int r = 0; r < 3; ++r) o[r] = origin[r], d[r] = direction[r];
+  } else {
+    const double* inv = m.inv;
+    for (int r = 0; r < 3; ++r) {
+      o[r] = float(inv[3 * r] * origin[0] + inv[3 * r + 1] * origin[1] + inv[3 * r + 2] * origin[2] + inv[9 + r]);
+      d[r] = float(inv[3 * r] * direction[0] + inv[3 * r + 1] * direction[1] + inv[3 * r + 2] * direction[2]);
+    }
   }
   rh->ray.org_x = o[0], rh->ray.org_y = o[1], rh->ray.org_z = o[2];
   rh->ray.dir_x = d[0], rh->ray.dir_y = d[1], rh->ray.dir_z = d[2];
@@ -249,6 +330,7 @@ Status Instance::pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uin
   double inv_model[12], pv[16], inv_pv[16];
   if (!invert_affine(s.model, inv_model))
     return Status(ErrorCode::kInvalidArgument, "pick_pixels: the transform is singular");
+  const ToModel to_model_space{inv_model, false};
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r) {
       double v = 0;
@@ -296,7 +378,7 @@ Status Instance::pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uin
             o[c] = float(a[c]);
             d[c] = float((b[c] - a[c]) / len);
           }
-          to_model(inv_model, o, d, float(len), &one);
+          to_model(to_model_space, o, d, float(len), &one);
           packet.ray.org_x[k] = one.ray.org_x, packet.ray.org_y[k] = one.ray.org_y, packet.ray.org_z[k] = one.ray.org_z;
           packet.ray.dir_x[k] = one.ray.dir_x, packet.ray.dir_y[k] = one.ray.dir_y, packet.ray.dir_z[k] = one.ray.dir_z;
           packet.ray.tfar[k] = one.ray.tfar;
@@ -323,11 +405,32 @@ Status Instance::pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uin
   }
 }
 
-// One ray goes through pick_many (traced with rtcIntersect1): one code path keeps the transform, the scene update
-// and the hit conversion in one place.
+// The single-ray path, kept short: with the scene current (current()) and the identity
+// transform a ray costs the checks, one rtcIntersect1 and the slot → face lookup.
 Status Instance::pick(const float origin[3], const float direction[3], float t_max, PickHit* hit) noexcept {
   if (!origin || !direction || !hit) return Status(ErrorCode::kInvalidArgument, "pick: null argument");
-  return pick_many(origin, 0, direction, 1, t_max, hit);
+  *hit = PickHit{};
+  InstanceData& s = *d_;
+  double scratch[12];
+  ToModel m;
+  if (!model_inverse(s, scratch, &m)) return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
+  if (s.face_count == 0) return Status();
+  try {
+    Status st;
+    Picker* p = up_to_date(s, 1, &st);
+    if (!p) return st;
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    RTCRayHit rh;
+    to_model(m, origin, direction, t_max, &rh);
+    rtcIntersect1(p->scene, &ctx, &rh);
+    to_hit(s, rh, hit);
+    return Status();
+  } catch (const std::bad_alloc&) {
+    return Status(ErrorCode::kOutOfMemory, "pick: out of memory");
+  } catch (...) {
+    return Status(ErrorCode::kInternal, "pick: unexpected exception");
+  }
 }
 
 Status Instance::pick_many(const float* origins, size_t origin_stride, const float* directions, size_t count,
@@ -337,8 +440,8 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
   for (size_t i = 0; i < count; ++i) hits[i] = PickHit{};
   InstanceData& s = *d_;
   double scratch[12];
-  const double* inv = nullptr;
-  if (!model_inverse(s, scratch, &inv)) return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
+  ToModel m;
+  if (!model_inverse(s, scratch, &m)) return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
   if (s.face_count == 0) return Status();
   try {
     Status st;
@@ -346,9 +449,9 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
     if (!p) return st;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    if (count == 1) {  // pick(): the single-ray entry point, without the stream set-up
+    if (count == 1) {  // one ray: rtcIntersect1, without the stream set-up
       RTCRayHit rh;
-      to_model(inv, origins, directions, t_max, &rh);
+      to_model(m, origins, directions, t_max, &rh);
       rtcIntersect1(p->scene, &ctx, &rh);
       to_hit(s, rh, hits);
       return Status();
@@ -358,7 +461,7 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
     for (size_t b = 0; b < count; b += kChunk) {
       const size_t n = std::min(kChunk, count - b);
       for (size_t i = 0; i < n; ++i)
-        to_model(inv, origins + 3 * origin_stride * (b + i), directions + 3 * (b + i), t_max, &p->batch[i]);
+        to_model(m, origins + 3 * origin_stride * (b + i), directions + 3 * (b + i), t_max, &p->batch[i]);
       rtcIntersect1M(p->scene, &ctx, p->batch.data(), unsigned(n), sizeof(RTCRayHit));
       for (size_t i = 0; i < n; ++i) to_hit(s, p->batch[i], &hits[b + i]);
     }
@@ -379,7 +482,9 @@ Status Instance::set_pick_options(const PickOptions& options) noexcept {
       options.after_change != PickQuality::kHigh)
     return Status(ErrorCode::kInvalidArgument, "set_pick_options: after_change is not a PickQuality");
   try {
-    picker_of(*d_)->options = options;
+    Picker* p = picker_of(*d_);
+    p->options = options;
+    p->next_upgrade = 0;  // the next pick checks the new thresholds
   } catch (const std::bad_alloc&) {
     return Status(ErrorCode::kOutOfMemory, "set_pick_options: out of memory");
   }

@@ -1,6 +1,7 @@
 // Runtime picking (pick.cpp): pick() and pick_many() return the hit a brute-force ray /
 // triangle test over the current cut finds, at every Embree build quality, after cut
-// changes, after the adaptive quality switch (PickOptions), under a transform, for batches
+// changes, after the adaptive quality switch (PickOptions, also one ray at a time), under a
+// transform (and the identity's shortcut bit for bit like the general path), for batches
 // that are not multiples of the packet width, and for rays that miss or stop at t_max.
 #include <gtest/gtest.h>
 
@@ -302,6 +303,110 @@ TEST(RuntimePickExact, AdaptiveSwitchKeepsTheHitsAndCountsRays) {
   EXPECT_EQ(st.upgrades, 2u);
   expect_matches(*inst, id, big_o.data(), 1, big_d.data(), 300, 1e30f, big.data(), &after, "one large batch");
   EXPECT_LE(after.ties + after.grazes, 10u);
+}
+
+// The identity transform skips the world → model product; a transform equal to the
+// identity but not bit for bit (negative zeros) takes the general double-precision path.
+// Both must give the same hits, bit for bit.
+TEST(RuntimePickExact, IdentityShortcutMatchesTheGeneralPathBitForBit) {
+  const Built& b = built("cow.obj");
+  float signed_zero[16];
+  std::copy(kIdentity, kIdentity + 16, signed_zero);
+  signed_zero[1] = signed_zero[6] = signed_zero[12] = -0.0f;
+  std::unique_ptr<rt::Instance> inst[2] = {make_instance(b), make_instance(b)};
+  inst[1]->set_transform(signed_zero);
+  rt::PickOptions po;
+  po.medium_after_rays_per_face = po.high_after_rays_per_face = 0;
+  for (auto& i : inst) {
+    ASSERT_TRUE(i->set_pick_options(po).ok());
+    i->set_lod_position(b.rh->interior_count() / 2);
+  }
+  const float zero[3] = {0, 0, 0};
+  std::mt19937 rng(8);
+  std::vector<float> origins, dirs;
+  const size_t n = 700;
+  make_rays(b, zero, n, &rng, &origins, &dirs);
+  std::vector<rt::PickHit> one[2], many[2];
+  for (int k = 0; k < 2; ++k) {
+    one[k].resize(n);
+    many[k].resize(n);
+    for (size_t i = 0; i < n; ++i) ASSERT_TRUE(inst[k]->pick(&origins[3 * i], &dirs[3 * i], 1e30f, &one[k][i]).ok());
+    ASSERT_TRUE(inst[k]->pick_many(origins.data(), 1, dirs.data(), n, 1e30f, many[k].data()).ok());
+  }
+  uint32_t hits = 0;
+  for (size_t i = 0; i < n; ++i)
+    for (const auto* v : {&one, &many}) {
+      const rt::PickHit &a = (*v)[0][i], &c = (*v)[1][i];
+      ASSERT_EQ(a.hit, c.hit) << i;
+      hits += a.hit;
+      EXPECT_EQ(a.face, c.face) << i;
+      EXPECT_EQ(a.face_slot, c.face_slot) << i;
+      EXPECT_EQ(a.t, c.t) << i;
+      EXPECT_EQ(a.u, c.u) << i;
+      EXPECT_EQ(a.v, c.v) << i;
+    }
+  EXPECT_GT(hits, n / 4);
+  Tally tally;
+  expect_matches(*inst[0], Affine(kIdentity), origins.data(), 1, dirs.data(), 200, 1e30f, one[0].data(), &tally,
+                 "identity");
+  EXPECT_LE(tally.ties + tally.grazes, 4u);
+}
+
+// pick() one ray at a time: the scene is rebuilt exactly at the ray whose count reaches a
+// threshold (the first integer count >= threshold × faces, as a pick_many would see it), and
+// set_pick_options takes effect at the next single pick even when the count is past the new
+// threshold already.
+TEST(RuntimePickOptions, SingleRaysUpgradeAtTheThresholdRay) {
+  const Built& b = built("cow.obj");
+  auto inst = make_instance(b);
+  inst->set_lod_position(b.rh->interior_count() / 2);
+  rt::PickOptions po;
+  po.medium_after_rays_per_face = 0.37f;  // not a whole number of rays
+  po.high_after_rays_per_face = 0.81f;
+  ASSERT_TRUE(inst->set_pick_options(po).ok());
+  const uint32_t faces = inst->face_count();
+  const uint64_t at_medium = uint64_t(std::ceil(double(0.37f) * faces));
+  const uint64_t at_high = uint64_t(std::ceil(double(0.81f) * faces));
+  ASSERT_LT(at_medium + 10, at_high);
+  const float zero[3] = {0, 0, 0};
+  std::mt19937 rng(9);
+  std::vector<float> origins, dirs;
+  make_rays(b, zero, size_t(at_high) + 3, &rng, &origins, &dirs);
+  std::vector<rt::PickHit> hits(origins.size() / 3);
+  for (uint64_t i = 0; i < hits.size(); ++i) {
+    ASSERT_TRUE(inst->pick(&origins[3 * i], &dirs[3 * i], 1e30f, &hits[i]).ok());
+    const rt::PickStats st = inst->pick_stats();
+    const uint64_t rays = i + 1;
+    const rt::PickQuality want = rays >= at_high     ? rt::PickQuality::kHigh
+                                 : rays >= at_medium ? rt::PickQuality::kMedium
+                                                     : rt::PickQuality::kLow;
+    ASSERT_EQ(int(st.quality), int(want)) << rays;
+    ASSERT_EQ(st.rays_on_cut, rays);
+    ASSERT_EQ(st.upgrades, uint64_t(want == rt::PickQuality::kHigh ? 2 : want == rt::PickQuality::kMedium ? 1 : 0));
+  }
+  Tally tally;
+  const Affine id(kIdentity);
+  for (uint64_t from : {uint64_t(0), at_medium, at_high}) {  // rays traced on each of the three scenes
+    const size_t count = std::min<size_t>(100, hits.size() - from);
+    expect_matches(*inst, id, &origins[3 * from], 1, &dirs[3 * from], count, 1e30f, &hits[from], &tally, "single");
+  }
+  EXPECT_LE(tally.ties + tally.grazes, 6u);
+
+  // A new cut: 50 rays at kLow under the defaults, then thresholds the count has passed.
+  inst->set_lod_position(b.rh->interior_count() / 3);
+  ASSERT_TRUE(inst->set_pick_options(rt::PickOptions{}).ok());
+  for (size_t i = 0; i < 50; ++i) ASSERT_TRUE(inst->pick(&origins[3 * i], &dirs[3 * i], 1e30f, &hits[i]).ok());
+  rt::PickStats st = inst->pick_stats();
+  EXPECT_EQ(st.quality, rt::PickQuality::kLow);
+  EXPECT_EQ(st.upgrades, 2u);
+  po.medium_after_rays_per_face = 1.0f / float(inst->face_count());  // one ray
+  po.high_after_rays_per_face = 0;
+  ASSERT_TRUE(inst->set_pick_options(po).ok());
+  ASSERT_TRUE(inst->pick(&origins[0], &dirs[0], 1e30f, &hits[0]).ok());
+  st = inst->pick_stats();
+  EXPECT_EQ(st.quality, rt::PickQuality::kMedium);
+  EXPECT_EQ(st.upgrades, 3u);
+  EXPECT_EQ(st.rays_on_cut, 51u);
 }
 
 TEST(RuntimePickOptions, ValidatesAndRaisesTheQualityOfAnExistingScene) {

@@ -199,8 +199,10 @@ struct SelectOptions {
   /// selected cut and every counter are those of a full pass; false forces the full pass.
   /// Used only while the view is a similarity (rotation, translation, uniform scale) and
   /// projection, viewport, transform and the other options stay the same between calls.
-  /// Off by default since the full pass is screened (screen_full_pass): on the 1.11M mesh's
-  /// fly-through the screened full pass costs 11.4 ms per frame against 14.3 with skipping.
+  /// Off by default: on the 1.11M mesh's 300-frame fly-through the screened full pass is
+  /// ~7% cheaper than skipping; with a 4× slower camera skipping is ~9% cheaper, on the
+  /// 19k-face bunny cut 4-28% (bench/RESULTS.md, session 8). With screen_full_pass the
+  /// nodes due for a test are screened four at a time, as by the full pass.
   bool skip_settled = false;
   /// The full pass (skip_settled off or unusable) screens four front nodes at a time with
   /// SIMD tests that err toward "might act" and runs the exact tests only where one might:
@@ -260,18 +262,20 @@ struct PickHit {
 };
 
 /// Embree build quality of an instance's picking scene (see PickOptions). Costs measured on
-/// the 1.11M mesh's 90k-face cut, one thread (bench/RESULTS.md, "Session 7, picking").
+/// the 1.11M mesh's 90.7k-face cut, one thread (bench/RESULTS.md, "Session 8, picking").
 enum class PickQuality : uint8_t {
   kLow = 0,     ///< Embree's morton builder: cheapest build (~0.1 µs per face), slowest rays
-  kMedium = 1,  ///< binned SAH: ~4-5× kLow's build, ~1.25-1.5× its incoherent rays per second
-  kHigh = 2,    ///< SAH with spatial splits: ~25-30× kLow's build, ~1.4-1.8× its rays per second
+  kMedium = 1,  ///< SAH with spatial pre-splits (up to 1.5× the faces): ~6-7× kLow's build,
+                ///< ~1.7-1.9× its incoherent rays per second
+  kHigh = 2,    ///< SAH with full spatial splits (up to 2× the faces): ~30-40× kLow's build,
+                ///< ~1.05× kMedium's rays per second
 };
 
 /// How an instance builds its Embree scene for picking (Instance::set_pick_options). The
 /// defaults: a cheap kLow build at the first pick after a cut change (what an interactive
 /// pick per frame wants), then rebuilds at kMedium and kHigh once enough rays have been
 /// traced against the same cut for the better scene to pay for itself. The rebuild runs
-/// inside the pick call that crosses a threshold (on 90k faces ~35 ms for kMedium, ~200 ms
+/// inside the pick call that crosses a threshold (on 90k faces ~60 ms for kMedium, ~320 ms
 /// for kHigh, one thread): a caller that cannot take such a pause sets the thresholds to 0.
 struct PickOptions {
   /// Quality of the build at the first pick after a cut change (the "update").
@@ -281,13 +285,13 @@ struct PickOptions {
   /// and pick_many() count 1, pick_pixels()' coherent packet rays 1/8 (each costs about a
   /// fifth of an incoherent ray, and a better scene saves it less: 5-20 % against 35-50 %).
   /// 4 is the measured break-even for incoherent rays (kMedium build time over the time it
-  /// saves per ray: 2.6-3.1 rays per face at 90k faces, 4.5-5.7 at 19k), so a cut whose
+  /// saves per ray: ~3.1 rays per face at 90.7k faces, ~5.8 at 19k), so a cut whose
   /// rays stop right after the rebuild costs at most about twice what staying at kLow would
   /// have (ski rental); a single 1920×1080 pick_pixels does not trigger it.
   float medium_after_rays_per_face = 4;
-  /// The same for kHigh; 0 never. Measured break-even from kMedium: 40-55 rays per face at
-  /// 90k faces, 75-95 at 19k.
-  float high_after_rays_per_face = 60;
+  /// The same for kHigh; 0 never. Measured break-even from kMedium: ~350 rays per face at
+  /// 90.7k faces, ~200 at 19k (kHigh saves only ~5 % of a ray for ~5× kMedium's build).
+  float high_after_rays_per_face = 250;
 };
 
 /// The state of an instance's picking scene (Instance::pick_stats).
@@ -435,7 +439,8 @@ class Instance {
   /// cut with Embree. The first call after the cut changed updates the instance's Embree
   /// scene in place over its own buffers (shared, not copied; dynamic scene, low-quality
   /// rebuild: O(faces)); the first call also creates an Embree device and scene for this
-  /// instance. With the default PickOptions a call whose rays bring the cut's count past a
+  /// instance (the first kHigh build a second device: Embree takes builder settings per
+  /// device). With the default PickOptions a call whose rays bring the cut's count past a
   /// threshold rebuilds the scene at a higher quality first (set_pick_options). Returns
   /// kOutOfMemory / kInternal if Embree fails.
   Status pick(const float origin[3], const float direction[3], float t_max, PickHit* hit) noexcept;

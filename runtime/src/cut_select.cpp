@@ -373,16 +373,21 @@ struct Screen {
     }
     return out;
   }
-  // Eval::cone_away with the cone's cosine and sine given; `sure` as for outside().
-  __m128 away(const __m128 axis[3], __m128 cs, __m128 sn, const __m128 c[3], __m128 rg, bool sure) const {
-    if (!backface) return zero;
+  // The cone tests' eye-space terms: the axis' length al after the view (its scale), the
+  // sphere centre's distance from the eye, and their dot product (axis · centre).
+  void cone_terms(const __m128 axis[3], const __m128 c[3], __m128* al, __m128* dist, __m128* dot) const {
     __m128 a[3];
     for (int k = 0; k < 3; ++k)
       a[k] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(m[k], axis[0]), _mm_mul_ps(m[4 + k], axis[1])), _mm_mul_ps(m[8 + k], axis[2]));
-    const __m128 al = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], a[0]), _mm_mul_ps(a[1], a[1])), _mm_mul_ps(a[2], a[2])));
-    const __m128 dist =
-        _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(c[0], c[0]), _mm_mul_ps(c[1], c[1])), _mm_mul_ps(c[2], c[2])));
-    const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], c[0]), _mm_mul_ps(a[1], c[1])), _mm_mul_ps(a[2], c[2]));
+    *al = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], a[0]), _mm_mul_ps(a[1], a[1])), _mm_mul_ps(a[2], a[2])));
+    *dist = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(c[0], c[0]), _mm_mul_ps(c[1], c[1])), _mm_mul_ps(c[2], c[2])));
+    *dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], c[0]), _mm_mul_ps(a[1], c[1])), _mm_mul_ps(a[2], c[2]));
+  }
+  // Eval::cone_away with the cone's cosine and sine given; `sure` as for outside().
+  __m128 away(const __m128 axis[3], __m128 cs, __m128 sn, const __m128 c[3], __m128 rg, bool sure) const {
+    if (!backface) return zero;
+    __m128 al, dist, dot;
+    cone_terms(axis, c, &al, &dist, &dot);
     const __m128 rhs = _mm_mul_ps(al, _mm_add_ps(_mm_mul_ps(sn, dist), _mm_mul_ps(rg, _mm_add_ps(one, sn))));
     const __m128 slack = _mm_mul_ps(eps, _mm_mul_ps(al, _mm_add_ps(dist, _mm_add_ps(rg, rg))));
     const __m128 hit = _mm_cmpge_ps(dot, sure ? _mm_add_ps(rhs, slack) : _mm_sub_ps(rhs, slack));
@@ -502,13 +507,8 @@ struct Screen {
   }
   // Eval::cone_distance, four lanes (NaN where the test cannot be true).
   __m128 cone_distance(const __m128 axis[3], __m128 cs, __m128 sn, const __m128 c[3], __m128 rg) const {
-    __m128 a[3];
-    for (int k = 0; k < 3; ++k)
-      a[k] = _mm_add_ps(_mm_add_ps(_mm_mul_ps(m[k], axis[0]), _mm_mul_ps(m[4 + k], axis[1])), _mm_mul_ps(m[8 + k], axis[2]));
-    const __m128 al = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], a[0]), _mm_mul_ps(a[1], a[1])), _mm_mul_ps(a[2], a[2])));
-    const __m128 dist =
-        _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(c[0], c[0]), _mm_mul_ps(c[1], c[1])), _mm_mul_ps(c[2], c[2])));
-    const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(a[0], c[0]), _mm_mul_ps(a[1], c[1])), _mm_mul_ps(a[2], c[2]));
+    __m128 al, dist, dot;
+    cone_terms(axis, c, &al, &dist, &dot);
     const __m128 opn = _mm_add_ps(one, sn);
     const __m128 d = _mm_div_ps(_mm_sub_ps(_mm_div_ps(dot, al), _mm_add_ps(_mm_mul_ps(sn, dist), _mm_mul_ps(rg, opn))), opn);
     const __m128 valid = _mm_and_ps(_mm_cmpgt_ps(cs, cmin), _mm_cmpgt_ps(al, zero));

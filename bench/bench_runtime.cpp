@@ -9,7 +9,9 @@
 //      refresh() each, and one sweep of the general operations (mapped without tables).
 //  (b) fly-through: a scripted camera (1920×1080, 60° vertical field of view) approaches the
 //      model from 4 to 1.2 bounding radii, then orbits it once at 1.2–3.2 radii; per frame
-//      select(camera, τ = 1 px) + refresh(). "incremental" keeps the cut from frame to frame;
+//      select(camera, τ = 1 px) + refresh(). "incremental" keeps the cut from frame to frame
+//      (skip_settled), "full-pass" too with a full pass every frame (auto_skip off), "auto"
+//      with the default options (auto_skip: skipping in the frames where it pays);
 //      "scratch" rebuilds it every frame in the same run (set_lod_position(roots), then
 //      select). Per-frame times are taken inside the loop; mean and p99 are reported.
 //  (c) pick: rays per second against the cut of the middle frame of the fly-through (one
@@ -276,10 +278,13 @@ struct FlyResult {
 
 /// Runs the path once. The instance is first brought to the cut of frame 0 (not timed), so
 /// the incremental figures are those of a running application.
-FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames, bool skip = true) {
+/// `pass`: 1 skip_settled, 0 the full pass every call (auto_skip off), 2 the default options
+/// (auto_skip: skipping only in the calls where it pays).
+FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames, int pass = 1) {
   rt::SelectOptions opt;
   opt.tau_pixels = 1.0f;
-  opt.skip_settled = skip;
+  opt.skip_settled = pass == 1;
+  opt.auto_skip = pass == 2;
   opt.visit_fraction = g_visit_fraction;
   opt.screen_full_pass = !g_no_screen;
   const uint32_t roots = inst.hierarchy().interior_count();
@@ -293,11 +298,12 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
   // --twin: a second instance makes the full pass on the same cameras in the same process,
   // before this one on odd frames and after it on even ones (separate processes scatter by
   // ±10% on a shared machine; this ratio reproduces to about ±0.5%).
-  const bool twin = g_twin && skip && !scratch;
+  const bool twin = g_twin && pass != 0 && !scratch;
   std::unique_ptr<rt::Instance> full;
   double twin_cpu = 0;
   rt::SelectOptions full_opt = opt;
   full_opt.skip_settled = false;
+  full_opt.auto_skip = false;
   auto run_twin = [&](const rt::Camera& cam) {
     const double t0 = thread_cpu();
     (void)full->select(cam, full_opt);
@@ -339,6 +345,7 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
     if (g_probe_pass) {
       rt::SelectOptions full = opt;
       full.skip_settled = false;
+      full.auto_skip = false;
       const double p0 = thread_cpu();
       const rt::SelectStats again = inst.select(cam, full);
       r.probe_ms += 1e3 * (thread_cpu() - p0);
@@ -403,12 +410,12 @@ void set_fly_counters(benchmark::State& state, const FlyResult& r) {
   }
 }
 
-void bm_fly(benchmark::State& state, const std::string& mesh, bool scratch, bool skip = true) {
+void bm_fly(benchmark::State& state, const std::string& mesh, bool scratch, int pass = 1) {
   const Model& m = model(mesh);
   auto inst = new_instance(m);
   FlyResult last;
   for (auto _ : state) {
-    last = fly(m, *inst, scratch, g_frames, skip);
+    last = fly(m, *inst, scratch, g_frames, pass);
     double s = 0;
     for (double x : last.cpu_ms) s += x;
     state.SetIterationTime(1e-3 * s / g_frames);  // per frame
@@ -669,7 +676,10 @@ void register_benchmarks() {
                                      [mesh](benchmark::State& s) { bm_fly(s, mesh, false); });
     b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(big ? 1 : 3);
     b = benchmark::RegisterBenchmark(("fly/" + name + "/incremental_full_pass").c_str(),
-                                     [mesh](benchmark::State& s) { bm_fly(s, mesh, false, false); });
+                                     [mesh](benchmark::State& s) { bm_fly(s, mesh, false, 0); });
+    b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+    b = benchmark::RegisterBenchmark(("fly/" + name + "/incremental_auto").c_str(),
+                                     [mesh](benchmark::State& s) { bm_fly(s, mesh, false, 2); });
     b->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(1);
     b = benchmark::RegisterBenchmark(("fly/" + name + "/scratch").c_str(),
                                      [mesh](benchmark::State& s) { bm_fly(s, mesh, true); });
@@ -767,14 +777,15 @@ void run_report() {
       (void)inst->refresh();
     }
 
-    for (int mode = 0; mode < 3; ++mode) {
-      // 0: incremental (settled nodes skipped), 1: incremental with the full pass, 2: scratch.
-      const bool scratch = mode == 2;
-      FlyResult r = fly(m, *inst, scratch, g_frames, mode == 0);
+    for (int mode = 0; mode < 4; ++mode) {
+      // 0: incremental (settled nodes skipped), 1: incremental with the full pass, 2: the
+      // default options (auto_skip), 3: scratch.
+      const bool scratch = mode == 3;
+      FlyResult r = fly(m, *inst, scratch, g_frames, mode == 1 ? 0 : mode == 2 ? 2 : 1);
       const double mean = r.mean(r.cpu_ms);
       std::printf("(b) fly %-11s mean %7.3f ms  p99 %7.3f ms  (wall mean %7.3f p99 %7.3f)  faces %9.0f  "
                   "vertices %9.0f  changes %8.1f  refused %6.1f  front %8.0f  skipped %8.0f  screened %8.0f /frame",
-                  mode == 0 ? "incremental" : mode == 1 ? "full-pass" : "scratch", mean, FlyResult::p99(r.cpu_ms),
+                  mode == 0 ? "incremental" : mode == 1 ? "full-pass" : mode == 2 ? "auto" : "scratch", mean, FlyResult::p99(r.cpu_ms),
                   r.mean(r.wall_ms), FlyResult::p99(r.wall_ms), r.faces, r.vertices, r.changes, r.refused, r.front,
                   r.skipped, r.screened);
       std::printf("  fold checks %7.1f  remembered %6.1f  unresolved %6.1f", r.checks, r.remembered, r.unresolved);

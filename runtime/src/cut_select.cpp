@@ -560,7 +560,8 @@ double spectral_norm_bound(const float* m, const float* p, double frob2) {
 // Accumulates the camera motion since the previous select() (InstanceData::motion_*);
 // false when skipping cannot be used this call. A changed key (projection, viewport,
 // transform, options) restarts the accumulation and forgets every settled node.
-bool update_motion(InstanceData& s, const Eval& ev, const Camera& cam, const SelectOptions& o) {
+bool update_motion(InstanceData& s, const Eval& ev, const Camera& cam, const SelectOptions& o, bool* restarted) {
+  *restarted = false;
   float key[40] = {};
   std::memcpy(key, cam.projection, sizeof cam.projection);
   std::memcpy(key + 16, s.model, sizeof s.model);
@@ -590,6 +591,7 @@ bool update_motion(InstanceData& s, const Eval& ev, const Camera& cam, const Sel
     s.motion_a = s.motion_b = s.motion_e = 0;
     for (auto& k : s.skip) k.until = k.until_eye = -std::numeric_limits<double>::infinity();
     s.motion_valid = true;
+    *restarted = true;
     return true;
   }
   const float* p = s.motion_mv;
@@ -676,7 +678,20 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
     stop = from + std::max<size_t>(1, size_t(std::ceil(double(o.visit_fraction) * double(n))));
     s.visit_cursor = uint32_t(from);
   }
-  const bool track = !amortized && o.skip_settled && update_motion(s, ev, camera, o);
+  // SelectOptions::auto_skip: skip while it pays (≥ 80% of the front skipped by a skipping
+  // call that followed another), else full passes with a probe after kAutoProbe calls, each
+  // failed probe doubling the wait up to 8 × kAutoProbe (a probe costs about one call's worth
+  // on a fast camera): two skipping calls, the first of which (its records stale or just
+  // restarted) is not judged.
+  // Settled records stay sound through full passes: the motion bound of the next skipping
+  // call spans the whole step since the last one it accumulated, and the answers depend on
+  // where the camera is, not on the path.
+  constexpr uint32_t kAutoProbe = 16;
+  const bool auto_mode = !o.skip_settled && o.auto_skip && !amortized;
+  const bool want_skip =
+      o.skip_settled || (auto_mode && (s.auto_skipping || s.auto_full_calls + 1 >= s.auto_probe_every));
+  bool restarted = false;
+  const bool track = !amortized && want_skip && update_motion(s, ev, camera, o, &restarted);
   const double ma = s.motion_a, mb = s.motion_b, me = s.motion_e;
   const float tau_in = tau * (1 - 1e-4f), low_in = low * (1 + 1e-4f);
   const float rounding = 2e-5f * (std::fabs(ev.mv[12]) + std::fabs(ev.mv[13]) + std::fabs(ev.mv[14]) +
@@ -889,6 +904,18 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
   if (amortized) s.visit_cursor = uint32_t(i < s.front.size() ? i : 0);
   s.collapse_version = cut_version(s);  // the keys stay valid through this pass's own operations
   finish_stats(s, st, refused);
+  if (auto_mode) {
+    if (track) {
+      const bool judged = s.auto_prev_skipped && !restarted;
+      s.auto_skipping = !judged || uint64_t(st.skipped) * 5 >= uint64_t(st.front_nodes) * 4;
+      if (judged) s.auto_probe_every = s.auto_skipping ? kAutoProbe : std::min(2 * s.auto_probe_every, 8 * kAutoProbe);
+      s.auto_full_calls = 0;
+    } else {
+      s.auto_skipping = false;
+      ++s.auto_full_calls;
+    }
+    s.auto_prev_skipped = track;
+  }
   return st;
 }
 

@@ -113,6 +113,10 @@ struct InstanceData {
   float motion_mv[16] = {};
   float motion_key[40] = {};
   bool motion_valid = false;
+  // SelectOptions::auto_skip (cut_select.cpp): skip in the next call; the previous call
+  // skipped; full-pass calls since the last skipping one; full-pass calls before a probe.
+  bool auto_skipping = false, auto_prev_skipped = false;
+  uint32_t auto_full_calls = 0, auto_probe_every = 16;
   float finfo_grow = 0.25f;  // hysteresis the cached widened cones were computed for
   uint32_t visit_cursor = 0;  // front slot where the next amortized select() starts (SelectOptions::visit_fraction)
   uint32_t position = 0;             // LOD position when `is_position`

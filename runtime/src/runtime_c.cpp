@@ -75,6 +75,7 @@ SelectOptions to_options(const ssr_select_options* o) {
   s.skip_settled = o->skip_settled != 0;
   s.screen_full_pass = o->screen_full_pass != 0;
   s.visit_fraction = o->visit_fraction;
+  s.auto_skip = o->auto_skip != 0;
   return s;
 }
 
@@ -126,7 +127,8 @@ void ssr_select_options_default(ssr_select_options* o) {
   if (!o) return;
   SelectOptions d;
   *o = ssr_select_options{d.tau_pixels,       d.hysteresis,   d.frustum_cull,     d.backface_cull,
-                          d.prevent_foldovers, d.skip_settled, d.screen_full_pass, d.visit_fraction};
+                          d.prevent_foldovers, d.skip_settled, d.screen_full_pass, d.visit_fraction,
+                          d.auto_skip};
 }
 
 const char* ssr_version(void) { return version(); }

@@ -153,7 +153,8 @@ TEST(RuntimeCApi, SelectOptionsViewAndGeomorphMatchCpp) {
   EXPECT_EQ(o.screen_full_pass != 0, d.screen_full_pass);
   EXPECT_EQ(o.visit_fraction, d.visit_fraction);
   EXPECT_EQ(o.skip_settled != 0, d.skip_settled);
-  for (int variant = 0; variant < 3; ++variant) {
+  EXPECT_EQ(o.auto_skip != 0, d.auto_skip);
+  for (int variant = 0; variant < 4; ++variant) {
     CHandles c;
     open(b, &c);
     auto ref = make_instance(b);
@@ -161,8 +162,9 @@ TEST(RuntimeCApi, SelectOptionsViewAndGeomorphMatchCpp) {
     ssr_select_options_default(&o);
     if (variant == 1) o.screen_full_pass = 0, ro.screen_full_pass = false;
     if (variant == 2) o.visit_fraction = 0.25f, ro.visit_fraction = 0.25f;
-    uint64_t screened = 0;
-    for (int frame = 0; frame < 12; ++frame) {
+    if (variant == 3) o.auto_skip = 0, ro.auto_skip = false;
+    uint64_t screened = 0, skipped = 0;
+    for (int frame = 0; frame < 20; ++frame) {  // auto_skip probes from the 16th call on
       const float dir[3] = {std::sin(0.3f * frame), 0.2f, std::cos(0.3f * frame)};
       const rt::Camera cam = camera_at(b, 2.0f + 0.1f * frame, dir);
       const ssr_camera cc = to_c(cam);
@@ -172,6 +174,8 @@ TEST(RuntimeCApi, SelectOptionsViewAndGeomorphMatchCpp) {
       EXPECT_EQ(st.splits, rs.splits) << variant << "/" << frame;
       EXPECT_EQ(st.collapses, rs.collapses) << variant << "/" << frame;
       EXPECT_EQ(st.screened, rs.screened) << variant << "/" << frame;
+      EXPECT_EQ(st.skipped, rs.skipped) << variant << "/" << frame;
+      skipped += st.skipped;
       EXPECT_EQ(st.unresolved_splits, rs.unresolved_splits) << variant << "/" << frame;
       EXPECT_EQ(st.faces, rs.faces) << variant << "/" << frame;
       screened += st.screened;
@@ -191,6 +195,9 @@ TEST(RuntimeCApi, SelectOptionsViewAndGeomorphMatchCpp) {
       EXPECT_GT(screened, 0u);  // the screen passed over some visits
     } else if (variant == 1) {
       EXPECT_EQ(screened, 0u);
+    }
+    if (variant == 3) {
+      EXPECT_EQ(skipped, 0u);  // auto_skip off: full passes only
     }
     const rt::Camera cam = camera_at(b, 2.5f);
     const ssr_camera cc = to_c(cam);

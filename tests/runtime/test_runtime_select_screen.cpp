@@ -31,6 +31,7 @@ Totals run_pair(const Built& b, int frames, const rt::SelectOptions& o, Tweak&& 
     tweak(i, c, opt, *fast, *exact);
     rt::SelectOptions on = opt, off = opt;
     on.skip_settled = off.skip_settled = false;
+    on.auto_skip = off.auto_skip = false;
     on.screen_full_pass = true;
     off.screen_full_pass = false;
     const rt::SelectStats a = fast->select(c, on), f = exact->select(c, off);
@@ -110,6 +111,7 @@ TEST(RuntimeSelectAmortized, PartOfTheFrontPerCallThenTheFullPassFixedPoint) {
   auto full = make(b), amortized = make(b);
   rt::SelectOptions whole;
   whole.skip_settled = false;
+  whole.auto_skip = false;
   (void)full->select(c, whole);
   const rt::SelectStats first = amortized->select(c, part);
   EXPECT_GT(first.splits, 0u);

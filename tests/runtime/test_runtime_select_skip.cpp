@@ -29,26 +29,36 @@ rt::Camera jumping_camera(const Built& b, int i, int n) {
 }
 
 struct PathRun {
-  uint64_t ops = 0, skipped_screened = 0, skipped_scalar = 0, refused = 0;
+  uint64_t ops = 0, skipped_screened = 0, skipped_scalar = 0, skipped_auto = 0, refused = 0;
+  int auto_skipping_calls = 0, auto_full_calls = 0;
   int frames_equal = 0;
 };
 
 PathRun run_triple(const Built& b, int frames, rt::SelectOptions o) {
-  auto screened = make_instance(b), scalar = make_instance(b), full = make_instance(b);
-  rt::SelectOptions on = o, plain = o, off = o;
+  auto screened = make_instance(b), scalar = make_instance(b), full = make_instance(b), automatic = make_instance(b);
+  rt::SelectOptions on = o, plain = o, off = o, au = o;
   on.skip_settled = true;
   on.screen_full_pass = true;
   plain.skip_settled = true;
   plain.screen_full_pass = false;
   off.skip_settled = false;
+  off.auto_skip = false;  // the reference: a full pass every call
+  au.skip_settled = false;
+  au.auto_skip = true;
   PathRun r;
   for (int i = 0; i < frames; ++i) {
     const rt::Camera c = jumping_camera(b, i, frames);
-    const rt::SelectStats a = screened->select(c, on), p = scalar->select(c, plain), f = full->select(c, off);
-    const std::string d1 = twin_difference(a, f, *screened, *full), d2 = twin_difference(p, f, *scalar, *full);
+    const rt::SelectStats a = screened->select(c, on), p = scalar->select(c, plain), f = full->select(c, off),
+                          u = automatic->select(c, au);
+    const std::string d1 = twin_difference(a, f, *screened, *full), d2 = twin_difference(p, f, *scalar, *full),
+                      d3 = twin_difference(u, f, *automatic, *full);
     EXPECT_EQ(d1, "") << "screened skipping, frame " << i;
     EXPECT_EQ(d2, "") << "scalar skipping, frame " << i;
-    if (!d1.empty() || !d2.empty()) break;
+    EXPECT_EQ(d3, "") << "automatic skipping, frame " << i;
+    if (!d1.empty() || !d2.empty() || !d3.empty()) break;
+    EXPECT_EQ(f.skipped, 0u) << "frame " << i;
+    r.skipped_auto += u.skipped;
+    (u.skipped > 0 ? r.auto_skipping_calls : r.auto_full_calls)++;
     if (i >= 60 && i < 65) {  // not a similarity: no skipping
       EXPECT_EQ(a.skipped, 0u) << "frame " << i;
       EXPECT_EQ(p.skipped, 0u) << "frame " << i;
@@ -74,6 +84,10 @@ TEST(RuntimeSelectSkip, ScreenedSkippingIsTheFullPassAcrossJumpsZoomsAndNonSimil
     // (its single-precision margins are a little smaller).
     EXPECT_GT(r.skipped_screened, 0u);
     EXPECT_GT(r.skipped_screened, r.skipped_scalar / 2);
+    // auto_skip (the default) both skipped in some calls and made full passes in others.
+    EXPECT_GT(r.auto_skipping_calls, 0);
+    EXPECT_GT(r.auto_full_calls, 0);
+    EXPECT_GT(r.skipped_auto, 0u);
   }
 }
 
@@ -103,6 +117,30 @@ TEST(RuntimeSelectSkip, StandingCameraSkipsWithTheScreen) {
   const rt::SelectStats st = inst->select(c, o);
   EXPECT_EQ(st.splits + st.collapses, 0u);
   EXPECT_GT(st.skipped, st.front_nodes * 9 / 10);
+}
+
+// auto_skip (skip_settled false): a standing camera is probed within 17 calls (two skipping
+// calls, the first of which sets the records) and skips every call after; with auto_skip
+// false nothing is skipped.
+TEST(RuntimeSelectSkip, AutoSkipSkipsAStandingCameraAndFalseNever) {
+  const Built& b = built("cow.obj");
+  auto inst = make_instance(b), never = make_instance(b);
+  rt::SelectOptions o, off;
+  off.auto_skip = false;
+  ASSERT_FALSE(o.skip_settled);
+  ASSERT_TRUE(o.auto_skip);
+  const rt::Camera c = camera_at(b, 2.0f);
+  int first_skip = -1;
+  for (int k = 0; k < 40; ++k) {
+    const rt::SelectStats st = inst->select(c, o), nv = never->select(c, off);
+    EXPECT_EQ(nv.skipped, 0u) << k;
+    if (st.skipped > 0 && first_skip < 0) first_skip = k;
+    if (first_skip >= 0 && k > first_skip) {
+      EXPECT_GT(st.skipped, st.front_nodes * 9 / 10) << k;
+    }
+  }
+  EXPECT_GE(first_skip, 1);   // the first calls make full passes
+  EXPECT_LE(first_skip, 17);  // the probe comes within 17 calls
 }
 
 }  // namespace

@@ -51,6 +51,8 @@ Totals run_pair(const Built& b, rt::Instance& skip, rt::Instance& full, int fram
     rt::SelectOptions on = opt, off = opt;
     on.skip_settled = true;
     off.skip_settled = false;
+  off.auto_skip = false;
+    off.auto_skip = false;
     const rt::SelectStats a = skip.select(c, on), f = full.select(c, off);
     EXPECT_EQ(f.skipped, 0u);
     const std::string diff = twin_difference(a, f, skip, full);
@@ -127,6 +129,7 @@ TEST(RuntimeSkip, RestartsOnProjectionTransformAndOptionChanges) {
   on.hysteresis = off.hysteresis = 0.4f;
   on.skip_settled = true;
   off.skip_settled = false;
+  off.auto_skip = false;
   // Operations made outside select() (split, collapse, the slider) are seen too.
   const rt::Camera c = path_camera(b, 7, 60);
   for (rt::Instance* x : {skip.get(), full.get()}) {

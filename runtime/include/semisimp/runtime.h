@@ -199,10 +199,11 @@ struct SelectOptions {
   /// selected cut and every counter are those of a full pass; false forces the full pass.
   /// Used only while the view is a similarity (rotation, translation, uniform scale) and
   /// projection, viewport, transform and the other options stay the same between calls.
-  /// Off by default: on the 1.11M mesh's 300-frame fly-through the screened full pass is
-  /// ~7% cheaper than skipping; with a 4× slower camera skipping is ~9% cheaper, on the
-  /// 19k-face bunny cut 4-28% (bench/RESULTS.md, session 8). With screen_full_pass the
-  /// nodes due for a test are screened four at a time, as by the full pass.
+  /// Off by default (auto_skip decides per call instead): on the 1.11M mesh's 300-frame
+  /// fly-through the screened full pass is ~5% cheaper than skipping every call; with a 4×
+  /// slower camera skipping is ~9% cheaper, on the 19k-face bunny cut 4-28% (bench/RESULTS.md,
+  /// session 8). With screen_full_pass the nodes due for a test are screened four at a time,
+  /// as by the full pass.
   bool skip_settled = false;
   /// The full pass (skip_settled off or unusable) screens four front nodes at a time with
   /// SIMD tests that err toward "might act" and runs the exact tests only where one might:
@@ -216,6 +217,15 @@ struct SelectOptions {
   /// measures the operations a full pass would still make). Settled-node skipping is off
   /// while amortized. 1 (or any value outside (0, 1)): every call visits the whole front.
   float visit_fraction = 1.0f;
+  /// With skip_settled false, select() still skips settled nodes in the calls where that
+  /// pays: a skipping call that skipped at least 80% of the front is followed by another,
+  /// one that skipped less by full passes, and after 16 full passes it tries skipping again
+  /// (two calls; each failed try doubles the wait, up to 128). Either way the cut, the operations and their order are those of a
+  /// full pass (only SelectStats::skipped / screened tell the calls apart). On the 1.11M
+  /// mesh's fly-through it costs 0.98-1.01× the full pass at the bench's camera speed and
+  /// 0.85× with the camera 4× slower (bunny 0.98× / 0.74×; bench/RESULTS.md, session 8).
+  /// false: skipping only as skip_settled says. Not used while amortized.
+  bool auto_skip = true;
 };
 
 /// What one selection call did.

@@ -48,6 +48,7 @@ typedef struct ssr_select_options {
   int skip_settled;       /* bool: skip settled front nodes (same cut; see SelectOptions::skip_settled) */
   int screen_full_pass;   /* bool: SIMD screen of the full pass (same cut; SelectOptions::screen_full_pass) */
   float visit_fraction;   /* amortized selection: fraction of the front per call, (0, 1]; 1 = whole front */
+  int auto_skip;          /* bool: skip settled nodes in the calls where it pays (same cut; SelectOptions::auto_skip) */
 } ssr_select_options;
 
 typedef struct ssr_select_stats {

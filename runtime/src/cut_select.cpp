@@ -686,7 +686,7 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
   // Settled records stay sound through full passes: the motion bound of the next skipping
   // call spans the whole step since the last one it accumulated, and the answers depend on
   // where the camera is, not on the path.
-  constexpr uint32_t kAutoProbe = 16;
+  constexpr uint32_t kAutoProbe = InstanceData::kAutoProbe;
   const bool auto_mode = !o.skip_settled && o.auto_skip && !amortized;
   const bool want_skip =
       o.skip_settled || (auto_mode && (s.auto_skipping || s.auto_full_calls + 1 >= s.auto_probe_every));

@@ -115,8 +115,9 @@ struct InstanceData {
   bool motion_valid = false;
   // SelectOptions::auto_skip (cut_select.cpp): skip in the next call; the previous call
   // skipped; full-pass calls since the last skipping one; full-pass calls before a probe.
+  static constexpr uint32_t kAutoProbe = 16;  // full passes before the first probe
   bool auto_skipping = false, auto_prev_skipped = false;
-  uint32_t auto_full_calls = 0, auto_probe_every = 16;
+  uint32_t auto_full_calls = 0, auto_probe_every = kAutoProbe;
   float finfo_grow = 0.25f;  // hysteresis the cached widened cones were computed for
   uint32_t visit_cursor = 0;  // front slot where the next amortized select() starts (SelectOptions::visit_fraction)
   uint32_t position = 0;             // LOD position when `is_position`

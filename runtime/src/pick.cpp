@@ -405,6 +405,39 @@ Status Instance::pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uin
   }
 }
 
+namespace {
+
+// What pick() and pick_many() do first: the transform's inverse (`scratch` holds it when
+// the instance has no picker yet) and the scene brought up to date for `rays` more rays.
+// *p is null when there is nothing to trace (no face) or on failure (the status says).
+Status prepare(InstanceData& s, uint64_t rays, double scratch[12], ToModel* m, Picker** p) noexcept {
+  *p = nullptr;
+  if (!model_inverse(s, scratch, m)) return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
+  if (s.face_count == 0) return Status();
+  try {
+    Status st;
+    *p = up_to_date(s, rays, &st);
+    return st;
+  } catch (const std::bad_alloc&) {
+    return Status(ErrorCode::kOutOfMemory, "pick: out of memory");
+  } catch (...) {
+    return Status(ErrorCode::kInternal, "pick: unexpected exception");
+  }
+}
+
+// One ray through rtcIntersect1, without the stream set-up.
+void trace_one(const InstanceData& s, const Picker& p, const ToModel& m, const float origin[3],
+               const float direction[3], float t_max, PickHit* hit) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  to_model(m, origin, direction, t_max, &rh);
+  rtcIntersect1(p.scene, &ctx, &rh);
+  to_hit(s, rh, hit);
+}
+
+}  // namespace
+
 // The single-ray path, kept short: with the scene current (current()) and the identity
 // transform a ray costs the checks, one rtcIntersect1 and the slot → face lookup.
 Status Instance::pick(const float origin[3], const float direction[3], float t_max, PickHit* hit) noexcept {
@@ -413,24 +446,10 @@ Status Instance::pick(const float origin[3], const float direction[3], float t_m
   InstanceData& s = *d_;
   double scratch[12];
   ToModel m;
-  if (!model_inverse(s, scratch, &m)) return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
-  if (s.face_count == 0) return Status();
-  try {
-    Status st;
-    Picker* p = up_to_date(s, 1, &st);
-    if (!p) return st;
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    RTCRayHit rh;
-    to_model(m, origin, direction, t_max, &rh);
-    rtcIntersect1(p->scene, &ctx, &rh);
-    to_hit(s, rh, hit);
-    return Status();
-  } catch (const std::bad_alloc&) {
-    return Status(ErrorCode::kOutOfMemory, "pick: out of memory");
-  } catch (...) {
-    return Status(ErrorCode::kInternal, "pick: unexpected exception");
-  }
+  Picker* p;
+  const Status st = prepare(s, 1, scratch, &m, &p);
+  if (p) trace_one(s, *p, m, origin, direction, t_max, hit);
+  return st;
 }
 
 Status Instance::pick_many(const float* origins, size_t origin_stride, const float* directions, size_t count,
@@ -441,21 +460,16 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
   InstanceData& s = *d_;
   double scratch[12];
   ToModel m;
-  if (!model_inverse(s, scratch, &m)) return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
-  if (s.face_count == 0) return Status();
+  Picker* p;
+  const Status st = prepare(s, count, scratch, &m, &p);
+  if (!p) return st;
+  if (count == 1) {
+    trace_one(s, *p, m, origins, directions, t_max, hits);
+    return st;
+  }
   try {
-    Status st;
-    Picker* p = up_to_date(s, count, &st);
-    if (!p) return st;
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
-    if (count == 1) {  // one ray: rtcIntersect1, without the stream set-up
-      RTCRayHit rh;
-      to_model(m, origins, directions, t_max, &rh);
-      rtcIntersect1(p->scene, &ctx, &rh);
-      to_hit(s, rh, hits);
-      return Status();
-    }
     constexpr size_t kChunk = 1024;
     p->batch.resize(std::min(count, kChunk));
     for (size_t b = 0; b < count; b += kChunk) {

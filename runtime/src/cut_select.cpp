@@ -652,6 +652,20 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
     if (s.op_serial < serial_seen) clear_collapse_keys(s);
     serial_seen = s.op_serial;
   };
+  // A split of the pass or of a fold repair: made whatever it does to the faces around; with
+  // prevent_foldovers, a child left with a face turned against its original is logged.
+  s.fold_log.clear();
+  auto split_logged = [&](uint32_t n) {
+    if (!op_split(s, n, false)) return false;
+    if (o.prevent_foldovers) {
+      s.counters.foldover_checks++;
+      for (int k = 0; k < 2; ++k) {
+        const uint32_t c = s.h->children[2 * size_t(n) + k];
+        if (turned_face_at(s, c) != kNone) s.fold_log.push_back(c);
+      }
+    }
+    return true;
+  };
   const HierarchyData& h = *s.h;
   const Eval ev(s, camera, o);
   const float tau = o.tau_pixels, low = o.tau_pixels * (1 - o.hysteresis), grow = o.hysteresis;
@@ -824,23 +838,16 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
       const bool big = ev.error_of(own[4], q) > tau;
       if (big && !ev.outside(q, 0) && !(backface && ev.cone_away(own + 5, own[8], own[9], q.c, q.r))) {
         settled = false;
-        if (remember && s.refused_key[n] == s.nbr_stamp[n]) {
-          s.counters.refused_foldovers++;  // refused before, and nothing around it changed since
-          s.counters.remembered_refusals++;
-        } else {
-          const uint64_t refused_before = s.counters.refused_foldovers;
-          if (op_split(s, n, o.prevent_foldovers)) {
-            after_op();
-            st.splits++;
-            --budget;
+        // Never refused (see "Fold-overs" above): a turned face it leaves is logged.
+        if (split_logged(n)) {
+          after_op();
+          st.splits++;
+          --budget;
 #if defined(__SSE2__)
-            g_count = g_next = 0;
+          g_count = g_next = 0;
 #endif
-            continue;
-          }
-          if (remember && s.counters.refused_foldovers != refused_before) s.refused_key[n] = s.nbr_stamp[n];
+          continue;
         }
-        st.unresolved_splits++;
       } else if (track) {
         // Not split: small enough, or culled (then any one culling test that holds).
         if (!big) {
@@ -902,6 +909,22 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
     ++i;
   }
   if (amortized) s.visit_cursor = uint32_t(i < s.front.size() ? i : 0);
+  // Fold repairs: a logged node still in the front with a turned face has the face's
+  // coarsest interior corner split (unconditionally, logging its children in turn) until no
+  // face around it is turned. Each such split refines toward the original mesh, whose faces
+  // face their own way, so this ends (at the latest at the leaves).
+  for (size_t li = 0; li < s.fold_log.size(); ++li) {
+    const uint32_t y = s.fold_log[li];
+    uint32_t f;
+    while (in_front(s, y) && (f = turned_face_at(s, y)) != kNone) {
+      const uint32_t m = coarsest_corner(s, f);
+      if (m == kNone || !split_logged(m)) break;
+      after_op();
+      st.splits++;
+      st.forced_splits++;
+    }
+  }
+  s.fold_log.clear();
   s.collapse_version = cut_version(s);  // the keys stay valid through this pass's own operations
   finish_stats(s, st, refused);
   if (auto_mode) {

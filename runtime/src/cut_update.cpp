@@ -278,8 +278,43 @@ void front_remove(InstanceData& s, uint32_t n) {
   s.front_pos[n] = kNone;
 }
 
-// Normal of a face of the cut with the vertices at node `from` (or `from2`) drawn at the
-// position chosen by `moved`.
+// Face f's original normal (HierarchyData::face_normal, snorm8); false for a degenerate face.
+// With position overrides, the normal of the face as its leaves are drawn (overridden leaves
+// where they are), packed the same way.
+inline bool original_normal(const InstanceData& s, uint32_t f, float o[3]) {
+  const HierarchyData& h = *s.h;
+  uint32_t q = h.face_normal[f];
+  if (!s.ovr_nodes.empty()) {
+    const float* p[3];
+    for (int k = 0; k < 3; ++k) p[k] = node_position(s, h.wedge_node[h.corners[3 * size_t(f) + k]]);
+    q = pack_normal(p[0], p[1], p[2]);
+  }
+  if (q == 0) return false;
+  for (int i = 0; i < 3; ++i) o[i] = float(int8_t(uint8_t(q >> (8 * i))));
+  return true;
+}
+
+// Whether alive face f, as the cut draws it now, faces against its original face.
+inline bool turned(const InstanceData& s, uint32_t f) {
+  const HierarchyData& h = *s.h;
+  float o[3];
+  if (!original_normal(s, f, o)) return false;
+  const uint32_t* row = &s.indices[3 * size_t(s.face_slot[f])];
+  const float* p0 = &s.vertices[size_t(row[0]) * h.stride];
+  const float* p1 = &s.vertices[size_t(row[1]) * h.stride];
+  const float* p2 = &s.vertices[size_t(row[2]) * h.stride];
+  double e1[3], e2[3];
+  for (int i = 0; i < 3; ++i) {
+    e1[i] = double(p1[i]) - p0[i];
+    e2[i] = double(p2[i]) - p0[i];
+  }
+  const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  return o[0] * n[0] + o[1] * n[1] + o[2] * n[2] <= 0;
+}
+
+// Whether a face that survives an operation would turn against its original face (its
+// normal's dot product with the original's goes from positive to <= 0: reversed or flat):
+// the vertices at node `from` (or `from2`) drawn at the position chosen by `moved`.
 template <class Moved>
 bool folds(const InstanceData& s, uint32_t f, Moved&& moved) {
   const HierarchyData& h = *s.h;
@@ -307,9 +342,9 @@ bool folds(const InstanceData& s, uint32_t f, Moved&& moved) {
   double nb[3], na[3];
   normal(before, nb);
   normal(after, na);
-  const double nb2 = nb[0] * nb[0] + nb[1] * nb[1] + nb[2] * nb[2];
-  const double dot = nb[0] * na[0] + nb[1] * na[1] + nb[2] * na[2];
-  return nb2 > 0 && dot <= 0;
+  float o[3];
+  if (!original_normal(s, f, o)) return false;
+  return o[0] * nb[0] + o[1] * nb[1] + o[2] * nb[2] > 0 && o[0] * na[0] + o[1] * na[1] + o[2] * na[2] <= 0;
 }
 
 // The faces a fold-over check reads are gathered first (one walk of the corner lists) and
@@ -416,8 +451,25 @@ void stamp_faces_at(InstanceData& s, uint32_t node) noexcept {
 
 void forget_refusals(InstanceData& s) noexcept {
   std::fill(s.nbr_stamp.begin(), s.nbr_stamp.end(), 1u);
-  std::fill(s.refused_key.begin(), s.refused_key.end(), 0u);
   s.op_serial = 2;
+}
+
+uint32_t turned_face_at(const InstanceData& s, uint32_t n) noexcept {
+  for (uint32_t w = s.node_whead[n]; w != kNone; w = s.wedge_wnext[w])
+    for (uint32_t c = s.wedge_head[w]; c != kNone; c = s.corner[c].next)
+      if (turned(s, c / 3)) return c / 3;
+  return kNone;
+}
+
+uint32_t coarsest_corner(const InstanceData& s, uint32_t f) noexcept {
+  const HierarchyData& h = *s.h;
+  const uint32_t* row = &s.indices[3 * size_t(s.face_slot[f])];
+  uint32_t best = kNone;
+  for (uint32_t k = 0; k < 3; ++k) {
+    const uint32_t m = s.slot_node[row[k]];
+    if (m >= h.L && (best == kNone || h.error_bound[m] > h.error_bound[best])) best = m;
+  }
+  return best;
 }
 
 InstanceData::FrontInfo front_info(const InstanceData& s, uint32_t n) noexcept {
@@ -831,11 +883,11 @@ Status Instance::create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_
     // children, it and its successors coexist for a moment: one slot of headroom.
     const size_t LW = size_t(h.LW) + 1;
     assign_huge(d->applied, N, 1);
+    d->fold_log.reserve(1024);  // grows only past 1024 fold repairs in one select()
     d->front.reserve(std::max<size_t>(h.L, 1));
     reserve_huge(d->finfo, std::max<size_t>(h.L, 1));
     reserve_huge(d->skip, std::max<size_t>(h.L, 1));
     assign_huge(d->nbr_stamp, N, 1);
-    assign_huge(d->refused_key, N, 0);
     assign_huge(d->front_pos, N, kNone);
     assign_huge(d->corner, 3 * F, InstanceData::CornerLink{kNone, kNone, kNone, kNone});
     for (size_t c = 0; c < 3 * F; ++c) d->corner[c] = InstanceData::CornerLink{kNone, kNone, kNone, h.corners[c]};
@@ -888,7 +940,7 @@ Instance::Instance(std::unique_ptr<InstanceData> d) : d_(std::move(d)) {}
 Instance::~Instance() = default;
 const Hierarchy& Instance::hierarchy() const { return *d_->owner; }
 void Instance::set_transform(const float m[16]) noexcept {
-  if (m) std::memcpy(d_->model, m, sizeof d_->model);
+  if (m) { std::memcpy(d_->model, m, sizeof d_->model); ++d_->transform_serial; }
 }
 uint32_t Instance::lod_position() const noexcept { return d_->is_position ? d_->position : kNone; }
 bool Instance::split(NodeId n, bool check) noexcept {

@@ -98,6 +98,13 @@ std::string derive(HierarchyData& d) {
   intervals(N, L, d.parent, d.node_lo, d.node_span);
   d.cone_angle.resize(N);
   for (uint32_t n = 0; n < N; ++n) d.cone_angle[n] = std::acos(std::clamp(d.cones[4 * size_t(n) + 3], -1.0f, 1.0f));
+  // Original face normals (snorm8), the orientation fold-over prevention keeps.
+  d.face_normal.assign(F, 0);
+  for (uint32_t f = 0; f < F; ++f) {
+    const float* p[3];
+    for (int k = 0; k < 3; ++k) p[k] = &d.positions[3 * size_t(d.wedge_node[d.corners[3 * size_t(f) + k]])];
+    d.face_normal[f] = pack_normal(p[0], p[1], p[2]);
+  }
   // Every interior wedge must hold leaf wedges (the interval test relies on it).
   for (uint32_t w = d.LW; w < W; ++w)
     if (d.wedge_span[w] == 0) return "wedge " + std::to_string(w) + " has no leaf wedge below it";
@@ -349,6 +356,7 @@ size_t Hierarchy::memory_bytes() const {
   add(d.node_lo);
   add(d.node_span);
   add(d.cone_angle);
+  add(d.face_normal);
   b += position_tables_bytes(d);
   return b;
 }

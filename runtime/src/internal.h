@@ -2,6 +2,7 @@
 // a file mapping) with the arrays derived at load, and the per-instance cut state.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -37,6 +38,9 @@ struct HierarchyData {
   std::vector<uint32_t> wedge_lo, wedge_span;       // leaf-wedge interval of every wedge
   std::vector<uint32_t> node_lo, node_span;         // leaf interval of every node
   std::vector<float> cone_angle;                    // per node: acos of the cone's cosine
+  // Per original face: the unit normal of the face as drawn with its leaves, snorm8 x, y, z in
+  // bits 0-7, 8-15, 16-23 (0 for a degenerate face): the orientation the fold-over test keeps.
+  std::vector<uint32_t> face_normal;
   uint32_t root_faces = 0;  // faces alive at the roots (death kNone)
   uint32_t leaf_dead_faces = 0;  // faces never alive (death is a leaf)
 
@@ -69,6 +73,22 @@ struct HierarchyData {
   }
 };
 
+/// The unit normal of triangle (p0, p1, p2) as HierarchyData::face_normal stores it: snorm8
+/// x, y, z in bits 0-7, 8-15, 16-23; 0 for a degenerate triangle.
+inline uint32_t pack_normal(const float* p0, const float* p1, const float* p2) noexcept {
+  double e1[3], e2[3];
+  for (int i = 0; i < 3; ++i) {
+    e1[i] = double(p1[i]) - p0[i];
+    e2[i] = double(p2[i]) - p0[i];
+  }
+  const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (!(len > 0) || !std::isfinite(len)) return 0;
+  uint32_t q = 0;
+  for (int i = 0; i < 3; ++i) q |= uint32_t(uint8_t(int8_t(std::lround(127 * n[i] / len)))) << (8 * i);
+  return q;
+}
+
 /// Fills the derived arrays; returns "" or a message (out of memory is thrown).
 std::string derive(HierarchyData& d);
 /// Fills d.pt (after derive); leaves it empty when the hierarchy does not fit the slider
@@ -80,6 +100,7 @@ struct InstanceData {
   std::shared_ptr<const Hierarchy> owner;
   const HierarchyData* h = nullptr;
   float model[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  uint64_t transform_serial = 0;  // bumped by set_transform: picking's cached inverse follows it (pick.cpp)
 
   std::vector<uint8_t> applied;      // per node
   std::vector<uint32_t> front;       // cut nodes
@@ -165,11 +186,9 @@ struct InstanceData {
   std::vector<std::pair<float, uint32_t>> heap_a, heap_b;
   std::vector<float> morph;       // geomorph: 4 floats per vertex slot
 
-  // Fold-over refusals remembered (select): per node the serial of the last operation that
-  // changed a face around it (its vertices or the faces themselves), and the value it had
-  // when the node's split was refused. While they are equal the refusal still holds: the
-  // fold-over check reads nothing else that can change.
-  std::vector<uint32_t> nbr_stamp, refused_key;
+  // Per node the serial of the last operation that changed a face around it (its vertices
+  // or the faces themselves): select()'s memory of refused collapses compares it.
+  std::vector<uint32_t> nbr_stamp;
   uint32_t op_serial = 1;
   // Collapse refusals remembered (cut_select.cpp): per interior node p, when select()'s
   // collapse of p was refused, max(nbr_stamp[a], nbr_stamp[b]) of its children (0: none).
@@ -179,6 +198,9 @@ struct InstanceData {
   // (collapse_version is counters.splits + collapses at the end of the last select()) or
   // the stamps were reset (forget_refusals).
   std::vector<uint32_t> collapse_key;
+  // select() with prevent_foldovers: the nodes one of its splits made that had a face
+  // turned against its original (checked again, and split further, after the pass).
+  std::vector<uint32_t> fold_log;
   uint64_t collapse_version = ~uint64_t(0);
   bool collapse_keys_set = false;
 
@@ -223,6 +245,12 @@ inline const float* node_position(const InstanceData& s, uint32_t n) noexcept {
 /// Operations of cut_update.cpp used by selection (cut_select.cpp).
 bool op_split(InstanceData& s, uint32_t n, bool check_foldover) noexcept;
 bool op_collapse(InstanceData& s, uint32_t n, bool check_foldover) noexcept;
+/// An alive face with a corner at cut node n that faces against its original face
+/// (HierarchyData::face_normal: their normals' dot product <= 0), or kNone.
+uint32_t turned_face_at(const InstanceData& s, uint32_t n) noexcept;
+/// The cut node to split to undo face f's turn: the interior one of its three corners' cut
+/// nodes with the largest error bound, or kNone (all leaves).
+uint32_t coarsest_corner(const InstanceData& s, uint32_t f) noexcept;
 /// Instance::apply: the splits, then the collapses, as one net change (cut_update.cpp).
 uint32_t op_apply(InstanceData& s, std::span<const uint32_t> splits, std::span<const uint32_t> collapses) noexcept;
 inline bool in_front(const InstanceData& s, uint32_t n) noexcept { return s.front_pos[n] != kNone; }

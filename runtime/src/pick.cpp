@@ -87,10 +87,10 @@ struct Picker {
   const void* iptr = nullptr;
   uint32_t vcount = 0, fcount = 0;
   std::vector<RTCRayHit> batch;  // pick_many scratch
-  float model[16] = {};          // the transform `inverse` was computed for
-  double inverse[12] = {};       // its affine inverse (invert_affine), when inverse_ok
+  uint64_t transform_serial = ~uint64_t(0);  // InstanceData::transform_serial `inverse` was computed for
+  double inverse[12] = {};       // the transform's affine inverse (invert_affine), when inverse_ok
   bool inverse_ok = false;
-  bool identity = false;         // `model` is the identity: rays are used as given
+  bool identity = false;         // the transform is the identity: rays are used as given
   PickOptions options;
   PickQuality quality = PickQuality::kLow;  // of the scene's last build
   uint64_t rays_on_cut = 0;                 // counted since the cut's build (PickOptions)
@@ -138,10 +138,10 @@ bool model_inverse(const InstanceData& s, double scratch[12], ToModel* out) {
     out->identity = std::memcmp(s.model, kIdentity, sizeof kIdentity) == 0;
     return invert_affine(s.model, scratch);
   }
-  if (!p->inverse_ok || std::memcmp(p->model, s.model, sizeof p->model) != 0) {
+  if (p->transform_serial != s.transform_serial) {
     p->inverse_ok = invert_affine(s.model, p->inverse);
     p->identity = std::memcmp(s.model, kIdentity, sizeof kIdentity) == 0;
-    std::memcpy(p->model, s.model, sizeof p->model);
+    p->transform_serial = s.transform_serial;
   }
   out->inv = p->inverse;
   out->identity = p->identity;
@@ -223,7 +223,7 @@ Picker* up_to_date(InstanceData& s, uint64_t rays, Status* status) {
   if (fresh) {
     p.scene = rtcNewScene(p.devices[dev]);
     p.scene_device = dev;
-    rtcSetSceneFlags(p.scene, RTC_SCENE_FLAG_DYNAMIC);
+    rtcSetSceneFlags(p.scene, RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION);
     p.geom = rtcNewGeometry(p.devices[dev], RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcAttachGeometry(p.scene, p.geom);
     rtcReleaseGeometry(p.geom);  // the scene holds it
@@ -305,6 +305,30 @@ void to_hit(const InstanceData& s, const RTCRayHit& rh, PickHit* hit) {
   hit->t = rh.ray.tfar;
   hit->u = rh.hit.u;
   hit->v = rh.hit.v;
+}
+
+// The intersect context of pick() and pick_many(): Embree's, extended with the face table
+// the hit's slot is looked up in (Embree hands the filter the context it was given, so the
+// filter may read what follows it: the documented way to pass data to a filter).
+struct PickContext {
+  RTCIntersectContext embree;  // first: what Embree sees
+  const uint32_t* slot_face;
+};
+
+// Context filter (RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION): Embree calls it for every
+// candidate hit, closer than the ray's tfar, during the traversal. It accepts every hit
+// (valid[] left as is) and prefetches the candidate's slot → face entry, so the lookup after
+// the traversal finds it in cache instead of waiting for a line the traversal evicted.
+void prefetch_face(const RTCFilterFunctionNArguments* args) {
+  const uint32_t* table = reinterpret_cast<const PickContext*>(args->context)->slot_face;
+  for (unsigned i = 0; i < args->N; ++i)
+    if (args->valid[i]) __builtin_prefetch(table + RTCHitN_primID(args->hit, args->N, i));
+}
+
+void init_context(const InstanceData& s, PickContext* c) {
+  rtcInitIntersectContext(&c->embree);
+  c->embree.filter = prefetch_face;
+  c->slot_face = s.slot_face.data();
 }
 
 // World point of NDC (x, y, z) through the column-major inverse of projection × view.
@@ -428,22 +452,28 @@ Status prepare(InstanceData& s, uint64_t rays, double scratch[12], ToModel* m, P
 // One ray through rtcIntersect1, without the stream set-up.
 void trace_one(const InstanceData& s, const Picker& p, const ToModel& m, const float origin[3],
                const float direction[3], float t_max, PickHit* hit) {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
+  PickContext ctx;
+  init_context(s, &ctx);
   RTCRayHit rh;
   to_model(m, origin, direction, t_max, &rh);
-  rtcIntersect1(p.scene, &ctx, &rh);
+  rtcIntersect1(p.scene, &ctx.embree, &rh);
   to_hit(s, rh, hit);
 }
 
 }  // namespace
 
-// The single-ray path, kept short: with the scene current (current()) and the identity
-// transform a ray costs the checks, one rtcIntersect1 and the slot → face lookup.
+// The single-ray path, kept short: with the transform's inverse cached (one serial compared)
+// and the scene current (current()) a ray costs these checks, one rtcIntersect1 and the
+// slot → face lookup, and returns an ok Status made in place; anything else takes prepare().
 Status Instance::pick(const float origin[3], const float direction[3], float t_max, PickHit* hit) noexcept {
   if (!origin || !direction || !hit) return Status(ErrorCode::kInvalidArgument, "pick: null argument");
   *hit = PickHit{};
   InstanceData& s = *d_;
+  if (Picker* p = static_cast<Picker*>(s.picker.get());
+      p && p->transform_serial == s.transform_serial && p->inverse_ok && s.face_count != 0 && (p = current(s, 1))) {
+    trace_one(s, *p, ToModel{p->inverse, p->identity}, origin, direction, t_max, hit);
+    return Status();
+  }
   double scratch[12];
   ToModel m;
   Picker* p;
@@ -468,15 +498,15 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
     return st;
   }
   try {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
+    PickContext ctx;
+    init_context(s, &ctx);
     constexpr size_t kChunk = 1024;
     p->batch.resize(std::min(count, kChunk));
     for (size_t b = 0; b < count; b += kChunk) {
       const size_t n = std::min(kChunk, count - b);
       for (size_t i = 0; i < n; ++i)
         to_model(m, origins + 3 * origin_stride * (b + i), directions + 3 * (b + i), t_max, &p->batch[i]);
-      rtcIntersect1M(p->scene, &ctx, p->batch.data(), unsigned(n), sizeof(RTCRayHit));
+      rtcIntersect1M(p->scene, &ctx.embree, p->batch.data(), unsigned(n), sizeof(RTCRayHit));
       for (size_t i = 0; i < n; ++i) to_hit(s, p->batch[i], &hits[b + i]);
     }
     return Status();

@@ -98,7 +98,7 @@ Status check_options(const SelectOptions& o) {
 void to_stats(const SelectStats& s, ssr_select_stats* out) {
   if (out)
     *out = ssr_select_stats{s.splits, s.collapses, s.refused_foldovers, s.front_nodes, s.faces, s.skipped, s.screened,
-                           s.unresolved_splits};
+                           s.unresolved_splits, s.forced_splits};
 }
 
 ssr_pick_hit to_hit(const PickHit& h) { return ssr_pick_hit{h.hit ? 1 : 0, h.face, h.face_slot, h.t, h.u, h.v}; }

@@ -314,14 +314,17 @@ TEST(RuntimeOverrides, BadArgumentsChangeNothing) {
   ssr_instance_release(ci);
 }
 
-// The fold-over counters: every operation select() makes is checked, and once the cut has
-// converged a refused split is answered from memory without a check.
+// The fold-over counters: every operation select() makes is checked (a split for the faces
+// it leaves turned, a collapse before it is made), and once the cut has converged a refused
+// collapse is answered from memory without a check. The camera comes close, then backs off,
+// so that collapses are wanted and some are refused.
 TEST(RuntimeCounters, FoldChecksAndRememberedRefusals) {
   const Built& b = built("spot.obj");
   auto a = make_instance(b.rh);
   rt::SelectOptions o;
   o.tau_pixels = 0.5f;
-  const rt::Camera cam = camera_at(b, 1.5f);
+  for (int i = 0; i < 8; ++i) (void)a->select(camera_at(b, 1.2f), o);
+  const rt::Camera cam = camera_at(b, 6.0f);
   uint64_t ops = 1;
   for (int i = 0; i < 20 && ops > 0; ++i) {
     const rt::Counters c0 = a->counters();

@@ -1,7 +1,8 @@
 // Runtime picking (pick.cpp): pick() and pick_many() return the hit a brute-force ray /
 // triangle test over the current cut finds, at every Embree build quality, after cut
 // changes, after the adaptive quality switch (PickOptions, also one ray at a time), under a
-// transform (and the identity's shortcut bit for bit like the general path), for batches
+// transform (and the identity's shortcut bit for bit like the general path; a new transform
+// on the same cut at the next pick, without a rebuild), for batches
 // that are not multiples of the packet width, and for rays that miss or stop at t_max.
 #include <gtest/gtest.h>
 
@@ -350,6 +351,64 @@ TEST(RuntimePickExact, IdentityShortcutMatchesTheGeneralPathBitForBit) {
   expect_matches(*inst[0], Affine(kIdentity), origins.data(), 1, dirs.data(), 200, 1e30f, one[0].data(), &tally,
                  "identity");
   EXPECT_LE(tally.ties + tally.grazes, 4u);
+}
+
+// The transform is picked up at the next pick without a rebuild (the picker caches its
+// inverse under InstanceData::transform_serial): on one cut, single picks and pick_many
+// follow identity → a transform → a singular one (an error, no hit) → another → the same
+// values set again → identity, each checked against the brute force in model space.
+TEST(RuntimePickExact, TransformChangesOnOneCutAreFollowedWithoutARebuild) {
+  const Built& b = built("cow.obj");
+  auto inst = make_instance(b);
+  rt::PickOptions po;
+  po.medium_after_rays_per_face = po.high_after_rays_per_face = 0;
+  ASSERT_TRUE(inst->set_pick_options(po).ok());
+  inst->set_lod_position(b.rh->interior_count() / 2);
+  const float c = std::cos(0.7f), s = std::sin(0.7f);
+  const float moved[16] = {1.5f * c, 0, -1.5f * s, 0, 0, 1.5f, 0, 0, 1.5f * s, 0, 1.5f * c, 0, 3, -1, 2, 1};
+  const float other[16] = {0, 0.8f, 0, 0, -0.8f, 0, 0, 0, 0, 0, 0.8f, 0, -2, 0.5f, 1, 1};  // 90° about z, scale 0.8
+  const float singular[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 1};
+  std::mt19937 rng(11);
+  Tally tally;
+  uint32_t traced = 0;
+  for (const float* m : {kIdentity, moved, singular, other, other, kIdentity}) {
+    inst->set_transform(m);
+    float shift[3];  // where the transform takes the model's centre
+    for (int r = 0; r < 3; ++r)
+      shift[r] = m[r] * b.center[0] + m[4 + r] * b.center[1] + m[8 + r] * b.center[2] + m[12 + r] - b.center[r];
+    std::vector<float> origins, dirs;
+    const size_t n = 150;
+    make_rays(b, shift, n, &rng, &origins, &dirs);
+    std::vector<rt::PickHit> one(n), many(n);
+    if (m == singular) {
+      for (size_t i = 0; i < n; i += 50) {
+        rt::PickHit h;
+        h.hit = true;
+        EXPECT_EQ(inst->pick(&origins[3 * i], &dirs[3 * i], 1e30f, &h).code(), rt::ErrorCode::kInvalidArgument);
+        EXPECT_FALSE(h.hit);
+      }
+      EXPECT_EQ(inst->pick_many(origins.data(), 1, dirs.data(), n, 1e30f, many.data()).code(),
+                rt::ErrorCode::kInvalidArgument);
+      continue;
+    }
+    for (size_t i = 0; i < n; ++i) ASSERT_TRUE(inst->pick(&origins[3 * i], &dirs[3 * i], 1e30f, &one[i]).ok());
+    ASSERT_TRUE(inst->pick_many(origins.data(), 1, dirs.data(), n, 1e30f, many.data()).ok());
+    for (size_t i = 0; i < n; ++i) {
+      ASSERT_EQ(one[i].hit, many[i].hit) << i;
+      EXPECT_EQ(one[i].face_slot, many[i].face_slot) << i;
+      EXPECT_EQ(one[i].t, many[i].t) << i;
+    }
+    const Affine to_model(m);
+    expect_matches(*inst, to_model, origins.data(), 1, dirs.data(), n, 1e30f, one.data(), &tally, "transform");
+    traced += 2 * n;
+  }
+  EXPECT_GT(tally.hits, traced / 2 / 5);
+  EXPECT_GT(tally.misses, traced / 2 / 10);
+  EXPECT_LE(tally.ties + tally.grazes, 6u);
+  const rt::PickStats st = inst->pick_stats();
+  EXPECT_EQ(st.builds, 1u);  // transforms never rebuild the scene
+  EXPECT_EQ(st.upgrades, 0u);
+  EXPECT_EQ(st.rays_on_cut, uint64_t(traced));  // failed picks count nothing
 }
 
 // pick() one ray at a time: the scene is rebuilt exactly at the ray whose count reaches a

@@ -107,28 +107,75 @@ TEST(RuntimeSelectCache, RememberedRefusalsGiveTheCutOfCheckingEveryRefusal) {
   }
 }
 
-TEST(RuntimeSelectCache, AtAFixedPointEveryVisibleNodeAboveTauIsAnUnresolvedRefusal) {
-  const Built& b = built("stanford-bunny.obj");
-  auto inst = make_instance(b);
-  rt::SelectOptions o;
-  uint64_t over_total = 0;
-  for (int i : {10, 25, 40}) {
-    SCOPED_TRACE(i);
-    const rt::Camera c = approach_camera(b, i, 48);
-    rt::SelectStats st;
-    int calls = 0;
-    do st = inst->select(c, o);
-    while (st.splits + st.collapses > 0 && ++calls < 64);
-    ASSERT_LT(calls, 64) << "no fixed point";
-    uint32_t over = 0;
-    for (uint32_t n : inst->front()) {
-      const rt::NodeView v = inst->view_of(c, rt::NodeId(n), o);
-      if (n >= b.rh->leaf_count() && !v.outside_frustum && !v.back_facing && v.error_pixels > o.tau_pixels) ++over;
+// Faces of the instance's cut (its live buffers) whose normal is not within 90° of the
+// normal of their original face (the mesh's own corners): a face turned against the surface
+// it stands for. Degenerate original faces are skipped.
+uint32_t turned_faces(const Built& b, const rt::Instance& inst) {
+  const auto idx = inst.indices();
+  const auto vtx = inst.vertices();
+  const auto ids = inst.face_ids();
+  const uint32_t stride = b.rh->vertex_stride();
+  auto normal = [](const float* p0, const float* p1, const float* p2, double n[3]) {
+    const double e1[3] = {double(p1[0]) - p0[0], double(p1[1]) - p0[1], double(p1[2]) - p0[2]};
+    const double e2[3] = {double(p2[0]) - p0[0], double(p2[1]) - p0[1], double(p2[2]) - p0[2]};
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  };
+  uint32_t turned = 0;
+  for (uint32_t slot = 0; slot < inst.face_count(); ++slot) {
+    const uint32_t f = ids[slot];
+    const float* o[3];
+    const float* c[3];
+    for (int k = 0; k < 3; ++k) {
+      o[k] = &b.mesh.positions[3 * size_t(b.mesh.wedge_vertex[b.mesh.corners[3 * size_t(f) + k].value].value)];
+      c[k] = &vtx[size_t(idx[3 * size_t(slot) + k]) * stride];
     }
-    EXPECT_EQ(over, st.unresolved_splits);
-    over_total += over;
+    double no[3], nc[3];
+    normal(o[0], o[1], o[2], no);
+    normal(c[0], c[1], c[2], nc);
+    if (no[0] * no[0] + no[1] * no[1] + no[2] * no[2] > 0 && no[0] * nc[0] + no[1] * nc[1] + no[2] * nc[2] <= 0)
+      ++turned;
   }
-  EXPECT_GT(over_total, 0u) << "the bunny's refusals leave nodes above tau";
+  return turned;
+}
+
+// select() keeps τ everywhere it can see and no face turned against its original face, on
+// meshes with scan noise, sharp edges and open boundaries, incrementally along a path (each
+// frame) and at fixed points. (Before session 9 a split refused for a fold-over left its
+// node's whole patch coarse: on the bunny ~200-300 visible front nodes stayed above 1 px,
+// up to thousands of pixels, and more faces were turned than without any prevention.)
+TEST(RuntimeSelectCache, NoVisibleNodeAboveTauAndNoFaceTurnedAgainstItsOriginal) {
+  uint64_t forced = 0;
+  for (const char* model : {"stanford-bunny.obj", "fandisk.obj", "teapot.obj", "cow.obj"}) {
+    SCOPED_TRACE(model);
+    const Built& b = built(model);
+    auto inst = make_instance(b);
+    rt::SelectOptions o;
+    const int frames = 48;
+    for (int i = 0; i < frames; ++i) {
+      SCOPED_TRACE(i);
+      const rt::Camera c = approach_camera(b, i, frames);
+      const rt::SelectStats st = inst->select(c, o);
+      forced += st.forced_splits;
+      EXPECT_EQ(st.unresolved_splits, 0u);
+      ASSERT_EQ(turned_faces(b, *inst), 0u);
+      if (i % 12 != 11) continue;
+      rt::SelectStats fx;
+      int calls = 0;
+      do fx = inst->select(c, o);
+      while (fx.splits + fx.collapses > 0 && ++calls < 64);
+      ASSERT_LT(calls, 64) << "no fixed point";
+      uint32_t over = 0;
+      for (uint32_t n : inst->front()) {
+        const rt::NodeView v = inst->view_of(c, rt::NodeId(n), o);
+        if (n >= b.rh->leaf_count() && !v.outside_frustum && !v.back_facing && v.error_pixels > o.tau_pixels) ++over;
+      }
+      EXPECT_EQ(over, 0u);
+      ASSERT_EQ(turned_faces(b, *inst), 0u);
+    }
+  }
+  EXPECT_GT(forced, 0u) << "the paths must need fold repairs to test them";
 }
 
 }  // namespace

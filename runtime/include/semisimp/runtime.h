@@ -190,8 +190,14 @@ struct SelectOptions {
   float hysteresis = 0.25f;
   bool frustum_cull = true;   ///< do not refine nodes whose sphere is outside the frustum
   bool backface_cull = true;  ///< do not refine nodes whose normal cone faces away
-  /// Refuse a split or collapse that would flip (or flatten) a surviving face's normal.
-  /// Refusals are counted in SelectStats::refused_foldovers.
+  /// Keep every face of the cut facing the way its original face does (the dot product of
+  /// their normals > 0). A collapse that would turn a surviving face against its original
+  /// (reverse or flatten it) is refused (SelectStats::refused_foldovers); select()'s splits
+  /// are never refused, since a refused split leaves the node's whole patch above τ: a split
+  /// that leaves a turned face is followed, after the pass, by splits of that face's
+  /// coarsest corner until no face around is turned (SelectStats::forced_splits). The
+  /// original mesh faces its own way, so these end. select_budget() and the single
+  /// operations refuse instead (their check is the collapse's).
   bool prevent_foldovers = true;
   /// Skip settled front nodes (select() only): a node whose split and collapse tests both
   /// failed with a margin is not tested again until the camera has moved (accumulated since
@@ -236,9 +242,12 @@ struct SelectStats {
   uint32_t faces = 0;              ///< faces in the cut afterwards
   uint32_t skipped = 0;            ///< front visits skipped as settled (SelectOptions::skip_settled)
   uint32_t screened = 0;           ///< front visits passed over by the full pass's screen (screen_full_pass)
-  /// select(): splits wanted (visible, above τ) and refused for a fold-over (freshly or
-  /// remembered); each leaves a front node above τ until something around it changes.
+  /// Splits wanted (visible, above τ) and refused for a fold-over: each leaves a front node
+  /// above τ. 0 from select(), which does not refuse splits (SelectOptions::prevent_foldovers).
   uint32_t unresolved_splits = 0;
+  /// select(): splits made beyond τ to undo a face turned against its original by the
+  /// call's splits (included in splits).
+  uint32_t forced_splits = 0;
 };
 
 /// The projected error of a node in pixels and its visibility, as selection sees it

@@ -55,7 +55,8 @@ typedef struct ssr_select_stats {
   uint32_t splits, collapses, refused_foldovers, front_nodes, faces;
   uint32_t skipped;  /* front visits skipped as settled */
   uint32_t screened; /* front visits passed over by the full pass's screen */
-  uint32_t unresolved_splits; /* visible front nodes above tau left unsplit (refused) */
+  uint32_t unresolved_splits; /* visible front nodes above tau left unsplit (refused; 0 from select) */
+  uint32_t forced_splits;     /* select: splits beyond tau that undid a face turned against its original */
 } ssr_select_stats;
 
 /* Lifetime counters of an instance (Counters in runtime.h). */

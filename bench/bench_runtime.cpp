@@ -23,7 +23,9 @@
 //      adds, per fixed build quality, the same pick() rays and the update, a 2M-ray
 //      pick_many stream on one cut with the default options, upgrades included, and the
 //      steady state: pick() on that cut once the default options made their last upgrade
-//      (the figure the 5 M rays/s target is about; the first 200k rays run on the kLow scene).
+//      (the figure the 5 M rays/s target is about; the first 200k rays run on the kLow scene),
+//      the median of 5 passes alternated with bare rtcIntersect1 on a copy of the cut (the
+//      peer: their ratio in one process survives the VM's drift between runs).
 //  (d) memory: bytes per node of the shared hierarchy (mapped arrays + derived arrays) and of
 //      one Instance (allocation counter around Instance::create) per node, per active face
 //      and per active vertex, against Hoppe 1998 (48 B per vertex + 60 B per active vertex).
@@ -60,6 +62,7 @@
 // skips the Google Benchmark cases and prints the fixed-format report only; --no-report
 // runs the cases only (for profiling one case with --benchmark_filter).
 #include <benchmark/benchmark.h>
+#include <embree3/rtcore.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -262,6 +265,7 @@ struct FlyResult {
   double screened = 0, probe_screened = 0;  // visits the full pass's screen passed over (per frame)
   double over_tau = 0, max_px = 0;  // --tau-audit: visible front nodes above tau (mean per frame), largest error
   double unresolved = 0;  // splits left refused (SelectStats::unresolved_splits; per frame)
+  double forced = 0;      // fold repairs (SelectStats::forced_splits; per frame)
   double twin_ratio = 0;  // --twin: CPU of this run over the full-pass twin's in the same frames
   bool twin_same = false;  // --twin: the two cuts are equal at the end
   double mean(const std::vector<double>& v) const {
@@ -358,6 +362,7 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
     r.changes += double(changes);
     r.refused += st.refused_foldovers;
     r.unresolved += st.unresolved_splits;
+    r.forced += st.forced_splits;
     r.skipped += st.skipped;
     r.screened += st.screened;
     r.front += st.front_nodes;
@@ -376,6 +381,7 @@ FlyResult fly(const Model& m, rt::Instance& inst, bool scratch, uint32_t frames,
   r.changes /= frames;
   r.refused /= frames;
   r.unresolved /= frames;
+  r.forced /= frames;
   const rt::Counters after = inst.counters();
   r.checks = double(after.foldover_checks - before.foldover_checks) / frames;
   r.remembered = double(after.remembered_refusals - before.remembered_refusals) / frames;
@@ -398,6 +404,7 @@ void set_fly_counters(benchmark::State& state, const FlyResult& r) {
   }
   state.counters["checks"] = r.checks;
   state.counters["unresolved"] = r.unresolved;
+  state.counters["forced"] = r.forced;
   state.counters["remembered"] = r.remembered;
   if (r.twin_ratio > 0) {
     state.counters["twin_ratio"] = r.twin_ratio;
@@ -527,8 +534,13 @@ struct PickQualityResult {
   // the rays again and again until the options' last upgrade (kHigh), then one more pass.
   uint64_t ramp_rays = 0;     // rays on the cut when it reached its last quality (stream's included)
   double ramp_mrays = 0;      // pick() rays/s over the ramp after the stream, rebuilds included
-  double steady_mrays = 0;    // the pass after it
+  double steady_mrays = 0;    // the passes after it: median
   rt::PickStats steady_end;
+  // The peer: bare rtcIntersect1 (Embree's kHigh configuration, no wrapper) on a copy of the
+  // cut, the same rays, passes alternated with pick()'s; median and the median paired ratio.
+  static constexpr int kSteadyPasses = 5;
+  double bare_mrays = 0, steady_over_bare = 0;
+  uint64_t steady_hits = 0, bare_hits = 0;  // of the last pass: must agree
 };
 
 PickQualityResult pick_quality_run(const Model& m, uint32_t rays) {
@@ -584,10 +596,68 @@ PickQualityResult pick_quality_run(const Model& m, uint32_t rays) {
     }
     r.ramp_mrays = ramp ? ramp / (thread_cpu() - c2) / 1e6 : 0;
     r.ramp_rays = inst->pick_stats().rays_on_cut;
-    const double c3 = thread_cpu();
-    for (uint32_t i = 0; i < rays; ++i) (void)inst->pick(o.data(), &d[3 * size_t(i)], 1e30f, &hit);
-    r.steady_mrays = rays / (thread_cpu() - c3) / 1e6;
     r.steady_end = inst->pick_stats();
+    // The peer's scene: positions and indices copied, the device configuration and build
+    // quality pick.cpp uses for kHigh (runtime/src/pick.cpp, kDeviceConfig[1]).
+    RTCDevice dev = rtcNewDevice("threads=1,max_spatial_split_replications=2");
+    if (!dev) throw std::runtime_error("rtcNewDevice failed");
+    RTCScene scene = rtcNewScene(dev);
+    rtcSetSceneFlags(scene, RTC_SCENE_FLAG_DYNAMIC);
+    rtcSetSceneBuildQuality(scene, RTC_BUILD_QUALITY_HIGH);
+    RTCGeometry geom = rtcNewGeometry(dev, RTC_GEOMETRY_TYPE_TRIANGLE);
+    rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+    const uint32_t stride = inst->hierarchy().vertex_stride(), vc = inst->vertex_count();
+    std::vector<float> xyz(3 * size_t(vc) + 1);  // + 1: Embree reads 16 bytes at the last vertex
+    for (uint32_t v = 0; v < vc; ++v)
+      for (int k = 0; k < 3; ++k) xyz[3 * size_t(v) + k] = inst->vertices()[size_t(v) * stride + k];
+    const std::vector<uint32_t> idx(inst->indices().begin(), inst->indices().end());
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, xyz.data(), 0, 12, vc);
+    rtcSetSharedGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, idx.data(), 0, 12, inst->face_count());
+    rtcCommitGeometry(geom);
+    rtcAttachGeometry(scene, geom);
+    rtcReleaseGeometry(geom);
+    rtcCommitScene(scene);
+    std::vector<double> ours, bare, ratio;
+    for (int pass = 0; pass < PickQualityResult::kSteadyPasses; ++pass) {
+      double m[2] = {};
+      for (int k = 0; k < 2; ++k) {
+        const bool peer = (k == 0) == (pass % 2 == 1);  // both orders
+        uint64_t hits = 0;
+        const double c3 = thread_cpu();
+        if (peer) {
+          for (uint32_t i = 0; i < rays; ++i) {
+            RTCIntersectContext ctx;
+            rtcInitIntersectContext(&ctx);
+            RTCRayHit rh;
+            rh.ray.org_x = o[0], rh.ray.org_y = o[1], rh.ray.org_z = o[2];
+            rh.ray.dir_x = d[3 * size_t(i)], rh.ray.dir_y = d[3 * size_t(i) + 1], rh.ray.dir_z = d[3 * size_t(i) + 2];
+            rh.ray.tnear = 0, rh.ray.tfar = 1e30f, rh.ray.time = 0, rh.ray.mask = ~0u, rh.ray.id = 0, rh.ray.flags = 0;
+            rh.hit.geomID = rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(scene, &ctx, &rh);
+            hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+          }
+        } else {
+          for (uint32_t i = 0; i < rays; ++i) {
+            (void)inst->pick(o.data(), &d[3 * size_t(i)], 1e30f, &hit);
+            hits += hit.hit;
+          }
+        }
+        m[peer] = rays / (thread_cpu() - c3) / 1e6;
+        (peer ? r.bare_hits : r.steady_hits) = hits;
+      }
+      ours.push_back(m[0]);
+      bare.push_back(m[1]);
+      ratio.push_back(m[0] / m[1]);
+    }
+    rtcReleaseScene(scene);
+    rtcReleaseDevice(dev);
+    const auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    r.steady_mrays = median(ours);
+    r.bare_mrays = median(bare);
+    r.steady_over_bare = median(ratio);
   }
   return r;
 }
@@ -788,7 +858,8 @@ void run_report() {
                   mode == 0 ? "incremental" : mode == 1 ? "full-pass" : mode == 2 ? "auto" : "scratch", mean, FlyResult::p99(r.cpu_ms),
                   r.mean(r.wall_ms), FlyResult::p99(r.wall_ms), r.faces, r.vertices, r.changes, r.refused, r.front,
                   r.skipped, r.screened);
-      std::printf("  fold checks %7.1f  remembered %6.1f  unresolved %6.1f", r.checks, r.remembered, r.unresolved);
+      std::printf("  fold checks %7.1f  remembered %6.1f  unresolved %6.1f  forced %6.1f", r.checks, r.remembered,
+                  r.unresolved, r.forced);
       if (mode == 0) std::printf("  (target 1 ms: %.3fx %s)", mean / 1.0, mean <= 1.0 ? "met" : "NOT met");
       std::printf("\n");
     }
@@ -818,10 +889,12 @@ void run_report() {
     const double steady = pq.steady_mrays;
     std::printf("(c) pick steady %llu rays on one cut (%.0f per face) until the default options reached %s (%llu "
                 "upgrades; %6.3f Mrays/s over them after the stream, rebuilds included), then pick() %6.3f Mrays/s  "
-                "(the target's figure; target 5 Mrays/s: %.3fx %s)\n",
+                "(the target's figure; target 5 Mrays/s: %.3fx %s)  median of %d passes; bare rtcIntersect1 on a copy "
+                "%6.3f Mrays/s, pick() / bare %5.3f (hits %llu / %llu)\n",
                 (unsigned long long)pq.ramp_rays, double(pq.ramp_rays) / pq.faces, quality_name(pq.steady_end.quality),
                 (unsigned long long)pq.steady_end.upgrades, pq.ramp_mrays, steady, steady / 5.0,
-                steady >= 5 ? "met" : "NOT met");
+                steady >= 5 ? "met" : "NOT met", PickQualityResult::kSteadyPasses, pq.bare_mrays, pq.steady_over_bare,
+                (unsigned long long)pq.steady_hits, (unsigned long long)pq.bare_hits);
     std::printf("(c) pick_pixels rays %8llu  hit %5.1f%%  %6.3f Mrays/s at %u faces (whole 1920x1080 viewport of frame "
                 "%u, 1.2 radii; 4x4 packets)  (target 5 Mrays/s: %.3fx %s)\n",
                 (unsigned long long)p.pixel_rays, 100.0 * double(p.pixel_hits) / double(p.pixel_rays), mrays_pixels,

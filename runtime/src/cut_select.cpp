@@ -621,6 +621,46 @@ bool update_motion(InstanceData& s, const Eval& ev, const Camera& cam, const Sel
 
 }  // namespace
 
+namespace {
+
+// A split of select() or select_budget(), or of a fold repair: made whatever it does to the
+// faces around (a refused split would leave the node's whole patch coarse); with
+// `prevent`, a child left with a face turned against its original is logged for
+// repair_folds.
+bool split_logged(InstanceData& s, uint32_t n, bool prevent) noexcept {
+  if (!op_split(s, n, false)) return false;
+  if (prevent) {
+    s.counters.foldover_checks++;
+    for (int k = 0; k < 2; ++k) {
+      const uint32_t c = s.h->children[2 * size_t(n) + k];
+      if (turned_face_at(s, c) != kNone) s.fold_log.push_back(c);
+    }
+  }
+  return true;
+}
+
+// Fold repairs after a selection's splits: a logged node still in the front with a turned
+// face has the face's coarsest interior corner split (unconditionally, its children logged
+// in turn) until no face around it is turned. Each such split refines toward the original
+// mesh, whose faces face their own way, so this ends (at the latest at the leaves).
+// Returns the splits made; empties the log.
+uint32_t repair_folds(InstanceData& s, bool prevent) noexcept {
+  uint32_t forced = 0;
+  for (size_t li = 0; li < s.fold_log.size(); ++li) {
+    const uint32_t y = s.fold_log[li];
+    uint32_t f;
+    while (in_front(s, y) && (f = turned_face_at(s, y)) != kNone) {
+      const uint32_t m = coarsest_corner(s, f);
+      if (m == kNone || !split_logged(s, m, prevent)) break;
+      ++forced;
+    }
+  }
+  s.fold_log.clear();
+  return forced;
+}
+
+}  // namespace
+
 int Instance::check_selection_cache() const noexcept {
   const InstanceData& s = *d_;
   if (s.slider) return -1;  // the slider layout leaves finfo to ensure_general()
@@ -652,20 +692,7 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
     if (s.op_serial < serial_seen) clear_collapse_keys(s);
     serial_seen = s.op_serial;
   };
-  // A split of the pass or of a fold repair: made whatever it does to the faces around; with
-  // prevent_foldovers, a child left with a face turned against its original is logged.
   s.fold_log.clear();
-  auto split_logged = [&](uint32_t n) {
-    if (!op_split(s, n, false)) return false;
-    if (o.prevent_foldovers) {
-      s.counters.foldover_checks++;
-      for (int k = 0; k < 2; ++k) {
-        const uint32_t c = s.h->children[2 * size_t(n) + k];
-        if (turned_face_at(s, c) != kNone) s.fold_log.push_back(c);
-      }
-    }
-    return true;
-  };
   const HierarchyData& h = *s.h;
   const Eval ev(s, camera, o);
   const float tau = o.tau_pixels, low = o.tau_pixels * (1 - o.hysteresis), grow = o.hysteresis;
@@ -839,7 +866,7 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
       if (big && !ev.outside(q, 0) && !(backface && ev.cone_away(own + 5, own[8], own[9], q.c, q.r))) {
         settled = false;
         // Never refused (see "Fold-overs" above): a turned face it leaves is logged.
-        if (split_logged(n)) {
+        if (split_logged(s, n, o.prevent_foldovers)) {
           after_op();
           st.splits++;
           --budget;
@@ -909,22 +936,11 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
     ++i;
   }
   if (amortized) s.visit_cursor = uint32_t(i < s.front.size() ? i : 0);
-  // Fold repairs: a logged node still in the front with a turned face has the face's
-  // coarsest interior corner split (unconditionally, logging its children in turn) until no
-  // face around it is turned. Each such split refines toward the original mesh, whose faces
-  // face their own way, so this ends (at the latest at the leaves).
-  for (size_t li = 0; li < s.fold_log.size(); ++li) {
-    const uint32_t y = s.fold_log[li];
-    uint32_t f;
-    while (in_front(s, y) && (f = turned_face_at(s, y)) != kNone) {
-      const uint32_t m = coarsest_corner(s, f);
-      if (m == kNone || !split_logged(m)) break;
-      after_op();
-      st.splits++;
-      st.forced_splits++;
-    }
+  if (const uint32_t forced = repair_folds(s, o.prevent_foldovers)) {
+    after_op();
+    st.splits += forced;
+    st.forced_splits += forced;
   }
-  s.fold_log.clear();
   s.collapse_version = cut_version(s);  // the keys stay valid through this pass's own operations
   finish_stats(s, st, refused);
   if (auto_mode) {
@@ -1000,8 +1016,9 @@ SelectStats Instance::select_budget(const Camera& camera, uint32_t max_faces, co
       push_merge(h.parent[p]);
     }
   };
+  s.fold_log.clear();
   auto do_split = [&](uint32_t n) {
-    if (op_split(s, n, o.prevent_foldovers)) {
+    if (split_logged(s, n, o.prevent_foldovers)) {
       st.splits++;
       push_split(h.children[2 * size_t(n)]);
       push_split(h.children[2 * size_t(n) + 1]);
@@ -1037,6 +1054,15 @@ SelectStats Instance::select_budget(const Camera& camera, uint32_t max_faces, co
     const auto top = pop(split_heap);
     if (top.first <= 0) break;
     if (uint64_t(s.face_count) + h.added_count(top.second) <= max_faces) do_split(top.second);
+  }
+  // Fold repairs may pass the budget: merges (checked) bring the cut back under it.
+  const uint32_t forced = repair_folds(s, o.prevent_foldovers);
+  st.splits += forced;
+  st.forced_splits += forced;
+  while (s.face_count > max_faces && guard-- > 0) {
+    clean();
+    if (merge_heap.empty()) break;
+    do_merge();
   }
   finish_stats(s, st, refused);
   return st;

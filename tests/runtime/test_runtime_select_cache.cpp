@@ -178,5 +178,35 @@ TEST(RuntimeSelectCache, NoVisibleNodeAboveTauAndNoFaceTurnedAgainstItsOriginal)
   EXPECT_GT(forced, 0u) << "the paths must need fold repairs to test them";
 }
 
+// select_budget() with fold-over prevention: within the budget, no face turned, and its
+// worst visible node no worse than without prevention (a refused split used to leave a
+// 213 px node in the bunny's cut at every budget, against 40 px at 2,000 faces).
+TEST(RuntimeSelectCache, BudgetCutsKeepTheirWorstNodeAndNoFaceTurned) {
+  for (const char* model : {"stanford-bunny.obj", "cow.obj"}) {
+    SCOPED_TRACE(model);
+    const Built& b = built(model);
+    auto with = make_instance(b), without = make_instance(b);
+    rt::SelectOptions on, off;
+    off.prevent_foldovers = false;
+    for (uint32_t budget : {500u, 2000u, 10000u}) {
+      SCOPED_TRACE(budget);
+      const rt::Camera c = approach_camera(b, 20, 48);
+      const rt::SelectStats sw = with->select_budget(c, budget, on);
+      (void)without->select_budget(c, budget, off);
+      EXPECT_LE(sw.faces, budget);
+      EXPECT_EQ(turned_faces(b, *with), 0u);
+      auto worst = [&](const rt::Instance& inst) {
+        float w = 0;
+        for (uint32_t n : inst.front()) {
+          const rt::NodeView v = inst.view_of(c, rt::NodeId(n), on);
+          if (n >= b.rh->leaf_count() && !v.outside_frustum && !v.back_facing) w = std::max(w, v.error_pixels);
+        }
+        return w;
+      };
+      EXPECT_LE(worst(*with), 1.1f * worst(*without) + 1e-3f);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace semisimp::test

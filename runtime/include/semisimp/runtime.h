@@ -196,8 +196,9 @@ struct SelectOptions {
   /// are never refused, since a refused split leaves the node's whole patch above τ: a split
   /// that leaves a turned face is followed, after the pass, by splits of that face's
   /// coarsest corner until no face around is turned (SelectStats::forced_splits). The
-  /// original mesh faces its own way, so these end. select_budget() and the single
-  /// operations refuse instead (their check is the collapse's).
+  /// original mesh faces its own way, so these end. select_budget() does the same, then
+  /// merges (checked) to get back under its face count if the repairs passed it. The single
+  /// operations (Instance::split / collapse with check_foldover) refuse instead.
   bool prevent_foldovers = true;
   /// Skip settled front nodes (select() only): a node whose split and collapse tests both
   /// failed with a margin is not tested again until the camera has moved (accumulated since
@@ -245,8 +246,8 @@ struct SelectStats {
   /// Splits wanted (visible, above τ) and refused for a fold-over: each leaves a front node
   /// above τ. 0 from select(), which does not refuse splits (SelectOptions::prevent_foldovers).
   uint32_t unresolved_splits = 0;
-  /// select(): splits made beyond τ to undo a face turned against its original by the
-  /// call's splits (included in splits).
+  /// select() and select_budget(): splits made to undo a face turned against its original
+  /// by the call's splits (included in splits).
   uint32_t forced_splits = 0;
 };
 

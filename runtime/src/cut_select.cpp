@@ -23,18 +23,27 @@
 // tests of one node exclude each other, so no node is both split and made in one pass and
 // the pass ends after at most one operation per node: O(front + changes). The pass reads
 // a per-front-slot copy of the node's and its parent's spheres, errors and cones
-// (InstanceData::finfo) in sequence, and a refused split is re-checked only once an
-// operation has changed a face around the node (InstanceData::nbr_stamp): the check would
-// read the same faces at the same positions, so the refusal still holds. A refused
-// collapse of p is remembered the same way, keyed by the larger stamp of its two children
-// (stamps only grow, so the key moves as soon as either child's does;
-// InstanceData::collapse_key). Both memories are trusted only while no position override
-// is set (an override of a node outside the cut moves a vertex the check reads without
-// stamping anything). SelectStats::unresolved_splits counts the refused splits: each leaves
-// a visible front node above τ. (Hoppe 1997's forced splits — split the neighbours a
-// refused split depends on, then retry — were measured and not kept: on the 1.11M mesh
-// 90% of the faces that fold have only corners finer than the refused node's build-time
-// neighbourhood, which splitting neighbours cannot undo; see bench/RESULTS.md.)
+// (InstanceData::finfo) in sequence.
+//
+// Fold-overs (SelectOptions::prevent_foldovers). The invariant kept is that every face of
+// the cut faces the way its original face does (their normals' dot product > 0; the
+// original normals are derived at load, HierarchyData::face_normal). Splits are never
+// refused: until session 8 a split that would turn a face was refused, and the refusal
+// left the node's whole patch coarse — on the bunny from scratch 200-300 visible front
+// nodes stayed above τ = 1 px, some by thousands of pixels, and on the 1.11M fly-through
+// ~1,000 per frame, while more faces ended turned than with no prevention at all (the coarse
+// vertex among finer neighbours is what turns them). Refinement moves toward the original
+// mesh, which faces its own way everywhere, so instead a split whose children are left with
+// a turned face logs them (InstanceData::fold_log), and after the pass each logged node
+// still in the front has the turned face's coarsest interior corner split until no face
+// around it is turned (SelectStats::forced_splits; at the latest the leaves end it).
+// Collapses are checked before they are made and refused when a surviving face would turn
+// (cut_update.cpp); a refusal keeps detail, never τ. A refused collapse of p is re-checked
+// only once an operation has changed a face around either child (InstanceData::nbr_stamp,
+// keyed by the larger stamp of the two: stamps only grow; InstanceData::collapse_key): the
+// check would read the same faces at the same positions. That memory is trusted only while
+// no position override is set (an override of a node outside the cut moves a vertex the
+// check reads without stamping anything). select_budget() splits and repairs the same way.
 //
 // The full pass four slots at a time. Most front nodes neither split nor collapse in a
 // frame, so without skip_settled the pass first screens aligned blocks of four slots with

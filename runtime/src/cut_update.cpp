@@ -22,7 +22,10 @@
 //
 // Fold-overs. Without Hoppe's vsplit neighbourhood records, legality is checked directly
 // (an "equal check"): with check_foldover, an operation is refused when a face that
-// survives it would have its normal reversed or flattened (dot(before, after) <= 0).
+// survives it would turn against its original face (the dot product of its normal with
+// the original face's, HierarchyData::face_normal, goes from > 0 to <= 0: reversed or
+// flattened). select() checks only its collapses this way; its splits are made and the
+// faces they leave turned are repaired by further splits (cut_select.cpp).
 // Every operation first stamps (nbr_stamp) the cut nodes of each face with a corner at the
 // changed node(s), and of the faces it adds: a node whose stamp has not moved has the same
 // faces around it at the same positions, so select() can trust a remembered refusal. The

@@ -28,7 +28,7 @@ TEST(RuntimeSelect, RefinesNearAndCoarsensFar) {
   EXPECT_LT(inst->face_count(), near_faces / 2);
   EXPECT_EQ(inst->lod_position(), rt::kNone);
   EXPECT_EQ(check_instance(b, *inst), 0);
-  // Every visible front node meets τ (none was refused here, or it is counted).
+  // Every visible front node meets τ (select() does not refuse splits).
   rt::SelectOptions o;
   rt::Camera c = camera_at(b, 3);
   rt::SelectStats st = inst->select(c, o);
@@ -37,14 +37,14 @@ TEST(RuntimeSelect, RefinesNearAndCoarsensFar) {
     rt::NodeView v = inst->view_of(c, rt::NodeId(n), o);
     if (n >= b.rh->leaf_count() && !v.outside_frustum && !v.back_facing && v.error_pixels > o.tau_pixels) ++over;
   }
-  EXPECT_LE(over, inst->counters().refused_foldovers) << st.refused_foldovers;
+  EXPECT_EQ(over, 0u) << st.refused_foldovers;
+  EXPECT_EQ(st.unresolved_splits, 0u);
 }
 
 TEST(RuntimeSelect, HysteresisMakesRepeatedSelectionIdle) {
   const Built& b = built("cow.obj");
   auto inst = make(b);
-  rt::SelectOptions o;
-  o.prevent_foldovers = false;  // refusals depend on neighbours and may lift a frame later
+  rt::SelectOptions o;  // fold-over prevention on: it must not make the cut flicker either
   const rt::Camera c = camera_at(b, 2.5f), d = camera_at(b, 2.6f);
   inst->select(c, o);
   rt::SelectStats again = inst->select(c, o);
@@ -372,8 +372,7 @@ void expect_deviation_within_tau(const Built& b, float distance, float tau) {
   auto inst = make(b);
   rt::SelectOptions o;
   o.tau_pixels = tau;
-  o.frustum_cull = o.backface_cull = false;  // every part counts
-  o.prevent_foldovers = false;               // no refusal: the guarantee is unconditional
+  o.frustum_cull = o.backface_cull = false;  // every part counts (fold-over prevention on: it refuses no split)
   rt::Camera c = camera_at(b, distance);
   inst->select(c, o);
   ASSERT_GT(inst->counters().splits, 0u);

@@ -13,7 +13,8 @@
 // model space with the inverse of the instance's transform (cached in the picker), which
 // keeps t.
 //
-// Build quality (PickOptions): the scene is RTC_SCENE_FLAG_DYNAMIC and built after a cut
+// Build quality (PickOptions): the scene is RTC_SCENE_FLAG_DYNAMIC (and
+// RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION, for the per-ray prefetch below) and built after a cut
 // change at RTC_BUILD_QUALITY_LOW (Embree's morton builder, ~0.1 µs per face), which keeps
 // the update of an interactive pick cheap. Incoherent rays then cost ~440 ns each on the
 // 1.11M mesh's 90k-face cut, almost all of it Embree's traversal. kMedium is Embree's HIGH
@@ -39,13 +40,24 @@
 // sorted by direction octant and Morton code win only for batches of ~16k rays or more at
 // LOW (about even at HIGH); in pick_many's 1024-ray chunks they lose 4-50 %.
 //
-// The per-ray path (session 8): pick() traces its ray itself (not through pick_many), the
-// common case of the scene update is an inline test (current(): cut version and a
-// precomputed ray count for the next upgrade, no floating-point threshold per ray), and the
-// identity transform skips the double-precision world → model product (it would give the
-// same floats). What remains of the wrapper, ~2-9 % of a ray against bare rtcIntersect1 on
-// the same scene, is mostly the slot → face lookup of the hit: a random read of slot_face
-// after Embree's traversal has evicted it from L2 (perf: most of pick()'s own samples).
+// The per-ray path (sessions 8-9): pick() traces its ray itself (not through pick_many); its
+// common case is one inline test (the transform's serial, InstanceData::transform_serial,
+// against the one its cached inverse was computed for, instead of comparing the 64-byte
+// matrix; then current(): cut version and a precomputed ray count for the next upgrade, no
+// floating-point threshold per ray) and returns an ok Status made in place; the identity
+// transform skips the double-precision world → model product (it would give the same
+// floats). The slot → face lookup of the hit (a random read of slot_face after Embree's
+// traversal has evicted it, worth 4-8 % of a ray on the 1.11M mesh's cut) is prefetched
+// during the traversal: pick() and pick_many() pass Embree a context filter
+// (RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION) that accepts every candidate hit and prefetches
+// its slot's entry, so the lookup finds it in cache (same process: 1.035 against the filter
+// off, 1.037 for no lookup at all; the filter's call itself ~1.00). It changes which of two
+// faces at exactly the same t a ray reports (a shared edge: 114 of the bench's 200k rays),
+// nothing else; pick_pixels' coherent packets do not use it. Measured and not kept (bench/RESULTS.md,
+// session 9): a private slot → face copy on a transparent huge page (1.02), primID = face
+// id through an index buffer over all faces of the mesh (the build walks them all: the kLow
+// update 3.2× slower), Embree's indexed triangle layouts (bvh8/bvh4/qbvh8.triangle4i:
+// 0.47-0.64× at kHigh). What remains against bare rtcIntersect1 on the same scene is ~1-2 %.
 //
 // pick_pixels: primary rays of a pixel rectangle, unprojected through the inverse of
 // projection × view, traced in 4×4 pixel tiles as rtcIntersect16 packets with the

@@ -283,7 +283,7 @@ void add_render_command(CLI::App& app, Globals& g, Action& action) {
         if (positions[i] == rt::kNone) {
           rt::SelectOptions so;
           so.tau_pixels = float(args->tau);
-          for (int pass = 0; pass < 16; ++pass) {  // refused fold-overs may lift a pass later
+          for (int pass = 0; pass < 16; ++pass) {  // until nothing changes (a refused collapse may lift a pass later)
             rt::SelectStats st = inst->select(camera, so);
             if (st.splits + st.collapses == 0) break;
           }

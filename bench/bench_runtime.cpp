@@ -188,31 +188,11 @@ std::unique_ptr<rt::Instance> new_instance(const Model& m, bool tables = true) {
 
 // ---- the camera path -------------------------------------------------------------------
 
-/// Frame i of `frames`: the first third approaches along +z from 4 to 1.2 radii, the rest
-/// orbits once around the vertical axis at 1.2–3.2 radii with a gentle bob in elevation.
+/// Frame i of `frames` of the shared fly-through path (bench_support.h, fly_camera).
 rt::Camera camera_at(const Model& m, uint32_t i, uint32_t frames, glm::vec3* eye_out = nullptr) {
-  const float t = float(i) / float(frames);
-  const float R = m.radius;
-  float dist, azimuth = 0, elevation = 0.2f;
-  if (t < 1.0f / 3) {
-    dist = R * (4.0f - 2.8f * (3 * t));
-  } else {
-    const float u = (t - 1.0f / 3) * 1.5f;  // 0 → 1 over the orbit
-    azimuth = 6.2831853f * u;
-    dist = R * (1.2f + 2.0f * 0.5f * (1 - std::cos(2 * azimuth)));
-    elevation = 0.2f + 0.3f * std::sin(azimuth);
-  }
-  const glm::vec3 c(m.center[0], m.center[1], m.center[2]);
-  const glm::vec3 eye = c + dist * glm::vec3(std::sin(azimuth) * std::cos(elevation), std::sin(elevation),
-                                             std::cos(azimuth) * std::cos(elevation));
-  if (eye_out) *eye_out = eye;
-  const glm::mat4 view = glm::lookAt(eye, c, glm::vec3(0, 1, 0));
-  const glm::mat4 proj = glm::perspective(glm::radians(60.0f), 1920.0f / 1080.0f, 0.01f * R, 100.0f * R);
-  rt::Camera cam;
-  std::memcpy(cam.view, glm::value_ptr(view), sizeof cam.view);
-  std::memcpy(cam.projection, glm::value_ptr(proj), sizeof cam.projection);
-  cam.viewport_width = 1920;
-  cam.viewport_height = 1080;
+  float eye[3];
+  const rt::Camera cam = fly_camera(m.center, m.radius, i, frames, eye);
+  if (eye_out) *eye_out = glm::vec3(eye[0], eye[1], eye[2]);
   return cam;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "semisimp/authoring.h"
+#include "semisimp/runtime.h"
 
 namespace semisimp::bench {
 
@@ -85,6 +86,15 @@ class CoreScope {
   int64_t base_;
   double start_, start_cpu_;
 };
+
+// ---- the runtime benchmarks' camera ---------------------------------------------------
+
+/// Frame i of `frames` of the fly-through (1920×1080, 60° vertical field of view): the
+/// first third approaches along +z from 4 to 1.2 radii, the rest orbits once around the
+/// vertical axis at 1.2–3.2 radii with a gentle bob in elevation. `eye_out` (optional)
+/// receives the eye.
+runtime::Camera fly_camera(const float center[3], float radius, uint32_t i, uint32_t frames,
+                           float eye_out[3] = nullptr);
 
 // ---- the simplifiers -------------------------------------------------------------------
 

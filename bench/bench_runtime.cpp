@@ -840,6 +840,7 @@ void run_report() {
                   r.skipped, r.screened);
       std::printf("  fold checks %7.1f  remembered %6.1f  unresolved %6.1f  forced %6.1f", r.checks, r.remembered,
                   r.unresolved, r.forced);
+      if (g_tau_audit) std::printf("  above tau %6.1f (max %.1f px)", r.over_tau, r.max_px);
       if (mode == 0) std::printf("  (target 1 ms: %.3fx %s)", mean / 1.0, mean <= 1.0 ? "met" : "NOT met");
       std::printf("\n");
     }

@@ -177,6 +177,8 @@ TEST(RuntimeCApi, SelectOptionsViewAndGeomorphMatchCpp) {
       EXPECT_EQ(st.skipped, rs.skipped) << variant << "/" << frame;
       skipped += st.skipped;
       EXPECT_EQ(st.unresolved_splits, rs.unresolved_splits) << variant << "/" << frame;
+      EXPECT_EQ(st.forced_splits, rs.forced_splits) << variant << "/" << frame;
+      EXPECT_EQ(st.refused_foldovers, rs.refused_foldovers) << variant << "/" << frame;
       EXPECT_EQ(st.faces, rs.faces) << variant << "/" << frame;
       screened += st.screened;
       // view_of and geomorph on the same camera.

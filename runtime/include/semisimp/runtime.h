@@ -402,7 +402,7 @@ class Instance {
 
   /// Single operations (for tools and tests). split: n must be in the front and interior;
   /// collapse: both children of n must be in the front. Returns false (and changes
-  /// nothing) when the operation is not legal or, with `check_foldover`, would fold a face.
+  /// nothing) when the operation is not legal or, with `check_foldover`, would turn a face against its original face (SelectOptions::prevent_foldovers).
   bool split(NodeId n, bool check_foldover = false) noexcept;
   bool collapse(NodeId n, bool check_foldover = false) noexcept;
 

@@ -126,7 +126,8 @@ ssr_result ssr_instance_set_lod_position(ssr_instance* instance, uint32_t k, ssr
 uint32_t ssr_instance_lod_position(const ssr_instance* instance);
 
 /* Single operations (Instance::split / collapse): *made (may be null) is 1 when the
- * operation was made, 0 when it was not legal or (check_foldover) would fold a face.
+ * operation was made, 0 when it was not legal or (check_foldover) would turn a face against
+ * its original face (reverse or flatten it).
  * SSR_ERROR_INVALID_ARGUMENT for a null instance or a node id out of range. */
 ssr_result ssr_instance_split(ssr_instance* instance, uint32_t node, int check_foldover, int* made);
 ssr_result ssr_instance_collapse(ssr_instance* instance, uint32_t node, int check_foldover, int* made);

@@ -47,17 +47,19 @@
 // floating-point threshold per ray) and returns an ok Status made in place; the identity
 // transform skips the double-precision world → model product (it would give the same
 // floats). The slot → face lookup of the hit (a random read of slot_face after Embree's
-// traversal has evicted it, worth 4-8 % of a ray on the 1.11M mesh's cut) is prefetched
-// during the traversal: pick() and pick_many() pass Embree a context filter
-// (RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION) that accepts every candidate hit and prefetches
-// its slot's entry, so the lookup finds it in cache (same process: 1.035 against the filter
-// off, 1.037 for no lookup at all; the filter's call itself ~1.00). It changes which of two
-// faces at exactly the same t a ray reports (a shared edge: 114 of the bench's 200k rays),
-// nothing else; pick_pixels' coherent packets do not use it. Measured and not kept (bench/RESULTS.md,
-// session 9): a private slot → face copy on a transparent huge page (1.02), primID = face
+// traversal has evicted it: 4-8 % of a ray on the 1.11M mesh's cut) is prefetched during the
+// traversal: pick() and pick_many() pass Embree a context filter
+// (RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION) that accepts every candidate hit and prefetches its
+// slot's entry. Same process, one scene: on the 90.7k-face cut 1.035 against the filter off
+// (1.037 for no lookup at all; the filter's call itself ~1.00), on the 265k-face cut the bench
+// selects since the fold-over fix 1.012-1.015 (no lookup: 1.06-1.08; the prefetch comes too
+// late there, and that lookup is most of what pick() still loses to bare rtcIntersect1 on the
+// same scene; on the 90.7k cut ~1-2 % is left). The filter changes which of two faces at
+// exactly the same t a ray reports (a shared edge: 114 of the bench's 200k rays), nothing
+// else; pick_pixels' coherent packets do not use it. Measured and not kept (bench/RESULTS.md,
+// session 9): a private slot → face copy on a transparent huge page (1.00-1.02), primID = face
 // id through an index buffer over all faces of the mesh (the build walks them all: the kLow
-// update 3.2× slower), Embree's indexed triangle layouts (bvh8/bvh4/qbvh8.triangle4i:
-// 0.47-0.64× at kHigh). What remains against bare rtcIntersect1 on the same scene is ~1-2 %.
+// update 3.2× slower), Embree's indexed layouts (bvh8/bvh4/qbvh8.triangle4i: 0.47-0.64×).
 //
 // pick_pixels: primary rays of a pixel rectangle, unprojected through the inverse of
 // projection × view, traced in 4×4 pixel tiles as rtcIntersect16 packets with the

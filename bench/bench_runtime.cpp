@@ -13,7 +13,9 @@
 //      (skip_settled), "full-pass" too with a full pass every frame (auto_skip off), "auto"
 //      with the default options (auto_skip: skipping in the frames where it pays);
 //      "scratch" rebuilds it every frame in the same run (set_lod_position(roots), then
-//      select). Per-frame times are taken inside the loop; mean and p99 are reported.
+//      select). Per-frame times are taken inside the loop; mean and p99 are reported, with
+//      the cut's faces and changes, the collapses refused for a fold-over ("refused"), and
+//      the fold repairs ("forced": splits that undid a face turned against its original).
 //  (c) pick: rays per second against the cut of the middle frame of the fly-through (one
 //      pick() per ray, and pick_many in batches of 1024; both toward random points of the
 //      model's box, so incoherent), pick_pixels over the whole 1920×1080 viewport of the
@@ -52,7 +54,8 @@
 // --probe-pass, pass_changes then counts the operations the amortized frame left to a full pass);
 // --no-screen turns SelectOptions::screen_full_pass off (fly-through and probe pass);
 // --tau-audit counts, after each frame (untimed), the visible interior front nodes whose
-// projected error is above tau (left by fold-over refusals or an amortized pass) and the largest;
+// projected error is above tau (left by an amortized pass, or the frame's own lag; fold-over
+// refusals did before session 9) and the largest, printed in the report's fly lines;
 // --probe-pass times, after each fly-through frame, a second full-pass select() on the same
 // camera (the pure cost of the pass; printed as pass_ms / pass_changes by the fly cases);
 // --twin runs, beside the skipping ("incremental") fly-through, a second instance making the

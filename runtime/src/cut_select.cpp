@@ -912,7 +912,11 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
             s.counters.remembered_refusals++;
           } else {
             const uint64_t refused_before = s.counters.refused_foldovers;
-            if (op_collapse(s, parent, o.prevent_foldovers)) {
+            s.pass_cursor = i;  // the sibling's slot may be a visited one (front_remove)
+            const bool made = op_collapse(s, parent, o.prevent_foldovers);
+            i = s.pass_cursor;
+            s.pass_cursor = SIZE_MAX;
+            if (made) {
               after_op();
               st.collapses++;
               --budget;

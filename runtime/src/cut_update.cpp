@@ -270,7 +270,24 @@ void front_add(InstanceData& s, uint32_t n) {
   fill_front_info(s, s.front_pos[n]);
 }
 void front_remove(InstanceData& s, uint32_t n) {
-  const uint32_t i = s.front_pos[n], last = s.front.back();
+  uint32_t i = s.front_pos[n];
+  const size_t c = s.pass_cursor;
+  if (i < c && c < s.front.size()) {
+    // A hole among the slots select()'s pass has visited while unvisited ones remain after
+    // the cursor: the last visited node fills it, the last node (unvisited) takes that node's
+    // slot below, and the cursor steps back onto it (InstanceData::pass_cursor).
+    const uint32_t j = uint32_t(c - 1);
+    if (j != i) {
+      const uint32_t m = s.front[j];
+      s.front[i] = m;
+      s.finfo[i] = s.finfo[j];
+      s.skip[i] = s.skip[j];
+      s.front_pos[m] = i;
+      i = j;
+    }
+    s.pass_cursor = j;
+  }
+  const uint32_t last = s.front.back();
   s.front[i] = last;
   s.finfo[i] = s.finfo.back();
   s.skip[i] = s.skip.back();

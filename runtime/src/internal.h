@@ -141,6 +141,11 @@ struct InstanceData {
   uint32_t auto_full_calls = 0, auto_probe_every = kAutoProbe;
   float finfo_grow = 0.25f;  // hysteresis the cached widened cones were computed for
   uint32_t visit_cursor = 0;  // front slot where the next amortized select() starts (SelectOptions::visit_fraction)
+  // While select()'s pass collapses: the front slot it visits (slots before it are visited).
+  // front_remove then fills a hole among the visited slots with a visited node and steps the
+  // cursor back over the unvisited one it displaces, so no node is passed over; SIZE_MAX
+  // otherwise.
+  size_t pass_cursor = SIZE_MAX;
   uint32_t position = 0;             // LOD position when `is_position`
   bool is_position = true;
   // The buffers, applied and front are in the slider layout of HierarchyData::pt at

@@ -141,8 +141,9 @@ uint32_t turned_faces(const Built& b, const rt::Instance& inst) {
 }
 
 // select() keeps τ everywhere it can see and no face turned against its original face, on
-// meshes with scan noise, sharp edges and open boundaries, incrementally along a path (each
-// frame) and at fixed points. (Before session 9 a split refused for a fold-over left its
+// meshes with scan noise, sharp edges and open boundaries, incrementally along a path (after
+// every call: the pass visits every front node, including those a collapse moves into a
+// visited slot) and at fixed points. (Before session 9 a split refused for a fold-over left its
 // node's whole patch coarse: on the bunny ~200-300 visible front nodes stayed above 1 px,
 // up to thousands of pixels, and more faces were turned than without any prevention.)
 TEST(RuntimeSelectCache, NoVisibleNodeAboveTauAndNoFaceTurnedAgainstItsOriginal) {
@@ -156,22 +157,26 @@ TEST(RuntimeSelectCache, NoVisibleNodeAboveTauAndNoFaceTurnedAgainstItsOriginal)
     for (int i = 0; i < frames; ++i) {
       SCOPED_TRACE(i);
       const rt::Camera c = approach_camera(b, i, frames);
+      auto over_tau = [&]() {
+        uint32_t over = 0;
+        for (uint32_t n : inst->front()) {
+          const rt::NodeView v = inst->view_of(c, rt::NodeId(n), o);
+          if (n >= b.rh->leaf_count() && !v.outside_frustum && !v.back_facing && v.error_pixels > o.tau_pixels) ++over;
+        }
+        return over;
+      };
       const rt::SelectStats st = inst->select(c, o);
       forced += st.forced_splits;
       EXPECT_EQ(st.unresolved_splits, 0u);
       ASSERT_EQ(turned_faces(b, *inst), 0u);
+      EXPECT_EQ(over_tau(), 0u) << "after one call";  // one pass visits every node it must
       if (i % 12 != 11) continue;
       rt::SelectStats fx;
       int calls = 0;
       do fx = inst->select(c, o);
       while (fx.splits + fx.collapses > 0 && ++calls < 64);
       ASSERT_LT(calls, 64) << "no fixed point";
-      uint32_t over = 0;
-      for (uint32_t n : inst->front()) {
-        const rt::NodeView v = inst->view_of(c, rt::NodeId(n), o);
-        if (n >= b.rh->leaf_count() && !v.outside_frustum && !v.back_facing && v.error_pixels > o.tau_pixels) ++over;
-      }
-      EXPECT_EQ(over, 0u);
+      EXPECT_EQ(over_tau(), 0u);
       ASSERT_EQ(turned_faces(b, *inst), 0u);
     }
   }

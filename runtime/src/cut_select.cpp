@@ -21,7 +21,11 @@
 // a node whose parent has error < τ(1 − h), or is culled with its sphere grown by h, and
 // whose sibling is in the front, is collapsed into the parent. The split and collapse
 // tests of one node exclude each other, so no node is both split and made in one pass and
-// the pass ends after at most one operation per node: O(front + changes). The pass reads
+// the pass ends after at most one operation per node: O(front + changes). The front is
+// kept dense by moving its last node into a freed slot; when a collapse frees a slot the
+// pass has already visited (the sibling's), the last visited node fills it instead and the
+// displaced unvisited node takes that node's slot, where the pass goes on
+// (InstanceData::pass_cursor), so every node is visited once. The pass reads
 // a per-front-slot copy of the node's and its parent's spheres, errors and cones
 // (InstanceData::finfo) in sequence.
 //

@@ -373,9 +373,10 @@ class Instance {
   /// when culling is on), and collapses every pair whose parent's projected error is below
   /// τ·(1 − h) or whose parent is culled. Cost: O(front + changes): one sequential pass
   /// over a per-front-slot copy of the spheres, errors and cones it tests, plus the
-  /// operations. Afterwards every visible front node has error ≤ τ unless a fold-over
-  /// refusal kept it. A refused split is checked again only after an operation changed a
-  /// face around the node (before that the check cannot give another answer). With
+  /// operations. Afterwards every visible front node has error ≤ τ (splits are never
+  /// refused; see SelectOptions::prevent_foldovers). A refused collapse is checked again only
+  /// after an operation changed a face around its children (before that the check cannot
+  /// give another answer). With
   /// SelectOptions::skip_settled, a node whose tests failed with a margin is not tested
   /// again until the camera has moved enough to use up that margin (same cut, fewer tests).
   SelectStats select(const Camera& camera, const SelectOptions& options = {}) noexcept;

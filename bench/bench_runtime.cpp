@@ -423,8 +423,9 @@ struct PickResult {
   uint64_t pixel_rays = 0, pixel_hits = 0;  // pick_pixels over the nearest frame's whole viewport
   uint32_t pixel_faces = 0;
   double cpu_pixels = 0;
-  double update_ms = 0;         // mean over frames: first pick after a cut change minus one ray
+  double update_ms = 0;         // mean over frames: first pick after a cut change minus one ray (scene built)
   double update_faces = 0;      // mean faces of those cuts
+  double brute_ms = 0;          // the same with the default options (brute force, no build)
   rt::PickStats after_pick, after_many;  // the scene the pick() / pick_many rays ended on
 };
 
@@ -450,7 +451,11 @@ PickResult pick_run(const Model& m, uint32_t rays) {
   std::vector<float> o, d;
   make_rays(m, mid, rays, &o, &d);
   rt::PickHit hit;
-  if (!inst->pick(o.data(), &d[0], 1e30f, &hit).ok()) throw std::runtime_error("pick failed");  // builds the scene
+  {  // builds the scene: one call of more rays than the default options trace by brute force
+    std::vector<rt::PickHit> warm(rt::PickOptions{}.brute_force_rays + 1);
+    if (!inst->pick_many(o.data(), 0, d.data(), warm.size(), 1e30f, warm.data()).ok())
+      throw std::runtime_error("pick failed");
+  }
   const double c0 = thread_cpu();
   for (uint32_t i = 0; i < rays; ++i) {
     (void)inst->pick(o.data(), &d[3 * size_t(i)], 1e30f, &hit);
@@ -472,8 +477,14 @@ PickResult pick_run(const Model& m, uint32_t rays) {
   }
   r.after_many = inst->pick_stats();
   const double per_ray = r.cpu / rays;
-  // Scene update: the cut changes (next frames of the path), then one pick.
+  // Scene update: the cut changes (next frames of the path), then one pick: with the scene
+  // built at once (brute_force_rays 0: the Embree update), then with the default options (the
+  // first rays after a change are traced against every face).
   const uint32_t updates = 20;
+  const rt::PickOptions defaults;
+  rt::PickOptions build = defaults;
+  build.brute_force_rays = 0;
+  if (!inst->set_pick_options(build).ok()) throw std::runtime_error("set_pick_options failed");
   for (uint32_t j = 1; j <= updates; ++j) {
     inst->select(camera_at(m, mid + j, g_frames), opt);
     const double t0 = thread_cpu();
@@ -481,8 +492,16 @@ PickResult pick_run(const Model& m, uint32_t rays) {
     r.update_ms += 1e3 * (thread_cpu() - t0 - per_ray);
     r.update_faces += inst->face_count();
   }
+  if (!inst->set_pick_options(defaults).ok()) throw std::runtime_error("set_pick_options failed");
+  for (uint32_t j = updates + 1; j <= 2 * updates; ++j) {
+    inst->select(camera_at(m, mid + j, g_frames), opt);
+    const double t0 = thread_cpu();
+    (void)inst->pick(o.data(), &d[0], 1e30f, &hit);
+    r.brute_ms += 1e3 * (thread_cpu() - t0);
+  }
   r.update_ms /= updates;
   r.update_faces /= updates;
+  r.brute_ms /= updates;
   {
     // Primary rays: the closest frame of the path (end of the approach, 1.2 radii, the
     // model fills the view), its cut selected, the scene brought up to date untimed.
@@ -538,6 +557,7 @@ PickQualityResult pick_quality_run(const Model& m, uint32_t rays) {
     rt::PickOptions po;
     po.after_change = rt::PickQuality(q);
     po.medium_after_rays_per_face = po.high_after_rays_per_face = 0;
+    po.brute_force_rays = 0;  // every ray on the scene of quality q
     if (!inst->set_pick_options(po).ok()) throw std::runtime_error("set_pick_options failed");
     for (int k = 0; k < 4; ++k) inst->select(camera_at(m, mid, g_frames), opt);
     r.faces = inst->face_count();
@@ -555,7 +575,13 @@ PickQualityResult pick_quality_run(const Model& m, uint32_t rays) {
   }
   auto inst = new_instance(m);
   for (int k = 0; k < 4; ++k) inst->select(camera_at(m, mid, g_frames), opt);
-  (void)inst->pick(o.data(), &d[0], 1e30f, &hit);
+  {  // the initial LOW build, untimed (the default options would trace this ray by brute force)
+    rt::PickOptions build;
+    build.brute_force_rays = 0;
+    if (!inst->set_pick_options(build).ok()) throw std::runtime_error("set_pick_options failed");
+    (void)inst->pick(o.data(), &d[0], 1e30f, &hit);
+    if (!inst->set_pick_options(rt::PickOptions{}).ok()) throw std::runtime_error("set_pick_options failed");
+  }
   constexpr uint32_t kBatch = 1024;
   std::vector<rt::PickHit> hits(kBatch);
   const double c1 = thread_cpu();
@@ -853,9 +879,10 @@ void run_report() {
     const double mrays_many = p.rays / p.cpu_many / 1e6;
     const double mrays_pixels = p.pixel_rays / p.cpu_pixels / 1e6;
     std::printf("(c) pick        rays %8llu  hit %5.1f%%  pick %6.3f Mrays/s  pick_many %6.3f Mrays/s (hit %5.1f%%)  "
-                "embree update %7.3f ms at %.0f faces\n",
+                "embree update %7.3f ms at %.0f faces; first pick after a cut change with the default options "
+                "(brute force) %7.3f ms\n",
                 (unsigned long long)p.rays, 100.0 * double(p.hits) / double(p.rays), mrays, mrays_many,
-                100.0 * double(p.hits_many) / double(p.rays), p.update_ms, p.update_faces);
+                100.0 * double(p.hits_many) / double(p.rays), p.update_ms, p.update_faces, p.brute_ms);
     std::printf("(c) pick scene  default options: pick() rays on %s (%llu upgrades), pick_many on %s (%llu upgrades); "
                 "update = %s build\n",
                 quality_name(p.after_pick.quality), (unsigned long long)p.after_pick.upgrades,

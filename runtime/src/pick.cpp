@@ -61,6 +61,14 @@
 // id through an index buffer over all faces of the mesh (the build walks them all: the kLow
 // update 3.2× slower), Embree's indexed layouts (bvh8/bvh4/qbvh8.triangle4i: 0.47-0.64×).
 //
+// Brute force after a cut change (PickOptions::brute_force_rays, session 9): the first rays
+// of pick() and pick_many() on a new cut are tested against every face of the cut's index
+// buffer (Möller & Trumbore 1997, vertices prefetched 16 faces ahead) instead of building a
+// scene: ~20-30 ns per face per ray against ~90-110 ns per face for the kLow build (8.7
+// against 32.5 ms at 293k faces), so the default of 4 rays is the ski-rental count, and a
+// hover pick per frame while the view moves costs ~1/4 of a build. The rays count toward the
+// upgrades once the scene is built.
+//
 // pick_pixels: primary rays of a pixel rectangle, unprojected through the inverse of
 // projection × view, traced in 4×4 pixel tiles as rtcIntersect16 packets with the
 // coherent-rays context flag, so neighbouring rays share the BVH traversal (Wald et al.
@@ -112,6 +120,9 @@ struct Picker {
   // `quality`); 0 forces the full check (after set_pick_options).
   uint64_t next_upgrade = 0;
   uint64_t builds = 0, upgrades = 0;
+  // PickOptions::brute_force_rays: the cut version brute_rays counts rays on (those traced
+  // by brute force since it changed), and the lifetime total.
+  uint64_t brute_version = ~uint64_t(0), brute_rays = 0, brute_total = 0;
   ~Picker() {
     if (scene) rtcReleaseScene(scene);
     for (RTCDevice d : devices)
@@ -213,7 +224,7 @@ Picker* up_to_date(InstanceData& s, uint64_t rays, Status* status) {
   Picker& p = *picker_of(s);
   const uint64_t version = cut_version(s);
   const bool stale = !p.scene || s.picker_version != version;
-  const uint64_t counted = (stale ? 0 : p.rays_on_cut) + rays;
+  const uint64_t counted = (stale ? (p.brute_version == version ? p.brute_rays : 0) : p.rays_on_cut) + rays;
   const PickQuality want =
       std::max(stale ? PickQuality::kLow : p.quality, wanted_quality(p.options, counted, s.face_count));
   if (!stale && want <= p.quality) {
@@ -445,14 +456,81 @@ Status Instance::pick_pixels(const Camera& camera, uint32_t x0, uint32_t y0, uin
 
 namespace {
 
+// PickOptions::brute_force_rays: whether the `rays` of this call are traced against every
+// face, the scene not showing the current cut and the rays since the cut changed (these
+// included) not passing the option's count; counts them if so.
+bool brute_force(InstanceData& s, uint64_t rays) {
+  Picker& p = *picker_of(s);
+  const uint64_t version = cut_version(s);
+  if (p.scene && s.picker_version == version) return false;
+  if (p.brute_version != version) {
+    p.brute_version = version;
+    p.brute_rays = 0;
+  }
+  if (p.brute_rays + rays > p.options.brute_force_rays) return false;
+  p.brute_rays += rays;
+  p.brute_total += rays;
+  return true;
+}
+
+// One model-space ray against every face of the cut (Möller & Trumbore 1997, single
+// precision, both sides): the nearest hit with 0 <= t < tfar, ties to the lower slot; u, v
+// are the barycentrics of corners 1 and 2 as Embree reports them. Sets rh's hit fields and
+// tfar as rtcIntersect1 would.
+void trace_brute(const InstanceData& s, RTCRayHit* rh) {
+  const float* V = s.vertices.data();
+  const uint32_t* I = s.indices.data();
+  const size_t stride = s.h->stride;
+  const float o[3] = {rh->ray.org_x, rh->ray.org_y, rh->ray.org_z};
+  const float d[3] = {rh->ray.dir_x, rh->ray.dir_y, rh->ray.dir_z};
+  float best = rh->ray.tfar, bu = 0, bv = 0;
+  uint32_t best_slot = kNone;
+  constexpr uint32_t kAhead = 16;  // faces whose vertices are fetched ahead (random lines)
+  for (uint32_t f = 0; f < s.face_count; ++f) {
+    if (f + kAhead < s.face_count)
+      for (int k = 0; k < 3; ++k) __builtin_prefetch(V + I[3 * size_t(f + kAhead) + k] * stride);
+    const float* a = V + I[3 * size_t(f)] * stride;
+    const float* b = V + I[3 * size_t(f) + 1] * stride;
+    const float* c = V + I[3 * size_t(f) + 2] * stride;
+    const float e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const float pv[3] = {d[1] * e2[2] - d[2] * e2[1], d[2] * e2[0] - d[0] * e2[2], d[0] * e2[1] - d[1] * e2[0]};
+    const float det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
+    if (det == 0) continue;
+    const float inv = 1 / det;
+    const float tv[3] = {o[0] - a[0], o[1] - a[1], o[2] - a[2]};
+    const float u = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) * inv;
+    if (!(u >= 0 && u <= 1)) continue;
+    const float qv[3] = {tv[1] * e1[2] - tv[2] * e1[1], tv[2] * e1[0] - tv[0] * e1[2], tv[0] * e1[1] - tv[1] * e1[0]};
+    const float v = (d[0] * qv[0] + d[1] * qv[1] + d[2] * qv[2]) * inv;
+    if (!(v >= 0 && u + v <= 1)) continue;
+    const float t = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) * inv;
+    if (t >= rh->ray.tnear && t < best) {
+      best = t;
+      best_slot = f;
+      bu = u;
+      bv = v;
+    }
+  }
+  if (best_slot == kNone) return;
+  rh->ray.tfar = best;
+  rh->hit.geomID = 0;
+  rh->hit.primID = best_slot;
+  rh->hit.u = bu;
+  rh->hit.v = bv;
+}
+
 // What pick() and pick_many() do first: the transform's inverse (`scratch` holds it when
-// the instance has no picker yet) and the scene brought up to date for `rays` more rays.
-// *p is null when there is nothing to trace (no face) or on failure (the status says).
-Status prepare(InstanceData& s, uint64_t rays, double scratch[12], ToModel* m, Picker** p) noexcept {
+// the instance has no picker yet) and the scene brought up to date for `rays` more rays, or
+// *brute set when they are traced against every face instead (PickOptions::brute_force_rays).
+// *p is null when there is nothing to trace (no face), on failure (the status says) or with
+// *brute.
+Status prepare(InstanceData& s, uint64_t rays, double scratch[12], ToModel* m, Picker** p, bool* brute) noexcept {
   *p = nullptr;
+  *brute = false;
   if (!model_inverse(s, scratch, m)) return Status(ErrorCode::kInvalidArgument, "pick: the transform is singular");
   if (s.face_count == 0) return Status();
   try {
+    if ((*brute = brute_force(s, rays))) return Status();
     Status st;
     *p = up_to_date(s, rays, &st);
     return st;
@@ -491,8 +569,16 @@ Status Instance::pick(const float origin[3], const float direction[3], float t_m
   double scratch[12];
   ToModel m;
   Picker* p;
-  const Status st = prepare(s, 1, scratch, &m, &p);
-  if (p) trace_one(s, *p, m, origin, direction, t_max, hit);
+  bool brute;
+  const Status st = prepare(s, 1, scratch, &m, &p, &brute);
+  if (p) {
+    trace_one(s, *p, m, origin, direction, t_max, hit);
+  } else if (brute) {
+    RTCRayHit rh;
+    to_model(m, origin, direction, t_max, &rh);
+    trace_brute(s, &rh);
+    to_hit(s, rh, hit);
+  }
   return st;
 }
 
@@ -505,7 +591,17 @@ Status Instance::pick_many(const float* origins, size_t origin_stride, const flo
   double scratch[12];
   ToModel m;
   Picker* p;
-  const Status st = prepare(s, count, scratch, &m, &p);
+  bool brute;
+  const Status st = prepare(s, count, scratch, &m, &p, &brute);
+  if (brute) {
+    for (size_t i = 0; i < count; ++i) {
+      RTCRayHit rh;
+      to_model(m, origins + 3 * origin_stride * i, directions + 3 * i, t_max, &rh);
+      trace_brute(s, &rh);
+      to_hit(s, rh, &hits[i]);
+    }
+    return st;
+  }
   if (!p) return st;
   if (count == 1) {
     trace_one(s, *p, m, origins, directions, t_max, hits);
@@ -563,6 +659,7 @@ PickStats Instance::pick_stats() const noexcept {
   st.rays_on_cut = p->rays_on_cut;
   st.builds = p->builds;
   st.upgrades = p->upgrades;
+  st.brute_force_rays = p->brute_total;
   return st;
 }
 

@@ -401,7 +401,8 @@ ssr_result ssr_instance_pick_pixels(ssr_instance* i, const ssr_camera* c, uint32
 void ssr_pick_options_default(ssr_pick_options* o) {
   if (!o) return;
   PickOptions d;
-  *o = ssr_pick_options{int32_t(d.after_change), d.medium_after_rays_per_face, d.high_after_rays_per_face};
+  *o = ssr_pick_options{int32_t(d.after_change), d.medium_after_rays_per_face, d.high_after_rays_per_face,
+                        d.brute_force_rays};
 }
 ssr_result ssr_instance_set_pick_options(ssr_instance* i, const ssr_pick_options* o) {
   if (!i || !o) return bad("ssr_instance_set_pick_options");
@@ -414,18 +415,21 @@ ssr_result ssr_instance_set_pick_options(ssr_instance* i, const ssr_pick_options
   p.after_change = PickQuality(uint8_t(o->after_change));
   p.medium_after_rays_per_face = o->medium_after_rays_per_face;
   p.high_after_rays_per_face = o->high_after_rays_per_face;
+  p.brute_force_rays = o->brute_force_rays;
   return report(i->instance->set_pick_options(p));
 }
 ssr_result ssr_instance_pick_options(const ssr_instance* i, ssr_pick_options* o) {
   if (!i || !o) return bad("ssr_instance_pick_options");
   const PickOptions p = i->instance->pick_options();
-  *o = ssr_pick_options{int32_t(p.after_change), p.medium_after_rays_per_face, p.high_after_rays_per_face};
+  *o = ssr_pick_options{int32_t(p.after_change), p.medium_after_rays_per_face, p.high_after_rays_per_face,
+                        p.brute_force_rays};
   return report(Status());
 }
 ssr_result ssr_instance_pick_stats(const ssr_instance* i, ssr_pick_stats* o) {
   if (!i || !o) return bad("ssr_instance_pick_stats");
   const PickStats p = i->instance->pick_stats();
-  *o = ssr_pick_stats{p.up_to_date ? 1 : 0, int32_t(p.quality), p.rays_on_cut, p.builds, p.upgrades};
+  *o = ssr_pick_stats{p.up_to_date ? 1 : 0, int32_t(p.quality), p.rays_on_cut, p.builds, p.upgrades,
+                      p.brute_force_rays};
   return report(Status());
 }
 

@@ -300,6 +300,7 @@ TEST(RuntimeCApi, PickOptionsAndStatsMatchCpp) {
   EXPECT_EQ(d.after_change, int32_t(cd.after_change));
   EXPECT_EQ(d.medium_after_rays_per_face, cd.medium_after_rays_per_face);
   EXPECT_EQ(d.high_after_rays_per_face, cd.high_after_rays_per_face);
+  EXPECT_EQ(d.brute_force_rays, cd.brute_force_rays);
   ssr_pick_options got{};
   ASSERT_EQ(ssr_instance_pick_options(c.inst, &got), SSR_OK);
   EXPECT_EQ(got.after_change, d.after_change);
@@ -326,10 +327,12 @@ TEST(RuntimeCApi, PickOptionsAndStatsMatchCpp) {
   // the C++ twin's with the same options.
   ssr_pick_options high = d;
   high.after_change = SSR_PICK_QUALITY_HIGH;
+  high.brute_force_rays = 0;  // the build at the first pick
   ASSERT_EQ(ssr_instance_set_pick_options(c.inst, &high), SSR_OK) << ssr_last_error_message();
   auto ref = make_instance(b);
   rt::PickOptions rhigh;
   rhigh.after_change = rt::PickQuality::kHigh;
+  rhigh.brute_force_rays = 0;
   ASSERT_TRUE(ref->set_pick_options(rhigh).ok());
   const uint32_t k = b.rh->interior_count() / 4;  // a cut with faces (the roots have none)
   ASSERT_EQ(ssr_instance_set_lod_position(c.inst, k, nullptr), SSR_OK);
@@ -351,6 +354,16 @@ TEST(RuntimeCApi, PickOptionsAndStatsMatchCpp) {
   EXPECT_EQ(st.builds, 1u);
   EXPECT_EQ(st.upgrades, 0u);
   EXPECT_EQ(st.rays_on_cut, rst.rays_on_cut);
+  EXPECT_EQ(st.brute_force_rays, 0u);
+  // The default options trace the first rays after a cut change against every face.
+  ASSERT_EQ(ssr_instance_set_pick_options(c.inst, &d), SSR_OK);
+  ASSERT_EQ(ssr_instance_set_lod_position(c.inst, k / 2, nullptr), SSR_OK);
+  ASSERT_EQ(ssr_instance_pick(c.inst, eye, dir, 1e30f, &hit), SSR_OK);
+  ASSERT_EQ(ssr_instance_pick_stats(c.inst, &st), SSR_OK);
+  EXPECT_EQ(st.brute_force_rays, 1u);
+  EXPECT_EQ(st.up_to_date, 0);
+  ASSERT_EQ(ssr_instance_pick_options(c.inst, &got), SSR_OK);
+  EXPECT_EQ(got.brute_force_rays, cd.brute_force_rays);
 }
 
 }  // namespace

@@ -187,6 +187,7 @@ TEST(RuntimePickExact, EveryQualityMatchesBruteForceAfterCutChangesUnderATransfo
     po.after_change = q;
     po.medium_after_rays_per_face = 0;
     po.high_after_rays_per_face = 0;
+    po.brute_force_rays = 0;  // every ray on a scene of quality q
     ASSERT_TRUE(inst->set_pick_options(po).ok());
     Tally tally;
     const uint32_t I = b.rh->interior_count();
@@ -226,6 +227,7 @@ TEST(RuntimePickExact, AdaptiveSwitchKeepsTheHitsAndCountsRays) {
   rt::PickOptions po;
   po.medium_after_rays_per_face = 1;  // switches after about one face-count of rays
   po.high_after_rays_per_face = 3;
+  po.brute_force_rays = 0;  // the scene from the first ray
   ASSERT_TRUE(inst->set_pick_options(po).ok());
   EXPECT_EQ(inst->pick_options().high_after_rays_per_face, 3.0f);
   const uint32_t faces = inst->face_count();
@@ -362,6 +364,7 @@ TEST(RuntimePickExact, TransformChangesOnOneCutAreFollowedWithoutARebuild) {
   auto inst = make_instance(b);
   rt::PickOptions po;
   po.medium_after_rays_per_face = po.high_after_rays_per_face = 0;
+  po.brute_force_rays = 0;  // one scene for the whole test
   ASSERT_TRUE(inst->set_pick_options(po).ok());
   inst->set_lod_position(b.rh->interior_count() / 2);
   const float c = std::cos(0.7f), s = std::sin(0.7f);
@@ -413,6 +416,79 @@ TEST(RuntimePickExact, TransformChangesOnOneCutAreFollowedWithoutARebuild) {
 
 // pick() one ray at a time: the scene is rebuilt exactly at the ray whose count reaches a
 // threshold (the first integer count >= threshold × faces, as a pick_many would see it), and
+// PickOptions::brute_force_rays: after a cut change the first rays are tested against every
+// face (no scene built), hits as the brute-force reference gives them and as the scene built
+// after them gives them; a call whose rays would pass the count builds; 0 always builds.
+TEST(RuntimePickExact, FirstRaysAfterACutChangeAreTracedAgainstEveryFace) {
+  const Built& b = built("cow.obj");
+  auto inst = make_instance(b);
+  const rt::PickOptions po;  // the defaults
+  ASSERT_GE(po.brute_force_rays, 3u);
+  const uint32_t N = po.brute_force_rays;
+  const float c = std::cos(0.4f), s = std::sin(0.4f);
+  const float moved[16] = {1.2f * c, 0, -1.2f * s, 0, 0, 1.2f, 0, 0, 1.2f * s, 0, 1.2f * c, 0, 1, 0.5f, -2, 1};
+  inst->set_transform(moved);
+  const Affine to_model(moved);
+  inst->set_lod_position(b.rh->interior_count() / 2);
+  float shift[3];  // where the transform moves the model's centre
+  for (int r = 0; r < 3; ++r)
+    shift[r] = moved[r] * b.center[0] + moved[4 + r] * b.center[1] + moved[8 + r] * b.center[2] + moved[12 + r] - b.center[r];
+  std::mt19937 rng(21);
+  std::vector<float> origins, dirs;
+  make_rays(b, shift, 64, &rng, &origins, &dirs);
+  Tally tally;
+  std::vector<rt::PickHit> brute(N), built_hits(N);
+  for (uint32_t i = 0; i < N; ++i) {
+    ASSERT_TRUE(inst->pick(&origins[3 * i], &dirs[3 * i], 1e30f, &brute[i]).ok());
+    const rt::PickStats st = inst->pick_stats();
+    EXPECT_EQ(st.brute_force_rays, i + 1);
+    EXPECT_EQ(st.builds, 0u);
+    EXPECT_FALSE(st.up_to_date);
+  }
+  expect_matches(*inst, to_model, origins.data(), 1, dirs.data(), N, 1e30f, brute.data(), &tally, "brute force");
+  EXPECT_GT(tally.hits, N / 2);
+  // The next ray builds the scene; the same rays on it hit the same faces.
+  for (uint32_t i = 0; i < N; ++i) ASSERT_TRUE(inst->pick(&origins[3 * i], &dirs[3 * i], 1e30f, &built_hits[i]).ok());
+  rt::PickStats st = inst->pick_stats();
+  EXPECT_EQ(st.builds, 1u);
+  EXPECT_TRUE(st.up_to_date);
+  EXPECT_EQ(st.brute_force_rays, N);
+  EXPECT_EQ(st.rays_on_cut, uint64_t(2 * N));  // the brute-force rays count toward the upgrades
+  for (uint32_t i = 0; i < N; ++i) {
+    EXPECT_EQ(brute[i].hit, built_hits[i].hit) << i;
+    if (brute[i].hit && built_hits[i].hit) {
+      EXPECT_NEAR(brute[i].t, built_hits[i].t, 1e-4f * (1 + brute[i].t)) << i;
+    }
+  }
+  // A new cut: a pick_many of fewer rays than the count is traced by brute force, one of more
+  // builds; so does any call once the count is reached.
+  inst->set_lod_position(b.rh->interior_count() / 3);
+  std::vector<rt::PickHit> many(64);
+  ASSERT_TRUE(inst->pick_many(origins.data(), 1, dirs.data(), N - 2, 1e30f, many.data()).ok());
+  st = inst->pick_stats();
+  EXPECT_EQ(st.brute_force_rays, uint64_t(2 * N - 2));
+  EXPECT_EQ(st.builds, 1u);
+  expect_matches(*inst, to_model, origins.data(), 1, dirs.data(), N - 2, 1e30f, many.data(), &tally, "brute force many");
+  ASSERT_TRUE(inst->pick_many(origins.data(), 1, dirs.data(), 3, 1e30f, many.data()).ok());  // N + 1 > N: builds
+  st = inst->pick_stats();
+  EXPECT_EQ(st.builds, 2u);
+  EXPECT_EQ(st.brute_force_rays, uint64_t(2 * N - 2));
+  inst->set_lod_position(b.rh->interior_count() / 5);
+  ASSERT_TRUE(inst->pick_many(origins.data(), 1, dirs.data(), 64, 1e30f, many.data()).ok());
+  EXPECT_EQ(inst->pick_stats().builds, 3u);
+  expect_matches(*inst, to_model, origins.data(), 1, dirs.data(), 64, 1e30f, many.data(), &tally, "built");
+  // 0: always build.
+  rt::PickOptions build;
+  build.brute_force_rays = 0;
+  ASSERT_TRUE(inst->set_pick_options(build).ok());
+  inst->set_lod_position(b.rh->interior_count() / 4);
+  rt::PickHit one;
+  ASSERT_TRUE(inst->pick(&origins[0], &dirs[0], 1e30f, &one).ok());
+  EXPECT_EQ(inst->pick_stats().builds, 4u);
+  EXPECT_EQ(inst->pick_stats().brute_force_rays, uint64_t(2 * N - 2));
+  EXPECT_LE(tally.ties + tally.grazes, 4u);
+}
+
 // set_pick_options takes effect at the next single pick even when the count is past the new
 // threshold already.
 TEST(RuntimePickOptions, SingleRaysUpgradeAtTheThresholdRay) {
@@ -422,6 +498,7 @@ TEST(RuntimePickOptions, SingleRaysUpgradeAtTheThresholdRay) {
   rt::PickOptions po;
   po.medium_after_rays_per_face = 0.37f;  // not a whole number of rays
   po.high_after_rays_per_face = 0.81f;
+  po.brute_force_rays = 0;  // counted on scenes from the first ray
   ASSERT_TRUE(inst->set_pick_options(po).ok());
   const uint32_t faces = inst->face_count();
   const uint64_t at_medium = uint64_t(std::ceil(double(0.37f) * faces));
@@ -451,9 +528,12 @@ TEST(RuntimePickOptions, SingleRaysUpgradeAtTheThresholdRay) {
   }
   EXPECT_LE(tally.ties + tally.grazes, 6u);
 
-  // A new cut: 50 rays at kLow under the defaults, then thresholds the count has passed.
+  // A new cut: 50 rays at kLow under the defaults (but brute force), then thresholds the
+  // count has passed.
   inst->set_lod_position(b.rh->interior_count() / 3);
-  ASSERT_TRUE(inst->set_pick_options(rt::PickOptions{}).ok());
+  rt::PickOptions defaults;
+  defaults.brute_force_rays = 0;
+  ASSERT_TRUE(inst->set_pick_options(defaults).ok());
   for (size_t i = 0; i < 50; ++i) ASSERT_TRUE(inst->pick(&origins[3 * i], &dirs[3 * i], 1e30f, &hits[i]).ok());
   rt::PickStats st = inst->pick_stats();
   EXPECT_EQ(st.quality, rt::PickQuality::kLow);
@@ -488,12 +568,16 @@ TEST(RuntimePickOptions, ValidatesAndRaisesTheQualityOfAnExistingScene) {
   EXPECT_EQ(int(inst->pick_options().after_change), int(rt::PickQuality::kLow));  // unchanged
 
   inst->set_lod_position(b.rh->interior_count() / 2);
+  rt::PickOptions built_at_once;
+  built_at_once.brute_force_rays = 0;
+  ASSERT_TRUE(inst->set_pick_options(built_at_once).ok());
   const float o[3] = {b.center[0], b.center[1], b.center[2] + 3 * b.radius}, d[3] = {0, 0, -1};
   rt::PickHit low, high;
   ASSERT_TRUE(inst->pick(o, d, 1e30f, &low).ok());
   EXPECT_EQ(inst->pick_stats().quality, rt::PickQuality::kLow);
   rt::PickOptions hi;
   hi.after_change = rt::PickQuality::kHigh;
+  hi.brute_force_rays = 0;
   ASSERT_TRUE(inst->set_pick_options(hi).ok());
   ASSERT_TRUE(inst->pick(o, d, 1e30f, &high).ok());  // raised on the same cut
   rt::PickStats s = inst->pick_stats();
@@ -503,7 +587,7 @@ TEST(RuntimePickOptions, ValidatesAndRaisesTheQualityOfAnExistingScene) {
   EXPECT_EQ(low.hit, high.hit);
   EXPECT_NEAR(low.t, high.t, 1e-5f * (1 + low.t));
   // Lowering the options keeps the better scene until the cut changes.
-  ASSERT_TRUE(inst->set_pick_options(rt::PickOptions{}).ok());
+  ASSERT_TRUE(inst->set_pick_options(built_at_once).ok());
   ASSERT_TRUE(inst->pick(o, d, 1e30f, &high).ok());
   EXPECT_EQ(inst->pick_stats().quality, rt::PickQuality::kHigh);
   inst->set_lod_position(b.rh->interior_count() / 3);

@@ -312,6 +312,14 @@ struct PickOptions {
   /// The same for kHigh; 0 never. Measured break-even from kMedium: ~350 rays per face at
   /// 90.7k faces, ~200 at 19k (kHigh saves only ~5 % of a ray for ~5× kMedium's build).
   float high_after_rays_per_face = 250;
+  /// After a cut change, the first this many rays of pick() and pick_many() (a call's rays
+  /// together) are tested against every face of the cut instead of building a scene; the
+  /// call that would pass the count builds. A brute-force ray costs ~20-30 ns per face,
+  /// the kLow build ~90-110 (measured: 8.7 against 32.5 ms at 293k faces, 0.75 against 3.9
+  /// at 44k), so 4 is the ski-rental count: a pick per cut change (hovering while the view
+  /// moves) answers ~4× sooner, and a cut that keeps being picked pays at most about twice
+  /// the build. pick_pixels always builds. 0: always build.
+  uint32_t brute_force_rays = 4;
 };
 
 /// The state of an instance's picking scene (Instance::pick_stats).
@@ -321,6 +329,7 @@ struct PickStats {
   uint64_t rays_on_cut = 0;                 ///< rays counted against the scene's cut (see PickOptions)
   uint64_t builds = 0;                      ///< builds at a cut change (or the first pick)
   uint64_t upgrades = 0;                    ///< rebuilds at a higher quality on an unchanged cut
+  uint64_t brute_force_rays = 0;            ///< rays tested against every face (PickOptions), lifetime
 };
 
 /// Lifetime counters of an Instance.

@@ -198,6 +198,7 @@ typedef struct ssr_pick_options {
   int32_t after_change;
   float medium_after_rays_per_face;
   float high_after_rays_per_face;
+  uint32_t brute_force_rays; /* rays after a cut change tested against every face before a scene is built; 0: always build */
 } ssr_pick_options;
 void ssr_pick_options_default(ssr_pick_options* options);
 /* SSR_ERROR_INVALID_ARGUMENT (nothing changed) for an unknown quality or a negative or
@@ -210,6 +211,7 @@ typedef struct ssr_pick_stats {
   int32_t up_to_date; /* bool: a scene exists and matches the current cut */
   int32_t quality;    /* SSR_PICK_QUALITY_* of its last build */
   uint64_t rays_on_cut, builds, upgrades;
+  uint64_t brute_force_rays; /* rays tested against every face (lifetime) */
 } ssr_pick_stats;
 ssr_result ssr_instance_pick_stats(const ssr_instance* instance, ssr_pick_stats* stats);
 

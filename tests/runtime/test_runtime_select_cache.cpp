@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "runtime_test_support.h"
@@ -110,11 +111,11 @@ TEST(RuntimeSelectCache, RememberedRefusalsGiveTheCutOfCheckingEveryRefusal) {
 // Faces of the instance's cut (its live buffers) whose normal is not within 90° of the
 // normal of their original face (the mesh's own corners): a face turned against the surface
 // it stands for. Degenerate original faces are skipped.
-uint32_t turned_faces(const Built& b, const rt::Instance& inst) {
+uint32_t turned_faces(const Built& b, const rt::Instance& inst, std::span<const float> drawn = {}) {
   const auto idx = inst.indices();
-  const auto vtx = inst.vertices();
+  const auto vtx = drawn.empty() ? inst.vertices() : drawn;
   const auto ids = inst.face_ids();
-  const uint32_t stride = b.rh->vertex_stride();
+  const uint32_t stride = drawn.empty() ? b.rh->vertex_stride() : 3;
   auto normal = [](const float* p0, const float* p1, const float* p2, double n[3]) {
     const double e1[3] = {double(p1[0]) - p0[0], double(p1[1]) - p0[1], double(p1[2]) - p0[2]};
     const double e2[3] = {double(p2[0]) - p0[0], double(p2[1]) - p0[1], double(p2[2]) - p0[2]};
@@ -181,6 +182,38 @@ TEST(RuntimeSelectCache, NoVisibleNodeAboveTauAndNoFaceTurnedAgainstItsOriginal)
     }
   }
   EXPECT_GT(forced, 0u) << "the paths must need fold repairs to test them";
+}
+
+// Geomorphs keep the invariant too: drawn at mix(coarse, position, t), no face of the cut is
+// turned against its original face (drawing every vertex at its coarse position instead
+// turns ~16k faces on this path).
+TEST(RuntimeSelectCache, GeomorphedCutsHaveNoFaceTurnedAgainstItsOriginal) {
+  for (const char* model : {"stanford-bunny.obj", "cow.obj"}) {
+    SCOPED_TRACE(model);
+    const Built& b = built(model);
+    auto inst = make_instance(b);
+    rt::SelectOptions o;
+    const int frames = 48;
+    const uint32_t stride = b.rh->vertex_stride();
+    std::vector<float> drawn;
+    uint64_t morphing = 0;
+    for (int i = 0; i < frames; ++i) {
+      SCOPED_TRACE(i);
+      const rt::Camera c = approach_camera(b, i, frames);
+      (void)inst->select(c, o);
+      const auto g = inst->geomorph(c, o);
+      const auto v = inst->vertices();
+      drawn.resize(3 * size_t(inst->vertex_count()));
+      for (uint32_t k = 0; k < inst->vertex_count(); ++k) {
+        const float t = g[4 * size_t(k) + 3];
+        morphing += t < 1;
+        for (int a = 0; a < 3; ++a)
+          drawn[3 * size_t(k) + a] = g[4 * size_t(k) + a] + t * (v[size_t(k) * stride + a] - g[4 * size_t(k) + a]);
+      }
+      ASSERT_EQ(turned_faces(b, *inst, drawn), 0u);
+    }
+    EXPECT_GT(morphing, 0u) << "the path must morph vertices";
+  }
 }
 
 // select_budget() with fold-over prevention: within the budget, no face turned, and its

@@ -168,17 +168,7 @@ const Model& model(const std::string& name) {
   // The mapping keeps the file's pages; the name can go at once.
   std::filesystem::remove(path);
   if (!st.ok()) throw std::runtime_error(st.message());
-  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-  for (size_t i = 0; i < m.mesh.positions.size(); ++i) {
-    lo[i % 3] = std::min(lo[i % 3], m.mesh.positions[i]);
-    hi[i % 3] = std::max(hi[i % 3], m.mesh.positions[i]);
-  }
-  float r2 = 0;
-  for (int k = 0; k < 3; ++k) {
-    md->center[k] = 0.5f * (lo[k] + hi[k]);
-    r2 += 0.25f * (hi[k] - lo[k]) * (hi[k] - lo[k]);
-  }
-  md->radius = std::sqrt(r2);
+  fly_bounds(m.mesh, md->center, &md->radius);
   return *cache.emplace(name, std::move(md)).first->second;
 }
 

@@ -96,6 +96,9 @@ class CoreScope {
 runtime::Camera fly_camera(const float center[3], float radius, uint32_t i, uint32_t frames,
                            float eye_out[3] = nullptr);
 
+/// The sphere fly_camera frames: the centre and half the diagonal of the mesh's bounding box.
+void fly_bounds(const Mesh& mesh, float center[3], float* radius);
+
 // ---- the simplifiers -------------------------------------------------------------------
 
 /// meshopt_simplify on the welded positions, no error limit, to `target_faces`.

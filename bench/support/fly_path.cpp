@@ -1,5 +1,6 @@
 // The runtime benchmarks' scripted camera (issue 5 item 6(b)): one path shared by every
 // benchmark that flies, so their per-frame figures are for the same views.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -35,6 +36,20 @@ runtime::Camera fly_camera(const float center[3], float radius, uint32_t i, uint
   cam.viewport_width = 1920;
   cam.viewport_height = 1080;
   return cam;
+}
+
+void fly_bounds(const Mesh& mesh, float center[3], float* radius) {
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    lo[i % 3] = std::min(lo[i % 3], mesh.positions[i]);
+    hi[i % 3] = std::max(hi[i % 3], mesh.positions[i]);
+  }
+  float r2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    center[k] = 0.5f * (lo[k] + hi[k]);
+    r2 += 0.25f * (hi[k] - lo[k]) * (hi[k] - lo[k]);
+  }
+  *radius = std::sqrt(r2);
 }
 
 }  // namespace semisimp::bench

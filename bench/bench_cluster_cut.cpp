@@ -24,13 +24,11 @@
 // vertex follows the cut node above), dirty ranges, geomorphs, picking.
 #include <benchmark/benchmark.h>
 #include <time.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -75,14 +73,9 @@ const Model& model(const std::string& name) {
   m->mesh = bench_mesh(name).mesh;
   m->h = build_hierarchy(m->mesh);
   renumber_depth_first(m->mesh, m->h, DepthFirstOptions{});
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("semisimp_bench_cluster_" + std::to_string(getpid()) + ".lodh"))
-                               .string();
   LodhWriteOptions wo;
   wo.flat = true;
-  write_lodh(path, m->mesh, m->h, wo);
-  rt::Status st = rt::map_file(path, &m->rh);
-  std::filesystem::remove(path);
+  rt::Status st = rt::map_file(TempLodh(m->mesh, m->h, "cluster", wo).path, &m->rh);
   if (st.ok()) st = rt::Instance::create(m->rh, &m->inst);
   if (!st.ok()) throw std::runtime_error(st.message());
   fly_bounds(m->mesh, m->center, &m->radius);

@@ -67,7 +67,7 @@
 #include <benchmark/benchmark.h>
 #include <embree3/rtcore.h>
 #include <time.h>
-#include <unistd.h>
+#include <unistd.h>  // isatty
 
 #include <algorithm>
 #include <chrono>
@@ -149,14 +149,11 @@ const Model& model(const std::string& name) {
     renumber_depth_first(dfs_mesh, built, dfo);
   }
   const Mesh& source = g_dfs_ids || g_dfs_build_order ? dfs_mesh : m.mesh;
-  const std::string path =
-      (std::filesystem::temp_directory_path() / ("semisimp_bench_runtime_" + std::to_string(getpid()) + "_" +
-                                                 md->name + ".lodh"))
-          .string();
   LodhWriteOptions wo;
   wo.flat = true;
   wo.renumber = g_streaming_ids;
-  write_lodh(path, source, built, wo);
+  const TempLodh file(source, built, "runtime_" + md->name, wo);
+  const std::string& path = file.path;
   md->file_bytes = std::filesystem::file_size(path);
   rt::LoadOptions with_tables;
   with_tables.lod_position_tables = true;
@@ -165,9 +162,7 @@ const Model& model(const std::string& name) {
   const double l1 = thread_cpu();
   if (st.ok()) st = rt::map_file(path, &md->h, with_tables);
   md->tables_seconds = (thread_cpu() - l1) - (l1 - l0);
-  // The mapping keeps the file's pages; the name can go at once.
-  std::filesystem::remove(path);
-  if (!st.ok()) throw std::runtime_error(st.message());
+  if (!st.ok()) throw std::runtime_error(st.message());  // the mappings keep the file's pages past `file`
   fly_bounds(m.mesh, md->center, &md->radius);
   return *cache.emplace(name, std::move(md)).first->second;
 }

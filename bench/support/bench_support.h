@@ -99,6 +99,16 @@ runtime::Camera fly_camera(const float center[3], float radius, uint32_t i, uint
 /// The sphere fly_camera frames: the centre and half the diagonal of the mesh's bounding box.
 void fly_bounds(const Mesh& mesh, float center[3], float* radius);
 
+/// A .lodh file of `mesh` + `hierarchy` written to the temporary directory (write_lodh) for a
+/// benchmark to map; removed when this goes out of scope (a mapping keeps its pages).
+struct TempLodh {
+  std::string path;
+  TempLodh(const Mesh& mesh, const Hierarchy& hierarchy, const std::string& tag, const LodhWriteOptions& options);
+  ~TempLodh();
+  TempLodh(const TempLodh&) = delete;
+  TempLodh& operator=(const TempLodh&) = delete;
+};
+
 // ---- the simplifiers -------------------------------------------------------------------
 
 /// meshopt_simplify on the welded positions, no error limit, to `target_faces`.

@@ -774,6 +774,16 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
 #else
   constexpr bool screen = false;
 #endif
+  // After an operation of the pass: its counter, the budget, and the screen's gathered group
+  // (the operation moved front slots).
+  auto acted = [&](uint32_t& count) {
+    after_op();
+    ++count;
+    --budget;
+#if defined(__SSE2__)
+    g_count = g_next = 0;
+#endif
+  };
   size_t i = amortized ? s.visit_cursor : 0;
   while (i < std::min(stop, s.front.size()) && budget > 0) {
     // Which exact tests the slot needs: both, unless the screen showed one cannot pass.
@@ -880,12 +890,7 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
         settled = false;
         // Never refused (see "Fold-overs" above): a turned face it leaves is logged.
         if (split_logged(s, n, o.prevent_foldovers)) {
-          after_op();
-          st.splits++;
-          --budget;
-#if defined(__SSE2__)
-          g_count = g_next = 0;
-#endif
+          acted(st.splits);
           continue;
         }
       } else if (track) {
@@ -921,12 +926,7 @@ SelectStats Instance::select(const Camera& camera, const SelectOptions& o) noexc
             i = s.pass_cursor;
             s.pass_cursor = SIZE_MAX;
             if (made) {
-              after_op();
-              st.collapses++;
-              --budget;
-#if defined(__SSE2__)
-              g_count = g_next = 0;
-#endif
+              acted(st.collapses);
               continue;
             }
             if (remember_collapses && s.counters.refused_foldovers != refused_before) {

@@ -323,12 +323,8 @@ inline bool turned(const InstanceData& s, uint32_t f) {
   const float* p0 = &s.vertices[size_t(row[0]) * h.stride];
   const float* p1 = &s.vertices[size_t(row[1]) * h.stride];
   const float* p2 = &s.vertices[size_t(row[2]) * h.stride];
-  double e1[3], e2[3];
-  for (int i = 0; i < 3; ++i) {
-    e1[i] = double(p1[i]) - p0[i];
-    e2[i] = double(p2[i]) - p0[i];
-  }
-  const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  double n[3];
+  triangle_normal(p0, p1, p2, n);
   return o[0] * n[0] + o[1] * n[1] + o[2] * n[2] <= 0;
 }
 
@@ -349,19 +345,9 @@ bool folds(const InstanceData& s, uint32_t f, Moved&& moved) {
       after[k][i] = q ? q[i] : p[i];
     }
   }
-  auto normal = [](const float t[3][3], double out[3]) {
-    double e1[3], e2[3];
-    for (int i = 0; i < 3; ++i) {
-      e1[i] = double(t[1][i]) - t[0][i];
-      e2[i] = double(t[2][i]) - t[0][i];
-    }
-    out[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    out[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    out[2] = e1[0] * e2[1] - e1[1] * e2[0];
-  };
   double nb[3], na[3];
-  normal(before, nb);
-  normal(after, na);
+  triangle_normal(before[0], before[1], before[2], nb);
+  triangle_normal(after[0], after[1], after[2], na);
   float o[3];
   if (!original_normal(s, f, o)) return false;
   return o[0] * nb[0] + o[1] * nb[1] + o[2] * nb[2] > 0 && o[0] * na[0] + o[1] * na[1] + o[2] * na[2] <= 0;
@@ -903,7 +889,7 @@ Status Instance::create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_
     // children, it and its successors coexist for a moment: one slot of headroom.
     const size_t LW = size_t(h.LW) + 1;
     assign_huge(d->applied, N, 1);
-    d->fold_log.reserve(1024);  // grows only past 1024 fold repairs in one select()
+    d->fold_log.reserve(1024);  // grows only when one select() logs more nodes than that
     d->front.reserve(std::max<size_t>(h.L, 1));
     reserve_huge(d->finfo, std::max<size_t>(h.L, 1));
     reserve_huge(d->skip, std::max<size_t>(h.L, 1));

@@ -73,15 +73,23 @@ struct HierarchyData {
   }
 };
 
-/// The unit normal of triangle (p0, p1, p2) as HierarchyData::face_normal stores it: snorm8
-/// x, y, z in bits 0-7, 8-15, 16-23; 0 for a degenerate triangle.
-inline uint32_t pack_normal(const float* p0, const float* p1, const float* p2) noexcept {
+/// The (unnormalised) normal (p1 − p0) × (p2 − p0) of a triangle, in double.
+inline void triangle_normal(const float* p0, const float* p1, const float* p2, double n[3]) noexcept {
   double e1[3], e2[3];
   for (int i = 0; i < 3; ++i) {
     e1[i] = double(p1[i]) - p0[i];
     e2[i] = double(p2[i]) - p0[i];
   }
-  const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+}
+
+/// The unit normal of triangle (p0, p1, p2) as HierarchyData::face_normal stores it: snorm8
+/// x, y, z in bits 0-7, 8-15, 16-23; 0 for a degenerate triangle.
+inline uint32_t pack_normal(const float* p0, const float* p1, const float* p2) noexcept {
+  double n[3];
+  triangle_normal(p0, p1, p2, n);
   const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
   if (!(len > 0) || !std::isfinite(len)) return 0;
   uint32_t q = 0;

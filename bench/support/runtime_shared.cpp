@@ -1,8 +1,13 @@
-// The runtime benchmarks' scripted camera (issue 5 item 6(b)): one path shared by every
-// benchmark that flies, so their per-frame figures are for the same views.
+// What the runtime benchmarks share: the scripted camera (issue 5 item 6(b)), so their
+// per-frame figures are for the same views, its framing, and the temporary .lodh file they
+// map their model from.
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 #include <glm/glm.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -50,6 +55,19 @@ void fly_bounds(const Mesh& mesh, float center[3], float* radius) {
     r2 += 0.25f * (hi[k] - lo[k]) * (hi[k] - lo[k]);
   }
   *radius = std::sqrt(r2);
+}
+
+TempLodh::TempLodh(const Mesh& mesh, const Hierarchy& hierarchy, const std::string& tag,
+                   const LodhWriteOptions& options)
+    : path((std::filesystem::temp_directory_path() /
+            ("semisimp_bench_" + tag + "_" + std::to_string(getpid()) + ".lodh"))
+               .string()) {
+  write_lodh(path, mesh, hierarchy, options);
+}
+
+TempLodh::~TempLodh() {
+  std::error_code ec;
+  std::filesystem::remove(path, ec);
 }
 
 }  // namespace semisimp::bench

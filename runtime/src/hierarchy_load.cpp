@@ -139,6 +139,7 @@ Status finish(std::unique_ptr<HierarchyData> d, const std::string& what, const L
   std::string e = derive(*d);
   if (!e.empty()) return Status(ErrorCode::kInvalidFile, what + ": " + e);
   if (options.lod_position_tables) build_position_tables(*d);
+  if (options.cluster_max_leaves) build_cluster_tables(*d, options.cluster_max_leaves);
   *out = std::make_shared<const Hierarchy>(std::move(d));
   return Status();
 }
@@ -358,6 +359,7 @@ size_t Hierarchy::memory_bytes() const {
   add(d.cone_angle);
   add(d.face_normal);
   b += position_tables_bytes(d);
+  b += cluster_tables_bytes(d);
   return b;
 }
 

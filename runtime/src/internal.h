@@ -62,6 +62,57 @@ struct HierarchyData {
   };
   PositionTables pt;
 
+  // Cluster-granular cut tables (LoadOptions::cluster_max_leaves; cluster_tables.cpp). The
+  // clusters are the maximal subtrees of at most `max_leaves` leaves; nodes above them are
+  // always split. Within cluster c the cut is a prefix of seq (its interior nodes by
+  // effective error bound, ascending: a prefix is downward closed) and a step of that prefix
+  // rewrites a contiguous range of `side` (the index-buffer entries of the corners whose
+  // leaf is in the node's subtree) by runs of equal wedges. Empty when not built.
+  struct ClusterTables {
+    struct Run {
+      uint32_t count, wedge;
+    };
+    uint32_t max_leaves = 0, K = 0;
+    std::vector<uint32_t> cluster_of;   // per node: its cluster, kNone above the clusters
+    std::vector<uint32_t> place;        // per node in a cluster: its index in the cluster's seq
+    std::vector<uint32_t> root;         // per cluster
+    std::vector<uint32_t> leaves;       // per cluster: leaves of its subtree
+    std::vector<float> sphere;          // per cluster, 4: encloses every node sphere of the cluster
+    std::vector<uint32_t> seq_offset;   // per cluster + 1, into seq / bound / step_side / run_offset
+    std::vector<uint32_t> seq;          // interior nodes, per cluster by effective bound (ascending)
+    std::vector<float> bound;           // per seq entry: its effective bound (max over its subtree)
+    std::vector<uint32_t> step_side;    // per seq entry: start of its subtree's corners in `side`
+    std::vector<uint32_t> run_offset;   // per seq entry, 2 + 1 at the end: collapse runs, split runs
+    std::vector<Run> runs;              // the runs (after / before the step) of every step
+    std::vector<uint32_t> side;         // per owned corner: its index-buffer entry (3 · face slot + k)
+    std::vector<uint32_t> face_lo;      // per cluster + 1: face slots of the faces dying in it; top after
+    std::vector<uint32_t> alive_offset; // per cluster (+1): into alive (size + 1 entries each)
+    std::vector<uint32_t> alive;        // faces of the cluster's range alive at prefix p
+    std::vector<uint32_t> slot_face;    // per face slot: original face (slots = faces ever alive)
+    std::vector<uint32_t> leaf_index;   // per index entry: the wedge at prefix 0 (the corner's leaf wedge)
+    std::vector<uint32_t> retired_offset, retired;  // per cluster: wedges without a parent below its root
+    // Fold-overs. A face whose three corners and death lie in one cluster ("internal") is
+    // drawn and shaped by that cluster's prefix alone: the prefixes at which one is turned
+    // against its original face are found at build time, and floor_good[alive_offset[c] + p]
+    // is the largest prefix <= p at which none is. The corners of the other faces ("cross"
+    // faces) are listed with the cluster that owns them, by side position, so a move of the
+    // cluster tests the cross faces with a corner in the subtree ranges of the steps it made.
+    struct Cross {
+      uint32_t side;        // the corner's position in `side`
+      uint32_t slot;        // the face's slot
+      uint32_t dc, place;   // death cluster (K: always drawn) and the death's place in it
+    };
+    std::vector<uint32_t> floor_good;   // parallel to alive
+    std::vector<uint32_t> step_end;     // per seq entry: end of its subtree's corners in `side`
+    std::vector<uint32_t> cross_offset; // per cluster + 1
+    std::vector<Cross> cross;           // by cluster, then side position
+    std::vector<float> cone;            // per cluster, 4: the root's normal cone (axis, cos)
+    uint32_t slots = 0;                 // face slots
+    bool built() const { return K != 0; }
+    uint32_t size(uint32_t c) const { return seq_offset[c + 1] - seq_offset[c]; }
+  };
+  ClusterTables ct;
+
   ~HierarchyData();
 
   uint32_t added_count(uint32_t n) const { return added_offset[n + 1] - added_offset[n]; }
@@ -103,6 +154,9 @@ std::string derive(HierarchyData& d);
 /// layout's assumptions (then set_lod_position uses the general operations).
 void build_position_tables(HierarchyData& d);
 size_t position_tables_bytes(const HierarchyData& d);
+/// Fills d.ct for clusters of at most max_leaves leaves (after derive).
+void build_cluster_tables(HierarchyData& d, uint32_t max_leaves);
+size_t cluster_tables_bytes(const HierarchyData& d);
 
 struct InstanceData {
   std::shared_ptr<const Hierarchy> owner;

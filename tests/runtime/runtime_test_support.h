@@ -33,10 +33,12 @@ struct Built {
   float radius = 1;
 };
 
-/// `tables`: load with LoadOptions::lod_position_tables (the slider fast path).
-inline const Built& built(const std::string& model, bool flat = false, bool tables = false) {
+/// `tables`: load with LoadOptions::lod_position_tables (the slider fast path); `clusters`:
+/// with LoadOptions::cluster_max_leaves (ClusterCut's tables).
+inline const Built& built(const std::string& model, bool flat = false, bool tables = false, uint32_t clusters = 0) {
   static std::map<std::string, std::unique_ptr<Built>> cache;
-  const std::string key = model + (flat ? "/flat" : "/packed") + (tables ? "/tables" : "");
+  const std::string key =
+      model + (flat ? "/flat" : "/packed") + (tables ? "/tables" : "") + "/clusters" + std::to_string(clusters);
   auto it = cache.find(key);
   if (it != cache.end()) return *it->second;
   auto b = std::make_unique<Built>();
@@ -49,6 +51,7 @@ inline const Built& built(const std::string& model, bool flat = false, bool tabl
   read_lodh(b->path, b->mesh, b->h);
   rt::LoadOptions load;
   load.lod_position_tables = tables;
+  load.cluster_max_leaves = clusters;
   rt::Status s = flat ? rt::map_file(b->path, &b->rh, load) : rt::load_file(b->path, &b->rh, load);
   EXPECT_TRUE(s.ok()) << s.message();
   float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};

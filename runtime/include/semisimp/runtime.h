@@ -156,6 +156,11 @@ struct LoadOptions {
   /// per node (memory_bytes() counts them); off by default, since view-dependent selection
   /// does not use them.
   bool lod_position_tables = false;
+  /// Also build the tables of the cluster-granular cut (ClusterCut) for clusters of at most
+  /// this many leaves; 0 (the default) builds none. O(corners × log(cluster_max_leaves))
+  /// time at load; memory_bytes() counts them. 256 is the measured default choice
+  /// (bench/RESULTS.md, session 10).
+  uint32_t cluster_max_leaves = 0;
 };
 
 /// Reads and decodes a .lodh file (packed or flat). On error *out is left null.
@@ -537,6 +542,98 @@ class Instance {
 
  private:
   std::unique_ptr<InstanceData> d_;
+};
+
+// ---------------------------------------------------------------------------------------
+// ClusterCut: a view-dependent cut that moves by whole per-cluster steps (cluster_cut.cpp)
+// ---------------------------------------------------------------------------------------
+
+/// A range of the index buffer to draw: indices [first, first + count).
+struct DrawRange {
+  uint32_t first = 0, count = 0;
+};
+
+/// What one ClusterCut::select did.
+struct ClusterSelectStats {
+  uint32_t refined_steps = 0, coarsened_steps = 0;  ///< prefix steps (splits, collapses)
+  uint32_t clusters_changed = 0;  ///< clusters whose prefix moved
+  uint32_t clusters_culled = 0;   ///< clusters outside the frustum or back-facing
+  uint32_t front_nodes = 0;       ///< nodes in the cut afterwards
+  uint32_t faces = 0;             ///< faces drawn afterwards (the sum of draws()' counts / 3)
+  /// Prefix steps refined because a face of the cut would otherwise face against its
+  /// original face (SelectOptions::prevent_foldovers; included in refined_steps).
+  uint32_t forced_steps = 0;
+  uint32_t fold_tests = 0;  ///< drawn faces tested for a turn (prevent_foldovers)
+};
+
+struct ClusterCutData;  // internal
+
+/// The view-dependent cut for engines that want the per-frame update to cost little more
+/// than the upload: the hierarchy is split into clusters (the maximal subtrees of at most
+/// LoadOptions::cluster_max_leaves leaves; the nodes above them stay split), and within each
+/// cluster the cut is a prefix of its nodes ordered by error bound, moved a step at a time by
+/// precomputed runs of index writes (the design, its figures and its limits are in
+/// docs/runtime.md, "Cluster-granular cuts"). Against Instance::select: the same τ test, made
+/// conservatively per cluster (one scale for all its nodes, from a sphere enclosing theirs),
+/// so every visible node of the cut still projects to at most τ, for ~1.1-1.5× the faces;
+/// no per-node culling inside a visible cluster; coarsest cut = the cluster roots.
+///
+/// Buffers: the vertex buffer has a fixed vertex per hierarchy wedge (vertex_stride()
+/// floats: its cut node's position, its attributes; only the rare wedges retired below their
+/// cluster's root are ever rewritten), the index buffer a fixed slot of three indices per
+/// face ever alive, grouped by cluster. What to draw is draws(): one range per cluster (its
+/// alive faces are a prefix of its slots) plus one for the faces above the clusters (a
+/// multi-draw); indices outside the ranges are stale but valid vertex indices. refresh()
+/// reports the index (and vertex) ranges written since the last call.
+class ClusterCut {
+ public:
+  /// Creates a cut at the cluster roots. kInvalidArgument when the hierarchy was loaded
+  /// without cluster tables (LoadOptions::cluster_max_leaves) or has a shape they cannot
+  /// describe. Allocates ~12 bytes per face slot, 4 × stride per wedge and 12 per cluster.
+  static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<ClusterCut>* out);
+  ~ClusterCut();
+  ClusterCut(const ClusterCut&) = delete;
+  ClusterCut& operator=(const ClusterCut&) = delete;
+
+  const Hierarchy& hierarchy() const;
+  void set_transform(const float model_to_world[16]) noexcept;  ///< as Instance::set_transform
+
+  /// Chooses every cluster's prefix for the camera (SelectOptions' τ, hysteresis, culling
+  /// and fold-over prevention; skip_settled, screen_full_pass, visit_fraction and auto_skip
+  /// do not apply) and moves to it. A visible cluster (its enclosing sphere not outside the
+  /// frustum, its root's normal cone not facing away) gets the coarsest prefix whose nodes
+  /// all project to at most τ at that sphere, and coarsens only to what projects to at most
+  /// τ(1 − h); a cluster culled with its sphere grown by h collapses to its root. With
+  /// prevent_foldovers, a face of the cut turned against its original face (their normals'
+  /// dot product <= 0) makes the cluster of its coarsest corner refine a step, until none
+  /// is (at the latest at the leaves). O(clusters + steps + the corners they rewrite).
+  ClusterSelectStats select(const Camera& camera, const SelectOptions& options = {}) noexcept;
+
+  uint32_t cluster_count() const noexcept;
+  std::span<const uint32_t> prefixes() const noexcept;  ///< per cluster: collapses applied
+  std::span<const uint8_t> applied() const noexcept;    ///< per node: 1 if applied (as Instance::applied)
+  std::span<const uint32_t> node_clusters() const noexcept;  ///< per node: its cluster, kNone above them
+  std::span<const uint8_t> culled() const noexcept;     ///< per cluster: culled by the last select()
+  uint32_t face_count() const noexcept;                 ///< faces drawn
+  uint32_t front_count() const noexcept;                ///< nodes in the cut
+
+  std::span<const float> vertices() const noexcept;    ///< wedge_count() × stride floats
+  std::span<const uint32_t> indices() const noexcept;  ///< 3 per face slot
+  std::span<const uint32_t> face_ids() const noexcept; ///< per face slot: original face id
+  std::span<const DrawRange> draws() const noexcept;   ///< per cluster, then the faces above
+  /// Index and vertex ranges written since the previous refresh() (merged and sorted, in
+  /// 64-index blocks), then forgets them; index_count / vertex_count are the buffers' sizes.
+  BufferUpdate refresh() noexcept;
+
+  /// For tests and tools, O(face slots): the drawn faces turned against their original
+  /// faces, and the indices of the drawn faces copied into one dense list.
+  uint32_t count_turned_faces() const noexcept;
+  void drawn_indices(std::vector<uint32_t>* out) const;
+
+  explicit ClusterCut(std::unique_ptr<ClusterCutData> d);  ///< internal: use create()
+
+ private:
+  std::unique_ptr<ClusterCutData> d_;
 };
 
 // ---------------------------------------------------------------------------------------

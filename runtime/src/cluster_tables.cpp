@@ -1,0 +1,308 @@
+// Tables of the cluster-granular cut (ClusterCut; cluster_cut.cpp), built once per
+// hierarchy at load (LoadOptions::cluster_max_leaves).
+//
+// Method: clustered progressive meshes (Yoon, Salomon, Gayle & Manocha 2004, "Quick-VDR":
+// a cluster hierarchy over progressive meshes; Sander & Mitchell 2005, "Progressive
+// Buffers": per-cluster static vertex and index buffers changed by precomputed records).
+// The clusters are the maximal subtrees of at most S leaves; the nodes above them stay split.
+// Within a cluster the cut is a prefix of its interior nodes sorted by effective error bound
+// (a node's bound raised to its descendants', so the order is monotone and every prefix is
+// downward closed: a valid cut of the cluster). Three layouts make a prefix step a sequential
+// run of writes:
+//  * face slots: the faces whose death node is in cluster c get the slots [face_lo[c],
+//    face_lo[c + 1]), latest death first, so the faces alive at prefix p are the first
+//    alive(c, p) of the range; faces dying above the clusters (always alive) come last;
+//  * the side array: every index-buffer entry (3 · slot + corner) of every face ever alive,
+//    sorted by its leaf's depth-first rank and then by the leaf wedge's depth-first rank in
+//    the wedge forest, so the entries under any node form one contiguous range and, within a
+//    leaf, the entries that share a wedge at any level are adjacent;
+//  * per step (seq entry = one collapse) the start of its node's range and two run lists
+//    over it: the wedges after the collapse and before it (its split), run-length coded. With
+//    one wedge per node a collapse is one run and a split two; seams add a run per leaf they
+//    cross. Each entry's cut wedge depends on its own cluster's prefix only, so the entries of
+//    dead faces are written too and every entry stays current.
+// Built by simulating each cluster's sequence once: O(Σ steps' ranges) = O(corners × depth in
+// the cluster) time, O(corners + runs) memory.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "internal.h"
+
+namespace semisimp::runtime {
+
+namespace {
+
+// The smallest sphere containing spheres a and b (centre, radius; model units).
+void merge_spheres(const float* a, const float* b, float* out) {
+  const double d[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
+  const double dist = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  if (dist + b[3] <= a[3]) {
+    std::copy(a, a + 4, out);
+    return;
+  }
+  if (dist + a[3] <= b[3]) {
+    std::copy(b, b + 4, out);
+    return;
+  }
+  const double r = 0.5 * (dist + a[3] + b[3]);
+  const double t = (r - a[3]) / dist;
+  for (int i = 0; i < 3; ++i) out[i] = float(a[i] + t * d[i]);
+  // Rounded centres: grow by a relative 1e-6 so both inputs stay inside.
+  out[3] = float(r * (1 + 1e-6) + 1e-30);
+}
+
+}  // namespace
+
+void build_cluster_tables(HierarchyData& d, uint32_t S) {
+  using CT = HierarchyData::ClusterTables;
+  d.ct = CT{};
+  const uint32_t N = d.N, L = d.L, W = d.W, F = d.F;
+  if (S == 0 || N == 0) return;
+  for (uint32_t w = 0; w < W; ++w)
+    if (d.wedge_parent[w] != kNone && d.wedge_node[d.wedge_parent[w]] != d.parent[d.wedge_node[w]]) return;
+  CT t;
+  t.max_leaves = S;
+  // Clusters, top-down (parents have greater ids).
+  t.cluster_of.assign(N, kNone);
+  for (uint32_t n = N; n-- > 0;) {
+    const uint32_t p = d.parent[n];
+    if (p != kNone && t.cluster_of[p] != kNone) t.cluster_of[n] = t.cluster_of[p];
+    else if (d.node_span[n] <= S) {
+      t.cluster_of[n] = uint32_t(t.root.size());
+      t.root.push_back(n);
+    }
+  }
+  const uint32_t K = uint32_t(t.root.size());
+  if (K == 0) return;
+  t.leaves.resize(K);
+  for (uint32_t c = 0; c < K; ++c) t.leaves[c] = d.node_span[t.root[c]];
+  // Effective bounds and enclosing spheres, bottom-up.
+  std::vector<float> eff(d.error_bound.begin(), d.error_bound.end());
+  std::vector<float> enc(d.spheres.begin(), d.spheres.end());
+  for (uint32_t n = L; n < N; ++n) {
+    if (t.cluster_of[n] == kNone) continue;
+    for (int k = 0; k < 2; ++k) {
+      const uint32_t ch = d.children[2 * size_t(n) + k];
+      eff[n] = std::max(eff[n], eff[ch]);
+      float m[4];
+      merge_spheres(&enc[4 * size_t(n)], &enc[4 * size_t(ch)], m);
+      std::copy(m, m + 4, &enc[4 * size_t(n)]);
+    }
+  }
+  t.sphere.resize(4 * size_t(K));
+  for (uint32_t c = 0; c < K; ++c) std::copy_n(&enc[4 * size_t(t.root[c])], 4, &t.sphere[4 * size_t(c)]);
+  // Sequences: interior nodes of each cluster by (effective bound, id).
+  t.seq_offset.assign(size_t(K) + 1, 0);
+  for (uint32_t n = L; n < N; ++n)
+    if (t.cluster_of[n] != kNone) ++t.seq_offset[t.cluster_of[n] + 1];
+  for (uint32_t c = 0; c < K; ++c) t.seq_offset[c + 1] += t.seq_offset[c];
+  t.seq.resize(t.seq_offset[K]);
+  {
+    std::vector<uint32_t> cur(t.seq_offset.begin(), t.seq_offset.end() - 1);
+    for (uint32_t n = L; n < N; ++n)
+      if (t.cluster_of[n] != kNone) t.seq[cur[t.cluster_of[n]]++] = n;
+  }
+  t.place.assign(N, kNone);
+  t.bound.resize(t.seq.size());
+  for (uint32_t c = 0; c < K; ++c) {
+    auto b = t.seq.begin() + t.seq_offset[c], e = t.seq.begin() + t.seq_offset[c + 1];
+    std::sort(b, e, [&](uint32_t x, uint32_t y) { return eff[x] < eff[y] || (eff[x] == eff[y] && x < y); });
+    for (uint32_t i = t.seq_offset[c]; i < t.seq_offset[c + 1]; ++i) {
+      t.place[t.seq[i]] = i - t.seq_offset[c];
+      t.bound[i] = eff[t.seq[i]];
+    }
+  }
+  // Face slots: per cluster by death place, latest first (stable by id); then the faces alive
+  // at every cut (dying above the clusters or never).
+  std::vector<uint32_t> face_cluster(F, kNone);
+  t.face_lo.assign(size_t(K) + 2, 0);
+  for (uint32_t f = 0; f < F; ++f) {
+    const uint32_t death = d.face_death[f];
+    if (death != kNone && death < L) continue;  // never alive
+    const uint32_t c = death == kNone ? K : (t.cluster_of[death] == kNone ? K : t.cluster_of[death]);
+    face_cluster[f] = c;
+    ++t.face_lo[c + 1];
+  }
+  for (uint32_t c = 0; c <= K; ++c) t.face_lo[c + 1] += t.face_lo[c];
+  t.slots = t.face_lo[K + 1];
+  t.slot_face.resize(t.slots);
+  {
+    std::vector<uint32_t> cur(t.face_lo.begin(), t.face_lo.end() - 1);
+    for (uint32_t f = 0; f < F; ++f)
+      if (face_cluster[f] != kNone) t.slot_face[cur[face_cluster[f]]++] = f;
+  }
+  t.alive_offset.assign(size_t(K) + 1, 0);
+  for (uint32_t c = 0; c < K; ++c) {
+    auto b = t.slot_face.begin() + t.face_lo[c], e = t.slot_face.begin() + t.face_lo[c + 1];
+    std::stable_sort(b, e, [&](uint32_t x, uint32_t y) { return t.place[d.face_death[x]] > t.place[d.face_death[y]]; });
+    t.alive_offset[c + 1] = t.alive_offset[c] + t.size(c) + 1;
+  }
+  t.alive.assign(t.alive_offset[K], 0);
+  for (uint32_t c = 0; c < K; ++c) {
+    // alive(c, p) = faces of the range with death place ≥ p.
+    uint32_t* a = &t.alive[t.alive_offset[c]];
+    for (uint32_t s = t.face_lo[c]; s < t.face_lo[c + 1]; ++s) ++a[t.place[d.face_death[t.slot_face[s]]]];
+    uint32_t acc = 0;
+    for (uint32_t p = t.size(c) + 1; p-- > 0;) {
+      acc += a[p];
+      a[p] = acc;
+    }
+  }
+  // Index entries at prefix 0 and the side array (by leaf rank, then leaf-wedge rank).
+  const size_t E = 3 * size_t(t.slots);
+  t.leaf_index.resize(E);
+  for (uint32_t s = 0; s < t.slots; ++s)
+    for (uint32_t k = 0; k < 3; ++k) t.leaf_index[3 * size_t(s) + k] = d.corners[3 * size_t(t.slot_face[s]) + k];
+  std::vector<uint32_t> rank_start(size_t(L) + 1, 0);
+  for (size_t e = 0; e < E; ++e) ++rank_start[d.node_lo[d.wedge_node[t.leaf_index[e]]] + 1];
+  for (uint32_t r = 0; r < L; ++r) rank_start[r + 1] += rank_start[r];
+  t.side.resize(E);
+  {
+    std::vector<uint32_t> cur(rank_start.begin(), rank_start.end() - 1);
+    for (size_t e = 0; e < E; ++e) t.side[cur[d.node_lo[d.wedge_node[t.leaf_index[e]]]]++] = uint32_t(e);
+    for (uint32_t r = 0; r < L; ++r)
+      std::sort(t.side.begin() + rank_start[r], t.side.begin() + rank_start[r + 1], [&](uint32_t x, uint32_t y) {
+        const uint32_t wx = d.wedge_lo[t.leaf_index[x]], wy = d.wedge_lo[t.leaf_index[y]];
+        return wx < wy || (wx == wy && x < y);
+      });
+  }
+  // Faces: internal (corners and death in one cluster) or cross.
+  std::vector<uint8_t> internal(t.slots, 0);
+  {
+    for (uint32_t sl = 0; sl < t.slots; ++sl) {
+      uint32_t o[3];
+      for (uint32_t k = 0; k < 3; ++k) o[k] = t.cluster_of[d.wedge_node[t.leaf_index[3 * size_t(sl) + k]]];
+      const uint32_t dc = face_cluster[t.slot_face[sl]];
+      internal[sl] = o[0] == o[1] && o[1] == o[2] && (dc == o[0] || dc == K);
+    }
+  }
+  // Cross corners, per owning cluster by side position.
+  t.cross_offset.assign(size_t(K) + 1, 0);
+  for (size_t e = 0; e < E; ++e)
+    if (!internal[e / 3]) ++t.cross_offset[t.cluster_of[d.wedge_node[t.leaf_index[e]]] + 1];
+  for (uint32_t c = 0; c < K; ++c) t.cross_offset[c + 1] += t.cross_offset[c];
+  t.cross.resize(t.cross_offset[K]);
+  {
+    std::vector<uint32_t> cc(t.cross_offset.begin(), t.cross_offset.end() - 1);
+    for (uint32_t i = 0; i < E; ++i) {  // in side order, so each cluster's list is sorted
+      const uint32_t e = t.side[i], sl = e / 3;
+      if (internal[sl]) continue;
+      const uint32_t f = t.slot_face[sl], dc = face_cluster[f];
+      const uint32_t place = dc == K ? 0 : t.place[d.face_death[f]];
+      t.cross[cc[t.cluster_of[d.wedge_node[t.leaf_index[e]]]]++] = {i, sl, dc, place};
+    }
+  }
+  t.cone.resize(4 * size_t(K));
+  for (uint32_t c = 0; c < K; ++c) std::copy_n(&d.cones[4 * size_t(t.root[c])], 4, &t.cone[4 * size_t(c)]);
+  // Steps: each cluster's sequence simulated once over its side range, the internal faces
+  // it changes tested after each step.
+  t.step_side.resize(t.seq.size());
+  t.step_end.resize(t.seq.size());
+  t.run_offset.assign(2 * t.seq.size() + 1, 0);
+  t.floor_good.assign(t.alive.size(), 0);
+  std::vector<uint32_t> cur(t.leaf_index);  // per index entry: its wedge at the simulated prefix
+  std::vector<uint8_t> app(N, 0);
+  std::fill(app.begin(), app.begin() + L, uint8_t(1));
+  std::vector<CT::Run> before;
+  auto encode = [&](uint32_t lo, uint32_t hi) {
+    for (uint32_t i = lo; i < hi;) {
+      const uint32_t w = cur[t.side[i]];
+      uint32_t j = i + 1;
+      while (j < hi && cur[t.side[j]] == w) ++j;
+      t.runs.push_back({j - i, w});
+      i = j;
+    }
+  };
+  // Where wedge w is drawn: its node, or for a wedge without a parent the node's highest
+  // applied ancestor in its cluster.
+  auto wpos = [&](uint32_t w) {
+    uint32_t x = d.wedge_node[w];
+    if (d.wedge_parent[w] == kNone) {
+      const uint32_t c = t.cluster_of[x];
+      for (uint32_t p; (p = d.parent[x]) != kNone && t.cluster_of[p] == c && app[p];) x = p;
+    }
+    return &d.positions[3 * size_t(x)];
+  };
+  auto turned = [&](uint32_t sl) {
+    const uint32_t q = d.face_normal[t.slot_face[sl]];
+    if (q == 0) return false;
+    double n[3];
+    triangle_normal(wpos(cur[3 * size_t(sl)]), wpos(cur[3 * size_t(sl) + 1]), wpos(cur[3 * size_t(sl) + 2]), n);
+    return n[0] * double(int8_t(q & 0xff)) + n[1] * double(int8_t((q >> 8) & 0xff)) +
+               n[2] * double(int8_t((q >> 16) & 0xff)) <=
+           0;
+  };
+  std::vector<uint8_t> tflag(t.slots, 0);  // internal face drawn and turned at the simulated prefix
+  std::vector<uint32_t> tstamp(t.slots, 0);
+  for (uint32_t c = 0; c < K; ++c) {
+    int64_t bad = 0;
+    uint32_t* floor = &t.floor_good[t.alive_offset[c]];
+    const uint32_t* alive_at = &t.alive[t.alive_offset[c]];
+    floor[0] = 0;
+    for (uint32_t i = t.seq_offset[c]; i < t.seq_offset[c + 1]; ++i) {
+      const uint32_t n = t.seq[i], k = i - t.seq_offset[c];
+      const uint32_t lo = rank_start[d.node_lo[n]], hi = rank_start[d.node_lo[n] + d.node_span[n]];
+      t.step_side[i] = lo;
+      t.step_end[i] = hi;
+      // Split runs (before) are stored second; encode them first into a scratch position.
+      const size_t before_at = t.runs.size();
+      encode(lo, hi);
+      before.assign(t.runs.begin() + before_at, t.runs.end());
+      t.runs.resize(before_at);
+      for (uint32_t j = lo; j < hi; ++j) {
+        uint32_t& w = cur[t.side[j]];
+        const uint32_t up = d.wedge_parent[w];
+        if (up != kNone && d.wedge_node[up] == n) w = up;
+      }
+      app[n] = 1;
+      encode(lo, hi);
+      t.run_offset[2 * size_t(i) + 1] = uint32_t(t.runs.size());
+      t.runs.insert(t.runs.end(), before.begin(), before.end());
+      t.run_offset[2 * size_t(i) + 2] = uint32_t(t.runs.size());
+      // Prefix k + 1: the drawn internal faces of the range (alive: slot before alive_at[k + 1]
+      // in the cluster's range, or always for those dying above) tested again; the cluster's
+      // count of turned ones kept.
+      for (uint32_t j = lo; j < hi; ++j) {
+        const uint32_t sl = t.side[j] / 3;
+        if (!internal[sl] || tstamp[sl] == i + 1) continue;
+        tstamp[sl] = i + 1;
+        const bool drawn = sl >= t.face_lo[K] || sl - t.face_lo[c] < alive_at[k + 1];
+        const uint8_t now = drawn && turned(sl);
+        bad += int64_t(now) - int64_t(tflag[sl]);
+        tflag[sl] = now;
+      }
+      const bool good = bad == 0;
+      floor[k + 1] = good ? k + 1 : floor[k];
+    }
+  }
+  t.runs.shrink_to_fit();
+  // Retired wedges: no parent wedge, at a node below its cluster's root.
+  t.retired_offset.assign(size_t(K) + 1, 0);
+  for (uint32_t w = 0; w < W; ++w) {
+    const uint32_t x = d.wedge_node[w], c = t.cluster_of[x];
+    if (d.wedge_parent[w] == kNone && c != kNone && x != t.root[c]) ++t.retired_offset[c + 1];
+  }
+  for (uint32_t c = 0; c < K; ++c) t.retired_offset[c + 1] += t.retired_offset[c];
+  t.retired.resize(t.retired_offset[K]);
+  {
+    std::vector<uint32_t> rc(t.retired_offset.begin(), t.retired_offset.end() - 1);
+    for (uint32_t w = 0; w < W; ++w) {
+      const uint32_t x = d.wedge_node[w], c = t.cluster_of[x];
+      if (d.wedge_parent[w] == kNone && c != kNone && x != t.root[c]) t.retired[rc[c]++] = w;
+    }
+  }
+  t.K = K;
+  d.ct = std::move(t);
+}
+
+size_t cluster_tables_bytes(const HierarchyData& d) {
+  const auto& t = d.ct;
+  auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  return b(t.cluster_of) + b(t.place) + b(t.root) + b(t.leaves) + b(t.sphere) + b(t.seq_offset) + b(t.seq) +
+         b(t.bound) + b(t.step_side) + b(t.run_offset) + b(t.runs) + b(t.side) + b(t.face_lo) + b(t.alive_offset) +
+         b(t.alive) + b(t.slot_face) + b(t.leaf_index) + b(t.retired_offset) + b(t.retired) + b(t.floor_good) +
+         b(t.step_end) + b(t.cross_offset) + b(t.cross) + b(t.cone);
+}
+
+}  // namespace semisimp::runtime

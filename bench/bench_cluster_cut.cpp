@@ -119,6 +119,8 @@ void bm_cluster_cut(benchmark::State& state, const std::string& mesh) {
   const double table_mb = double(clustered->memory_bytes() - plain->memory_bytes()) / 1e6;
   rt::SelectOptions opt;
   opt.prevent_foldovers = std::getenv("NOFOLD") == nullptr;
+  opt.backface_cull = std::getenv("NOBACK") == nullptr;
+  opt.frustum_cull = std::getenv("NOFRUSTUM") == nullptr;
   std::vector<double> per(g_frames), per_inst(g_frames);
   double tests = 0, faces = 0, steps = 0, changed = 0, forced = 0, culled = 0, inst_faces = 0, inst_changes = 0;
   Check check;

@@ -41,8 +41,7 @@ struct ClusterCutData {
   std::vector<DrawRange> draws;    // per cluster + top
   // Dirty tracking: 64-entry index blocks and single vertices written since refresh().
   static constexpr uint32_t kBlockShift = 6;
-  std::vector<uint8_t> iblock;
-  std::vector<uint32_t> iblock_list;  // blocks marked since refresh()
+  std::vector<uint8_t> iblock;  // per block: written since refresh() (refresh scans them: ~100 KB at 1M faces)
   std::vector<uint8_t> vmark;
   std::vector<uint32_t> vlist;
   std::vector<Range> iranges, vranges;
@@ -56,7 +55,9 @@ struct ClusterCutData {
   std::vector<uint32_t> from;
   std::vector<uint32_t> moved_list;
   std::vector<Task> tasks;
-  std::vector<std::pair<uint32_t, uint32_t>> spans;
+  std::vector<HierarchyData::ClusterTables::Step> spans;
+  std::vector<uint32_t> cand;  // drawn cross entries gathered for a batch of tests
+  static constexpr size_t kBatch = 2048;
   std::vector<uint32_t> cap, cap_until;
   uint32_t serial = 0;
   // Per cluster the root's normal cone widened for the hysteresis (cos, sin), for cone_grow.
@@ -70,25 +71,18 @@ namespace {
 
 using CT = HierarchyData::ClusterTables;
 
-inline void mark_block(ClusterCutData& s, uint32_t entry) noexcept {
-  const uint32_t b = entry >> ClusterCutData::kBlockShift;
-  if (!s.iblock[b]) {
-    s.iblock[b] = 1;
-    s.iblock_list.push_back(b);
-  }
-}
-
 // Writes the runs [r0, r1) over side[lo ...].
 inline void write_runs(ClusterCutData& s, uint32_t lo, uint32_t r0, uint32_t r1) noexcept {
   const CT& t = *s.t;
   const uint32_t* side = &t.side[lo];
   uint32_t* index = s.indices.data();
+  uint8_t* mark = s.iblock.data();
   for (uint32_t r = r0; r < r1; ++r) {
     const CT::Run run = t.runs[r];
     for (uint32_t j = 0; j < run.count; ++j) {
       const uint32_t e = side[j];
       index[e] = run.wedge;
-      mark_block(s, e);
+      mark[e >> ClusterCutData::kBlockShift] = 1;
     }
     side += run.count;
   }
@@ -123,12 +117,12 @@ uint32_t move_cluster(ClusterCutData& s, uint32_t c, uint32_t to) noexcept {
   const uint32_t base = t.seq_offset[c], made = at < to ? to - at : at - to;
   for (; at < to; ++at) {  // collapses
     const uint32_t i = base + at;
-    write_runs(s, t.step_side[i], t.run_offset[2 * size_t(i)], t.run_offset[2 * size_t(i) + 1]);
+    write_runs(s, t.steps[i].side, t.steps[i].collapse, t.steps[i].split);
     s.applied[t.seq[i]] = 1;
   }
   for (; at > to; --at) {  // splits
     const uint32_t i = base + at - 1;
-    write_runs(s, t.step_side[i], t.run_offset[2 * size_t(i) + 1], t.run_offset[2 * size_t(i) + 2]);
+    write_runs(s, t.steps[i].side, t.steps[i].split, t.steps[i + 1].collapse);
     s.applied[t.seq[i]] = 0;
   }
   for (uint32_t r = t.retired_offset[c]; r < t.retired_offset[c + 1]; ++r) {
@@ -147,8 +141,10 @@ uint32_t move_cluster(ClusterCutData& s, uint32_t c, uint32_t to) noexcept {
   return made;
 }
 
-// The drawn face in slot `slot` faces against its original face.
-bool turned(const ClusterCutData& s, uint32_t slot) noexcept {
+// The drawn face in slot `slot` faces against its original face, whose packed normal is q
+// (HierarchyData::face_normal; 0, a degenerate original, has no orientation to keep).
+bool turned(const ClusterCutData& s, uint32_t slot, uint32_t q) noexcept {
+  if (q == 0) return false;
   const HierarchyData& h = *s.h;
   const uint32_t* ix = &s.indices[3 * size_t(slot)];
   const float* p0 = &s.vertices[size_t(ix[0]) * h.stride];
@@ -156,10 +152,31 @@ bool turned(const ClusterCutData& s, uint32_t slot) noexcept {
   const float* p2 = &s.vertices[size_t(ix[2]) * h.stride];
   double n[3];
   triangle_normal(p0, p1, p2, n);
-  const uint32_t q = h.face_normal[s.t->slot_face[slot]];
-  if (q == 0) return false;  // a degenerate original has no orientation to keep
   const double o[3] = {double(int8_t(q & 0xff)), double(int8_t((q >> 8) & 0xff)), double(int8_t((q >> 16) & 0xff))};
   return n[0] * o[0] + n[1] * o[1] + n[2] * o[2] <= 0;
+}
+bool turned(const ClusterCutData& s, uint32_t slot) noexcept {
+  return turned(s, slot, s.h->face_normal[s.t->slot_face[slot]]);
+}
+
+// The number of entries of the ascending b[0, size) that are <= x, searched from `hint`
+// outward (galloping: prefixes move little between frames).
+inline uint32_t count_from(const float* b, uint32_t size, float x, uint32_t hint) noexcept {
+  if (hint < size && b[hint] <= x) {
+    uint32_t lo = hint + 1, step = 1;  // b[lo - 1] <= x
+    while (lo + step <= size && b[lo + step - 1] <= x) {
+      lo += step;
+      step *= 2;
+    }
+    return uint32_t(std::upper_bound(b + lo, b + std::min(lo + step, size), x) - b);
+  }
+  uint32_t hi = std::min(hint, size), step = 1;  // b[hi] > x, or hi == size
+  while (hi >= step && b[hi - step] > x) {
+    hi -= step;
+    step *= 2;
+  }
+  const uint32_t lo = hi >= step ? hi - step : 0;
+  return uint32_t(std::upper_bound(b + lo, b + hi, x) - b);
 }
 
 // Slot s is drawn: below its cluster's alive count (the top range always is).
@@ -225,11 +242,13 @@ Status ClusterCut::create(std::shared_ptr<const Hierarchy> hierarchy, std::uniqu
       uint32_t longest = 0;
       for (uint32_t c = 0; c < K; ++c) longest = std::max(longest, t.size(c));
       d->spans.reserve(longest + 1);
+      uint32_t widest = 0;
+      for (uint32_t c = 0; c < K; ++c) widest = std::max(widest, t.cross_offset[c + 1] - t.cross_offset[c]);
+      d->cand.reserve(ClusterCutData::kBatch + widest + 1);
     }
     d->cap.assign(K, kNone);
     d->cap_until.assign(K, 0);
     d->cone_cs.assign(2 * size_t(K), 0);
-    d->iblock_list.reserve(blocks);
     d->vmark.assign(h.W, 0);
     d->vlist.reserve(t.retired.size() + 1);
     d->iranges.reserve(blocks / 2 + 1);
@@ -281,42 +300,61 @@ uint32_t repair_folds(ClusterCutData& s, uint32_t* tests) noexcept {
   s.tasks.clear();
   for (uint32_t c : s.moved_list)
     s.tasks.push_back({c, std::min(s.from[c], s.prefix[c]), std::max(s.from[c], s.prefix[c])});
+  // Tests the gathered candidates in order, their index rows and vertices prefetched a few
+  // candidates ahead (the misses of different faces overlap); repairs append tasks.
+  auto test_batch = [&]() {
+    const size_t m = s.cand.size();
+    for (size_t k = 0; k < m; ++k) {
+      if (k + 16 < m) __builtin_prefetch(&s.indices[3 * size_t(t.cross[s.cand[k + 16]].slot)]);
+      if (k + 8 < m) {
+        const uint32_t* ix = &s.indices[3 * size_t(t.cross[s.cand[k + 8]].slot)];
+        for (int j = 0; j < 3; ++j) __builtin_prefetch(&s.vertices[size_t(ix[j]) * h.stride]);
+      }
+      const CT::Cross& y = t.cross[s.cand[k]];
+      while (y.dc == t.K || y.place >= s.prefix[y.dc]) {  // still drawn (a repair may have changed it)
+        ++*tests;
+        if (!turned(s, y.slot, y.normal)) break;
+        uint32_t best = kNone, best_c = kNone;
+        float best_b = -1;
+        for (int j = 0; j < 3; ++j) {
+          const uint32_t n = h.wedge_node[s.indices[3 * size_t(y.slot) + j]];
+          const uint32_t cc = t.cluster_of[n];
+          if (n < h.L || cc == kNone) continue;
+          const float bb = t.bound[t.seq_offset[cc] + t.place[n]];
+          if (bb > best_b) best_b = bb, best = n, best_c = cc;
+        }
+        if (best == kNone) break;  // all leaves: the original face
+        const uint32_t before = s.prefix[best_c];
+        forced += refine_below(s, best_c, best);
+        s.tasks.push_back({best_c, s.prefix[best_c], before});
+        s.cap[best_c] = s.prefix[best_c];
+        s.cap_until[best_c] = s.serial + kCapCalls;
+      }
+    }
+    s.cand.clear();
+  };
+  s.cand.clear();
   for (size_t ti = 0; ti < s.tasks.size(); ++ti) {
     const ClusterCutData::Task task = s.tasks[ti];
     const uint32_t c = task.c, base = t.seq_offset[c];
     s.spans.clear();
-    for (uint32_t i = base + task.lo; i < base + task.hi; ++i) s.spans.push_back({t.step_side[i], t.step_end[i]});
-    std::sort(s.spans.begin(), s.spans.end());
-    const CT::Cross* list = t.cross.data() + t.cross_offset[c];
+    for (uint32_t i = base + task.lo; i < base + task.hi; ++i) s.spans.push_back(t.steps[i]);
+    std::sort(s.spans.begin(), s.spans.end(), [](const CT::Step& a, const CT::Step& b) { return a.side < b.side; });
+    // The drawn cross corners inside the spans, from each span's first cross entry (subtree
+    // ranges nest or are disjoint, so the sorted spans merge by skipping those inside the
+    // previous one).
     const CT::Cross* list_end = t.cross.data() + t.cross_offset[c + 1];
-    uint32_t done = 0;  // side positions below this are tested
-    for (const auto& sp : s.spans) {
-      const uint32_t a = std::max(sp.first, done), b = sp.second;
-      if (a >= b) continue;
-      done = b;
-      const CT::Cross* x = std::lower_bound(list, list_end, a, [](const CT::Cross& y, uint32_t v) { return y.side < v; });
-      for (; x != list_end && x->side < b; ++x) {
-        while (x->dc == t.K || x->place >= s.prefix[x->dc]) {  // drawn
-          ++*tests;
-          if (!turned(s, x->slot)) break;
-          uint32_t best = kNone, best_c = kNone;
-          float best_b = -1;
-          for (int k = 0; k < 3; ++k) {
-            const uint32_t n = h.wedge_node[s.indices[3 * size_t(x->slot) + k]];
-            const uint32_t cc = t.cluster_of[n];
-            if (n < h.L || cc == kNone) continue;
-            const float bb = t.bound[t.seq_offset[cc] + t.place[n]];
-            if (bb > best_b) best_b = bb, best = n, best_c = cc;
-          }
-          if (best == kNone) break;  // all leaves: the original face
-          const uint32_t before = s.prefix[best_c];
-          forced += refine_below(s, best_c, best);
-          s.tasks.push_back({best_c, s.prefix[best_c], before});
-          s.cap[best_c] = s.prefix[best_c];
-          s.cap_until[best_c] = s.serial + kCapCalls;
-        }
-      }
+    uint32_t done = 0;  // side positions below this are covered
+    for (const CT::Step& sp : s.spans) {
+      if (sp.end <= done) continue;
+      const CT::Cross* x = t.cross.data() + sp.cross;
+      while (x != list_end && x->side < done) ++x;  // the part of a span an earlier one covered
+      done = sp.end;
+      for (; x != list_end && x->side < sp.end; ++x)
+        if (x->dc == t.K || x->place >= s.prefix[x->dc]) s.cand.push_back(uint32_t(x - t.cross.data()));
     }
+    // Batches of a few thousand, and whatever is gathered once the tasks run out.
+    if (s.cand.size() >= ClusterCutData::kBatch || ti + 1 == s.tasks.size()) test_batch();
   }
   return forced;
 }
@@ -340,6 +378,11 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
   }
   ClusterSelectStats st;
   for (uint32_t c = 0; c < t.K; ++c) {
+    if (c + 4 < t.K) {  // the lines of a cluster's sequence its search reads: far apart, so prefetched
+      const uint32_t f = c + 4, pf = s.prefix[f];
+      __builtin_prefetch(&t.bound[t.seq_offset[f] + std::min(pf, t.size(f) - (t.size(f) > 0))]);
+      __builtin_prefetch(&t.floor_good[t.alive_offset[f] + pf]);
+    }
     const uint32_t size = t.size(c);
     if (!size) continue;
     const Eval::Sphere q = ev.sphere_of(&t.sphere[4 * size_t(c)]);
@@ -367,10 +410,7 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
       const float unit = ev.error_of(1.0f, q);  // s(Q): pixels per unit of bound
       const float* b = &t.bound[t.seq_offset[c]];
       // The number of sequence entries whose bound projects to at most `limit`.
-      auto count = [&](float limit) -> uint32_t {
-        const float x = unit < kInf ? limit / unit : 0.0f;
-        return uint32_t(std::upper_bound(b, b + size, x) - b);
-      };
+      auto count = [&](float limit) -> uint32_t { return count_from(b, size, unit < kInf ? limit / unit : 0.0f, p); };
       const uint32_t coarse = std::max(p, count(low));
       if (out) target = coarse;
       else {
@@ -426,21 +466,22 @@ BufferUpdate ClusterCut::refresh() noexcept {
     if (!s.iranges.empty() && s.iranges.back().first + s.iranges.back().count == first) s.iranges.back().count += count;
     else s.iranges.push_back({first, count});
   };
-  // Few blocks: sort the list; many: scan the marks (a byte per block, sequential).
-  if (s.iblock_list.size() * 16 < s.iblock.size()) {
-    std::sort(s.iblock_list.begin(), s.iblock_list.end());
-    for (uint32_t b : s.iblock_list) {
+  // The marks, eight at a time (most words are all clear or all set).
+  const uint32_t B = uint32_t(s.iblock.size());
+  uint32_t b = 0;
+  for (; b + 8 <= B; b += 8) {
+    uint64_t word;
+    std::memcpy(&word, &s.iblock[b], 8);
+    if (!word) continue;
+    for (uint32_t k = 0; k < 8; ++k)
+      if (s.iblock[b + k]) add(b + k);
+    std::memset(&s.iblock[b], 0, 8);
+  }
+  for (; b < B; ++b)
+    if (s.iblock[b]) {
       s.iblock[b] = 0;
       add(b);
     }
-  } else {
-    for (uint32_t b = 0; b < s.iblock.size(); ++b)
-      if (s.iblock[b]) {
-        s.iblock[b] = 0;
-        add(b);
-      }
-  }
-  s.iblock_list.clear();
   std::sort(s.vlist.begin(), s.vlist.end());
   for (uint32_t w : s.vlist) {
     s.vmark[w] = 0;

@@ -177,29 +177,79 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
       internal[sl] = o[0] == o[1] && o[1] == o[2] && (dc == o[0] || dc == K);
     }
   }
-  // Cross corners, per owning cluster by side position.
+  // Cross faces that no reachable configuration turns need no test at run time. A corner's
+  // wedge is one of its chain (its leaf wedge and the parent wedges while their nodes are in
+  // its cluster; for a corner in the face's death cluster only below the death node, since
+  // the face is drawn only while that is not applied); a face with two corners at one node
+  // is not drawn. If no combination of the three chains turns the face, it is "safe" (a
+  // superset of the reachable combinations, so conservative); a chain that ends at a wedge
+  // without parent below its cluster's root (drawn at an ancestor's position) is never safe.
+  std::vector<uint8_t> safe(t.slots, 0);
+  // Node x is y or an ancestor of y (leaf intervals: y's inside x's; HierarchyData::node_contains
+  // only tests y's first leaf, which an ancestor of x also passes).
+  auto contains = [&](uint32_t x, uint32_t y) {
+    const uint32_t off = d.node_lo[y] - d.node_lo[x];
+    return off < d.node_span[x] && d.node_span[y] <= d.node_span[x] - off;
+  };
+  {
+    std::vector<uint32_t> chain[3];
+    for (uint32_t sl = 0; sl < t.slots; ++sl) {
+      if (internal[sl]) continue;
+      const uint32_t f = t.slot_face[sl], death = d.face_death[f], q = d.face_normal[f];
+      if (q == 0) {  // a degenerate original is never tested
+        safe[sl] = 1;
+        continue;
+      }
+      bool retired = false;
+      for (int k = 0; k < 3; ++k) {
+        chain[k].clear();
+        uint32_t w = t.leaf_index[3 * size_t(sl) + k];
+        const uint32_t c = t.cluster_of[d.wedge_node[w]];
+        chain[k].push_back(d.wedge_node[w]);
+        for (uint32_t up; (up = d.wedge_parent[w]) != kNone && t.cluster_of[d.wedge_node[up]] == c;) {
+          if (death != kNone && death >= L && contains(d.wedge_node[up], death)) break;
+          w = up;
+          chain[k].push_back(d.wedge_node[w]);
+        }
+        if (d.wedge_parent[w] == kNone && d.wedge_node[w] != t.root[c] && !(death != kNone && death >= L &&
+                                                                              contains(d.parent[d.wedge_node[w]], death)))
+          retired = true;
+      }
+      if (retired) continue;
+      const double o[3] = {double(int8_t(q & 0xff)), double(int8_t((q >> 8) & 0xff)), double(int8_t((q >> 16) & 0xff))};
+      bool ok = true;
+      for (uint32_t a : chain[0])
+        for (uint32_t b : chain[1])
+          for (uint32_t c : chain[2]) {
+            if (!ok || a == b || b == c || a == c) continue;
+            double n[3];
+            triangle_normal(&d.positions[3 * size_t(a)], &d.positions[3 * size_t(b)], &d.positions[3 * size_t(c)], n);
+            if (n[0] * o[0] + n[1] * o[1] + n[2] * o[2] <= 0) ok = false;
+          }
+      safe[sl] = ok;
+    }
+  }
+  // Cross corners of the faces that are not safe, per owning cluster by side position.
   t.cross_offset.assign(size_t(K) + 1, 0);
   for (size_t e = 0; e < E; ++e)
-    if (!internal[e / 3]) ++t.cross_offset[t.cluster_of[d.wedge_node[t.leaf_index[e]]] + 1];
+    if (!internal[e / 3] && !safe[e / 3]) ++t.cross_offset[t.cluster_of[d.wedge_node[t.leaf_index[e]]] + 1];
   for (uint32_t c = 0; c < K; ++c) t.cross_offset[c + 1] += t.cross_offset[c];
   t.cross.resize(t.cross_offset[K]);
   {
     std::vector<uint32_t> cc(t.cross_offset.begin(), t.cross_offset.end() - 1);
     for (uint32_t i = 0; i < E; ++i) {  // in side order, so each cluster's list is sorted
       const uint32_t e = t.side[i], sl = e / 3;
-      if (internal[sl]) continue;
+      if (internal[sl] || safe[sl]) continue;
       const uint32_t f = t.slot_face[sl], dc = face_cluster[f];
       const uint32_t place = dc == K ? 0 : t.place[d.face_death[f]];
-      t.cross[cc[t.cluster_of[d.wedge_node[t.leaf_index[e]]]]++] = {i, sl, dc, place};
+      t.cross[cc[t.cluster_of[d.wedge_node[t.leaf_index[e]]]]++] = {i, sl, dc, place, d.face_normal[f]};
     }
   }
   t.cone.resize(4 * size_t(K));
   for (uint32_t c = 0; c < K; ++c) std::copy_n(&d.cones[4 * size_t(t.root[c])], 4, &t.cone[4 * size_t(c)]);
   // Steps: each cluster's sequence simulated once over its side range, the internal faces
   // it changes tested after each step.
-  t.step_side.resize(t.seq.size());
-  t.step_end.resize(t.seq.size());
-  t.run_offset.assign(2 * t.seq.size() + 1, 0);
+  t.steps.assign(t.seq.size() + 1, CT::Step{0, 0, 0, 0, 0});
   t.floor_good.assign(t.alive.size(), 0);
   std::vector<uint32_t> cur(t.leaf_index);  // per index entry: its wedge at the simulated prefix
   std::vector<uint8_t> app(N, 0);
@@ -243,8 +293,9 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
     for (uint32_t i = t.seq_offset[c]; i < t.seq_offset[c + 1]; ++i) {
       const uint32_t n = t.seq[i], k = i - t.seq_offset[c];
       const uint32_t lo = rank_start[d.node_lo[n]], hi = rank_start[d.node_lo[n] + d.node_span[n]];
-      t.step_side[i] = lo;
-      t.step_end[i] = hi;
+      t.steps[i].side = lo;
+      t.steps[i].end = hi;
+      t.steps[i].collapse = uint32_t(t.runs.size());
       // Split runs (before) are stored second; encode them first into a scratch position.
       const size_t before_at = t.runs.size();
       encode(lo, hi);
@@ -257,9 +308,8 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
       }
       app[n] = 1;
       encode(lo, hi);
-      t.run_offset[2 * size_t(i) + 1] = uint32_t(t.runs.size());
+      t.steps[i].split = uint32_t(t.runs.size());
       t.runs.insert(t.runs.end(), before.begin(), before.end());
-      t.run_offset[2 * size_t(i) + 2] = uint32_t(t.runs.size());
       // Prefix k + 1: the drawn internal faces of the range (alive: slot before alive_at[k + 1]
       // in the cluster's range, or always for those dying above) tested again; the cluster's
       // count of turned ones kept.
@@ -277,6 +327,15 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
     }
   }
   t.runs.shrink_to_fit();
+  t.steps.back().collapse = t.steps.back().split = uint32_t(t.runs.size());
+  // Each step's first cross entry (the lists are sorted by side position).
+  for (uint32_t c = 0; c < K; ++c) {
+    const auto b = t.cross.begin() + t.cross_offset[c], e = t.cross.begin() + t.cross_offset[c + 1];
+    for (uint32_t i = t.seq_offset[c]; i < t.seq_offset[c + 1]; ++i)
+      t.steps[i].cross = uint32_t(
+          std::lower_bound(b, e, t.steps[i].side, [](const CT::Cross& y, uint32_t v) { return y.side < v; }) -
+          t.cross.begin());
+  }
   // Retired wedges: no parent wedge, at a node below its cluster's root.
   t.retired_offset.assign(size_t(K) + 1, 0);
   for (uint32_t w = 0; w < W; ++w) {
@@ -300,9 +359,9 @@ size_t cluster_tables_bytes(const HierarchyData& d) {
   const auto& t = d.ct;
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return b(t.cluster_of) + b(t.place) + b(t.root) + b(t.leaves) + b(t.sphere) + b(t.seq_offset) + b(t.seq) +
-         b(t.bound) + b(t.step_side) + b(t.run_offset) + b(t.runs) + b(t.side) + b(t.face_lo) + b(t.alive_offset) +
+         b(t.bound) + b(t.steps) + b(t.runs) + b(t.side) + b(t.face_lo) + b(t.alive_offset) +
          b(t.alive) + b(t.slot_face) + b(t.leaf_index) + b(t.retired_offset) + b(t.retired) + b(t.floor_good) +
-         b(t.step_end) + b(t.cross_offset) + b(t.cross) + b(t.cone);
+         b(t.cross_offset) + b(t.cross) + b(t.cone);
 }
 
 }  // namespace semisimp::runtime

@@ -78,11 +78,16 @@ struct HierarchyData {
     std::vector<uint32_t> root;         // per cluster
     std::vector<uint32_t> leaves;       // per cluster: leaves of its subtree
     std::vector<float> sphere;          // per cluster, 4: encloses every node sphere of the cluster
-    std::vector<uint32_t> seq_offset;   // per cluster + 1, into seq / bound / step_side / run_offset
+    std::vector<uint32_t> seq_offset;   // per cluster + 1, into seq / bound / steps
     std::vector<uint32_t> seq;          // interior nodes, per cluster by effective bound (ascending)
     std::vector<float> bound;           // per seq entry: its effective bound (max over its subtree)
-    std::vector<uint32_t> step_side;    // per seq entry: start of its subtree's corners in `side`
-    std::vector<uint32_t> run_offset;   // per seq entry, 2 + 1 at the end: collapse runs, split runs
+    // Per seq entry (+ 1 sentinel): its node's subtree range [side, end) of `side`, the first
+    // entry of its cluster's cross list at or after `side`, and its runs: the collapse's
+    // [collapse, split), the split's [split, next step's collapse).
+    struct Step {
+      uint32_t side, end, cross, collapse, split;
+    };
+    std::vector<Step> steps;
     std::vector<Run> runs;              // the runs (after / before the step) of every step
     std::vector<uint32_t> side;         // per owned corner: its index-buffer entry (3 · face slot + k)
     std::vector<uint32_t> face_lo;      // per cluster + 1: face slots of the faces dying in it; top after
@@ -101,9 +106,9 @@ struct HierarchyData {
       uint32_t side;        // the corner's position in `side`
       uint32_t slot;        // the face's slot
       uint32_t dc, place;   // death cluster (K: always drawn) and the death's place in it
+      uint32_t normal;      // the original face's normal (HierarchyData::face_normal)
     };
     std::vector<uint32_t> floor_good;   // parallel to alive
-    std::vector<uint32_t> step_end;     // per seq entry: end of its subtree's corners in `side`
     std::vector<uint32_t> cross_offset; // per cluster + 1
     std::vector<Cross> cross;           // by cluster, then side position
     std::vector<float> cone;            // per cluster, 4: the root's normal cone (axis, cos)

@@ -1,5 +1,5 @@
 // The cluster-granular cut (runtime ClusterCut, issue 5 item 6(b)) on the fly-through of
-// bench_runtime: per-frame select() cost, faces, steps, clusters changed and forced steps
+// bench_runtime (both cuts first brought to frame 0's, untimed): per-frame select() cost, faces, steps, clusters changed and forced steps
 // for clusters of 64, 256 and 1024 leaves, beside Instance::select (the per-node cut) on the
 // same cameras in the same process; table build time and bytes. Every 25th frame and the
 // last, the cut is validated and the benchmark fails on any mismatch: each drawn index is
@@ -80,7 +80,7 @@ void validate(const Model& m, const rt::ClusterCut& cut, const rt::Instance& pro
       uint32_t w = m.mesh.corners[3 * size_t(ids[e / 3]) + e % 3].value;
       for (uint32_t up; (up = m.h.wedge_parent[w].value) != rt::kNone && applied[m.h.wedge_node[up].value];) w = up;
       ++out->checked;
-      out->wrong += idx[e] != w;
+      out->wrong += cut.vertex_wedges()[idx[e]] != w;
     }
   out->turned += cut.count_turned_faces();
   const auto clusters = cut.node_clusters();
@@ -124,6 +124,17 @@ void bm_cluster_cut(benchmark::State& state, const std::string& mesh) {
   std::vector<double> per(g_frames), per_inst(g_frames);
   double tests = 0, faces = 0, steps = 0, changed = 0, forced = 0, culled = 0, inst_faces = 0, inst_changes = 0;
   Check check;
+  // Both cuts are first brought to frame 0's (not timed), as bench_runtime does: the figures
+  // are those of a running application, not of the first refinement from the roots.
+  {
+    const rt::Camera cam0 = fly_camera(m.center, m.radius, 0, g_frames);
+    for (int k = 0; k < 4; ++k) {
+      cut->select(cam0, opt);
+      inst->select(cam0, opt);
+    }
+    cut->refresh();
+    inst->refresh();
+  }
   for (auto _ : state) {
     for (uint32_t i = 0; i < g_frames; ++i) {
       const rt::Camera cam = fly_camera(m.center, m.radius, i, g_frames);

@@ -16,6 +16,8 @@
 //      select). Per-frame times are taken inside the loop; mean and p99 are reported, with
 //      the cut's faces and changes, the collapses refused for a fold-over ("refused"), and
 //      the fold repairs ("forced": splits that undid a face turned against its original).
+//      "cluster-cut" flies the same path with a ClusterCut (per-cluster prefix steps; the
+//      report's line after the per-node ones).
 //  (c) pick: rays per second against the cut of the middle frame of the fly-through (one
 //      pick() per ray, and pick_many in batches of 1024; both toward random points of the
 //      model's box, so incoherent), pick_pixels over the whole 1920×1080 viewport of the
@@ -61,7 +63,8 @@
 // --twin runs, beside the skipping ("incremental") fly-through, a second instance making the
 // full pass on the same cameras in the same process, alternately before and after it, and
 // prints twin_ratio = skipping CPU / full-pass CPU and twin_same (the cuts agree at the end);
-// --report-only
+// --cluster-leaves=S the clusters of the report's ClusterCut fly-through line (default 256;
+// 0 leaves it out); --report-only
 // skips the Google Benchmark cases and prints the fixed-format report only; --no-report
 // runs the cases only (for profiling one case with --benchmark_filter).
 #include <benchmark/benchmark.h>
@@ -98,6 +101,7 @@ bool g_quick = false;
 bool g_streaming_ids = false;  // --streaming-ids: the file is written renumbered (format 2.0 ids)
 bool g_probe_pass = false;     // --probe-pass: time a second full-pass select after each frame
 bool g_twin = false;           // --twin: the skipping fly-through timed against a full-pass twin instance
+uint32_t g_cluster_leaves = 256;  // --cluster-leaves=S: ClusterCut's clusters (0: no ClusterCut run)
 bool g_dfs_ids = true;         // mesh and hierarchy renumbered depth-first before writing (--build-order-ids: not)
 bool g_dfs_build_order = false;  // --dfs-build-order: the same with interior nodes in build order
 bool g_build_order_ids = false;  // --build-order-ids
@@ -124,6 +128,8 @@ struct Model {
   uint64_t file_bytes = 0;
   std::shared_ptr<const rt::Hierarchy> h;         // mapped, with the LOD-position tables
   std::shared_ptr<const rt::Hierarchy> h_plain;   // mapped, default LoadOptions (memory figures)
+  std::shared_ptr<const rt::Hierarchy> h_cluster; // mapped, with ClusterCut's tables (--cluster-leaves)
+  double cluster_tables_seconds = 0;              // load with them minus load without
   double tables_seconds = 0;                      // load with tables minus load without
   float center[3] = {0, 0, 0};
   float radius = 1;
@@ -162,6 +168,13 @@ const Model& model(const std::string& name) {
   const double l1 = thread_cpu();
   if (st.ok()) st = rt::map_file(path, &md->h, with_tables);
   md->tables_seconds = (thread_cpu() - l1) - (l1 - l0);
+  if (st.ok() && g_cluster_leaves) {
+    rt::LoadOptions with_clusters;
+    with_clusters.cluster_max_leaves = g_cluster_leaves;
+    const double l2 = thread_cpu();
+    st = rt::map_file(path, &md->h_cluster, with_clusters);
+    md->cluster_tables_seconds = (thread_cpu() - l2) - (l1 - l0);
+  }
   if (!st.ok()) throw std::runtime_error(st.message());  // the mappings keep the file's pages past `file`
   fly_bounds(m.mesh, md->center, &md->radius);
   return *cache.emplace(name, std::move(md)).first->second;
@@ -383,6 +396,43 @@ void set_fly_counters(benchmark::State& state, const FlyResult& r) {
     state.counters["pass_changes"] = r.probe_changes;
     state.counters["pass_screened"] = r.probe_screened;
   }
+}
+
+/// The same path with a ClusterCut (runtime ClusterCut::select + refresh per frame), first
+/// brought to frame 0's cut as fly() does. `changes` are prefix steps, `forced` steps made
+/// to repair turned faces, `checks` fold tests.
+struct ClusterFly {
+  FlyResult r;
+  double clusters_changed = 0, clusters = 0;
+};
+ClusterFly fly_cluster(const Model& m, uint32_t frames) {
+  std::unique_ptr<rt::ClusterCut> cut;
+  const rt::Status st = rt::ClusterCut::create(m.h_cluster, &cut);
+  if (!st.ok()) throw std::runtime_error(st.message());
+  rt::SelectOptions opt;
+  opt.tau_pixels = 1.0f;
+  for (int k = 0; k < 4; ++k) cut->select(camera_at(m, 0, frames), opt);
+  (void)cut->refresh();
+  ClusterFly out;
+  FlyResult& r = out.r;
+  for (uint32_t i = 0; i < frames; ++i) {
+    const rt::Camera cam = camera_at(m, i, frames);
+    const double c0 = thread_cpu(), w0 = wall();
+    const rt::ClusterSelectStats cs = cut->select(cam, opt);
+    (void)cut->refresh();
+    r.cpu_ms.push_back(1e3 * (thread_cpu() - c0));
+    r.wall_ms.push_back(1e3 * (wall() - w0));
+    r.faces += cs.faces;
+    r.changes += cs.refined_steps + cs.coarsened_steps;
+    r.front += cs.front_nodes;
+    r.forced += cs.forced_steps;
+    r.checks += cs.fold_tests;
+    out.clusters_changed += cs.clusters_changed;
+  }
+  const double n = frames;
+  r.faces /= n, r.changes /= n, r.front /= n, r.forced /= n, r.checks /= n, out.clusters_changed /= n;
+  out.clusters = cut->cluster_count();
+  return out;
 }
 
 void bm_fly(benchmark::State& state, const std::string& mesh, bool scratch, int pass = 1) {
@@ -841,6 +891,7 @@ void run_report() {
       (void)inst->refresh();
     }
 
+    double auto_mean = 0;
     for (int mode = 0; mode < 4; ++mode) {
       // 0: incremental (settled nodes skipped), 1: incremental with the full pass, 2: the
       // default options (auto_skip), 3: scratch.
@@ -857,6 +908,17 @@ void run_report() {
       if (g_tau_audit) std::printf("  above tau %6.1f (max %.1f px)", r.over_tau, r.max_px);
       if (mode == 0) std::printf("  (target 1 ms: %.3fx %s)", mean / 1.0, mean <= 1.0 ? "met" : "NOT met");
       std::printf("\n");
+      if (mode == 2) auto_mean = mean;
+    }
+    if (m.h_cluster) {
+      const ClusterFly c = fly_cluster(m, g_frames);
+      const double mean = c.r.mean(c.r.cpu_ms);
+      std::printf("(b) fly cluster-cut S %u: mean %7.3f ms  p99 %7.3f ms  (wall mean %7.3f p99 %7.3f)  faces %9.0f  "
+                  "steps %8.1f  clusters changed %7.1f of %.0f  front %8.0f  forced steps %6.1f  fold tests %8.1f /frame; "
+                  "tables %.2f s at load; %.2fx faster than the per-node auto cut above  (target 1 ms: %.3fx %s)\n",
+                  g_cluster_leaves, mean, FlyResult::p99(c.r.cpu_ms), c.r.mean(c.r.wall_ms), FlyResult::p99(c.r.wall_ms),
+                  c.r.faces, c.r.changes, c.clusters_changed, c.clusters, c.r.front, c.r.forced, c.r.checks,
+                  m.cluster_tables_seconds, auto_mean / mean, mean, mean <= 1.0 ? "met" : "NOT met");
     }
 
     const PickResult p = pick_run(m, 200000);
@@ -927,6 +989,8 @@ int main(int argc, char** argv) {
       g_quick = true;
     } else if (std::strncmp(argv[i], "--frames=", 9) == 0) {
       g_frames = uint32_t(std::max(10, std::atoi(argv[i] + 9)));
+    } else if (std::strncmp(argv[i], "--cluster-leaves=", 17) == 0) {
+      g_cluster_leaves = uint32_t(std::max(0, std::atoi(argv[i] + 17)));
     } else if (std::strcmp(argv[i], "--dfs-ids") == 0) {
       g_dfs_ids = true;
     } else if (std::strcmp(argv[i], "--build-order-ids") == 0) {

@@ -10,8 +10,9 @@
 // select(): a visible cluster coarsens only to τ(1 − h) / s(Q), a cluster culled with Q grown
 // by h collapses to its root, one culled only without the growth keeps its prefix or
 // coarsens. A step is one collapse (or its split) of the cluster's sequence: a sequential run
-// of index writes through the side array, plus the applied flag and, for the few retired
-// wedges of the cluster, a vertex rewrite.
+// of index writes through the side array (only the corners whose vertex slot changes: those
+// of the child wedges whose slot the node's wedges do not take over), the vertex slots the
+// node's wedges (and retired wedges below them) now show, and the applied flag.
 //
 // Fold-overs (SelectOptions::prevent_foldovers): the invariant is Instance::select's, every
 // drawn face faces the way its original face does. After the moves, the drawn faces with a
@@ -37,13 +38,13 @@ struct ClusterCutData {
   std::vector<uint8_t> applied;    // per node
   std::vector<uint8_t> culled;     // per cluster: culled by the last select()
   std::vector<uint32_t> indices;   // 3 per face slot
-  std::vector<float> vertices;     // per wedge, stride floats
+  std::vector<float> vertices;     // per vertex slot (leaf wedge chains), stride floats
+  std::vector<uint32_t> slot_wedge, slot_node;  // per vertex slot: the wedge it shows, at that node
+  std::vector<uint8_t> vblock;  // per 64 vertex slots: written since refresh() (scanned by it)
   std::vector<DrawRange> draws;    // per cluster + top
   // Dirty tracking: 64-entry index blocks and single vertices written since refresh().
   static constexpr uint32_t kBlockShift = 6;
   std::vector<uint8_t> iblock;  // per block: written since refresh() (refresh scans them: ~100 KB at 1M faces)
-  std::vector<uint8_t> vmark;
-  std::vector<uint32_t> vlist;
   std::vector<Range> iranges, vranges;
   // Fold checks: per cluster its prefix before this select() (kNone: not moved yet) and the
   // moved ones; the tasks (cluster, prefix range whose steps' cross faces to test) and the
@@ -79,6 +80,10 @@ inline void write_runs(ClusterCutData& s, uint32_t lo, uint32_t r0, uint32_t r1)
   uint8_t* mark = s.iblock.data();
   for (uint32_t r = r0; r < r1; ++r) {
     const CT::Run run = t.runs[r];
+    if (run.wedge == kNone) {  // entries this step leaves alone
+      side += run.count;
+      continue;
+    }
     for (uint32_t j = 0; j < run.count; ++j) {
       const uint32_t e = side[j];
       index[e] = run.wedge;
@@ -88,24 +93,23 @@ inline void write_runs(ClusterCutData& s, uint32_t lo, uint32_t r0, uint32_t r1)
   }
 }
 
-// The cut node a retired wedge of cluster c is drawn at: its node's highest applied ancestor
-// in the cluster.
-uint32_t retired_cut_node(const ClusterCutData& s, uint32_t w) noexcept {
+// Vertex slot `slot` shows wedge w at node n's position.
+void write_slot(ClusterCutData& s, uint32_t slot, uint32_t w, uint32_t n) noexcept {
   const HierarchyData& h = *s.h;
-  uint32_t y = h.wedge_node[w];
-  const uint32_t c = s.t->cluster_of[y];
-  for (uint32_t p; (p = h.parent[y]) != kNone && s.t->cluster_of[p] == c && s.applied[p];) y = p;
-  return y;
-}
-
-void write_vertex_at(ClusterCutData& s, uint32_t w, uint32_t node) noexcept {
-  const HierarchyData& h = *s.h;
-  float* v = &s.vertices[size_t(w) * h.stride];
-  std::memcpy(v, &h.positions[3 * size_t(node)], 3 * sizeof(float));
-  if (!s.vmark[w]) {
-    s.vmark[w] = 1;
-    s.vlist.push_back(w);
+  float* v = &s.vertices[size_t(slot) * h.stride];
+  std::memcpy(v, &h.positions[3 * size_t(n)], 3 * sizeof(float));
+  if (h.attributes && w != s.slot_wedge[slot]) {
+    if (h.attr_offset[0] != kNone) std::memcpy(v + h.attr_offset[0], &h.normals[3 * size_t(w)], 3 * sizeof(float));
+    if (h.attr_offset[1] != kNone) std::memcpy(v + h.attr_offset[1], &h.uv0[2 * size_t(w)], 2 * sizeof(float));
+    if (h.attr_offset[2] != kNone) std::memcpy(v + h.attr_offset[2], &h.uv1[2 * size_t(w)], 2 * sizeof(float));
+    if (h.attr_offset[3] != kNone) std::memcpy(v + h.attr_offset[3], &h.colors[4 * size_t(w)], 4 * sizeof(float));
+    if (h.attr_offset[4] != kNone)
+      for (int i = 0; i < 4; ++i) v[h.attr_offset[4] + i] = float(h.joints[4 * size_t(w) + i]);
+    if (h.attr_offset[5] != kNone) std::memcpy(v + h.attr_offset[5], &h.weights[4 * size_t(w)], 4 * sizeof(float));
   }
+  s.slot_wedge[slot] = w;
+  s.slot_node[slot] = n;
+  s.vblock[slot >> ClusterCutData::kBlockShift] = 1;
 }
 
 // Moves cluster c to prefix `to`; returns the steps made.
@@ -117,19 +121,18 @@ uint32_t move_cluster(ClusterCutData& s, uint32_t c, uint32_t to) noexcept {
   const uint32_t base = t.seq_offset[c], made = at < to ? to - at : at - to;
   for (; at < to; ++at) {  // collapses
     const uint32_t i = base + at;
-    write_runs(s, t.steps[i].side, t.steps[i].collapse, t.steps[i].split);
+    const CT::Step& st = t.steps[i];
+    write_runs(s, st.side, st.collapse, st.split);
+    for (uint32_t v = st.vrec; v < t.steps[i + 1].vrec; ++v) write_slot(s, t.vrecs[v].slot, t.vrecs[v].wedge, t.vrecs[v].node);
     s.applied[t.seq[i]] = 1;
   }
   for (; at > to; --at) {  // splits
     const uint32_t i = base + at - 1;
-    write_runs(s, t.steps[i].side, t.steps[i].split, t.steps[i + 1].collapse);
+    const CT::Step& st = t.steps[i];
+    write_runs(s, st.side, st.split, t.steps[i + 1].collapse);
+    for (uint32_t v = t.steps[i + 1].vrec; v-- > st.vrec;)
+      write_slot(s, t.vrecs[v].slot, t.vrecs[v].wedge_before, t.vrecs[v].node_before);
     s.applied[t.seq[i]] = 0;
-  }
-  for (uint32_t r = t.retired_offset[c]; r < t.retired_offset[c + 1]; ++r) {
-    const uint32_t w = t.retired[r];
-    const uint32_t y = retired_cut_node(s, w);
-    if (std::memcmp(&s.vertices[size_t(w) * s.h->stride], &s.h->positions[3 * size_t(y)], 3 * sizeof(float)) != 0)
-      write_vertex_at(s, w, y);
   }
   const uint32_t alive = t.alive[t.alive_offset[c] + to], was = s.draws[c].count / 3;
   if (s.from[c] == kNone) {
@@ -211,22 +214,14 @@ Status ClusterCut::create(std::shared_ptr<const Hierarchy> hierarchy, std::uniqu
     d->culled.assign(K, 0);
     for (uint32_t n = 0; n < h.L; ++n) d->applied[n] = 1;
     d->indices = t.leaf_index;
-    d->vertices.resize(size_t(h.W) * h.stride);
-    for (uint32_t w = 0; w < h.W; ++w) {
-      float* v = &d->vertices[size_t(w) * h.stride];
-      std::memcpy(v, &h.positions[3 * size_t(h.wedge_node[w])], 3 * sizeof(float));
-    }
-    {  // attributes, as Instance's vertices carry them
-      for (uint32_t w = 0; w < h.W; ++w) {
-        float* v = &d->vertices[size_t(w) * h.stride];
-        if (h.attr_offset[0] != kNone) std::memcpy(v + h.attr_offset[0], &h.normals[3 * size_t(w)], 3 * sizeof(float));
-        if (h.attr_offset[1] != kNone) std::memcpy(v + h.attr_offset[1], &h.uv0[2 * size_t(w)], 2 * sizeof(float));
-        if (h.attr_offset[2] != kNone) std::memcpy(v + h.attr_offset[2], &h.uv1[2 * size_t(w)], 2 * sizeof(float));
-        if (h.attr_offset[3] != kNone) std::memcpy(v + h.attr_offset[3], &h.colors[4 * size_t(w)], 4 * sizeof(float));
-        if (h.attr_offset[4] != kNone)
-          for (int i = 0; i < 4; ++i) v[h.attr_offset[4] + i] = float(h.joints[4 * size_t(w) + i]);
-        if (h.attr_offset[5] != kNone) std::memcpy(v + h.attr_offset[5], &h.weights[4 * size_t(w)], 4 * sizeof(float));
-      }
+    // Vertex slots at prefix 0: slot s shows leaf wedge s.
+    d->vertices.assign(size_t(h.LW) * h.stride, 0.0f);
+    d->slot_wedge.assign(h.LW, kNone);
+    d->slot_node.assign(h.LW, kNone);
+    d->vblock.assign((h.LW >> ClusterCutData::kBlockShift) + 1, 0);
+    for (uint32_t w = 0; w < h.LW; ++w) {
+      d->slot_wedge[w] = kNone;  // write_slot writes the attributes of a new wedge
+      write_slot(*d, w, w, h.wedge_node[w]);
     }
     d->draws.resize(size_t(K) + 1);
     for (uint32_t c = 0; c <= K; ++c) {
@@ -249,10 +244,8 @@ Status ClusterCut::create(std::shared_ptr<const Hierarchy> hierarchy, std::uniqu
     d->cap.assign(K, kNone);
     d->cap_until.assign(K, 0);
     d->cone_cs.assign(2 * size_t(K), 0);
-    d->vmark.assign(h.W, 0);
-    d->vlist.reserve(t.retired.size() + 1);
     d->iranges.reserve(blocks / 2 + 1);
-    d->vranges.reserve(t.retired.size() + 1);
+    d->vranges.reserve(h.LW / 2 + 1);
     // Start at the cluster roots.
     ClusterCutData& s = *d;
     s.faces = 0;
@@ -317,7 +310,7 @@ uint32_t repair_folds(ClusterCutData& s, uint32_t* tests) noexcept {
         uint32_t best = kNone, best_c = kNone;
         float best_b = -1;
         for (int j = 0; j < 3; ++j) {
-          const uint32_t n = h.wedge_node[s.indices[3 * size_t(y.slot) + j]];
+          const uint32_t n = s.slot_node[s.indices[3 * size_t(y.slot) + j]];
           const uint32_t cc = t.cluster_of[n];
           if (n < h.L || cc == kNone) continue;
           const float bb = t.bound[t.seq_offset[cc] + t.place[n]];
@@ -453,6 +446,8 @@ uint32_t ClusterCut::front_count() const noexcept { return d_->front; }
 std::span<const float> ClusterCut::vertices() const noexcept { return d_->vertices; }
 std::span<const uint32_t> ClusterCut::indices() const noexcept { return d_->indices; }
 std::span<const uint32_t> ClusterCut::face_ids() const noexcept { return d_->t->slot_face; }
+std::span<const uint32_t> ClusterCut::vertex_wedges() const noexcept { return d_->slot_wedge; }
+std::span<const uint32_t> ClusterCut::vertex_nodes() const noexcept { return d_->slot_node; }
 std::span<const DrawRange> ClusterCut::draws() const noexcept { return d_->draws; }
 
 BufferUpdate ClusterCut::refresh() noexcept {
@@ -482,23 +477,30 @@ BufferUpdate ClusterCut::refresh() noexcept {
       s.iblock[b] = 0;
       add(b);
     }
-  std::sort(s.vlist.begin(), s.vlist.end());
-  for (uint32_t w : s.vlist) {
-    s.vmark[w] = 0;
-    if (!s.vranges.empty() && s.vranges.back().first + s.vranges.back().count == w) ++s.vranges.back().count;
-    else s.vranges.push_back({w, 1});
-  }
-  s.vlist.clear();
+  // The same for the vertex slots.
+  const uint32_t V = s.h->LW;
+  auto vadd = [&](uint32_t b) {
+    const uint32_t first = b << ClusterCutData::kBlockShift;
+    const uint32_t count = std::min<uint32_t>(1u << ClusterCutData::kBlockShift, V - first);
+    if (!count) return;
+    if (!s.vranges.empty() && s.vranges.back().first + s.vranges.back().count == first) s.vranges.back().count += count;
+    else s.vranges.push_back({first, count});
+  };
+  for (uint32_t vb = 0; vb < s.vblock.size(); ++vb)
+    if (s.vblock[vb]) {
+      s.vblock[vb] = 0;
+      vadd(vb);
+    }
   if (s.all_dirty) {
     s.all_dirty = false;
     s.iranges.assign(1, Range{0, E});
-    s.vranges.assign(1, Range{0, s.h->W});
+    s.vranges.assign(1, Range{0, s.h->LW});
   }
   BufferUpdate u;
   u.index_ranges = s.iranges;
   u.vertex_ranges = s.vranges;
   u.index_count = E;
-  u.vertex_count = s.h->W;
+  u.vertex_count = s.h->LW;
   return u;
 }
 

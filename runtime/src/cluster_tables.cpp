@@ -247,20 +247,47 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
   }
   t.cone.resize(4 * size_t(K));
   for (uint32_t c = 0; c < K; ++c) std::copy_n(&d.cones[4 * size_t(t.root[c])], 4, &t.cone[4 * size_t(c)]);
+  // Retired wedges: no parent wedge, at a node below its cluster's root.
+  t.retired_offset.assign(size_t(K) + 1, 0);
+  for (uint32_t w = 0; w < W; ++w) {
+    const uint32_t x = d.wedge_node[w], c = t.cluster_of[x];
+    if (d.wedge_parent[w] == kNone && c != kNone && x != t.root[c]) ++t.retired_offset[c + 1];
+  }
+  for (uint32_t c = 0; c < K; ++c) t.retired_offset[c + 1] += t.retired_offset[c];
+  t.retired.resize(t.retired_offset[K]);
+  {
+    std::vector<uint32_t> rc(t.retired_offset.begin(), t.retired_offset.end() - 1);
+    for (uint32_t w = 0; w < W; ++w) {
+      const uint32_t x = d.wedge_node[w], c = t.cluster_of[x];
+      if (d.wedge_parent[w] == kNone && c != kNone && x != t.root[c]) t.retired[rc[c]++] = w;
+    }
+  }
+  // Each node's wedges (CSR).
+  std::vector<uint32_t> nw_offset(size_t(N) + 1, 0), nw(W);
+  for (uint32_t w = 0; w < W; ++w) ++nw_offset[d.wedge_node[w] + 1];
+  for (uint32_t n = 0; n < N; ++n) nw_offset[n + 1] += nw_offset[n];
+  {
+    std::vector<uint32_t> cc(nw_offset.begin(), nw_offset.end() - 1);
+    for (uint32_t w = 0; w < W; ++w) nw[cc[d.wedge_node[w]]++] = w;
+  }
   // Steps: each cluster's sequence simulated once over its side range, the internal faces
   // it changes tested after each step.
-  t.steps.assign(t.seq.size() + 1, CT::Step{0, 0, 0, 0, 0});
+  t.steps.assign(t.seq.size() + 1, CT::Step{0, 0, 0, 0, 0, 0});
   t.floor_good.assign(t.alive.size(), 0);
+  t.wedge_slot.assign(W, kNone);
+  for (uint32_t w = 0; w < d.LW; ++w) t.wedge_slot[w] = w;
   std::vector<uint32_t> cur(t.leaf_index);  // per index entry: its wedge at the simulated prefix
+  std::vector<uint32_t> wcount(W, 0);       // corners of the range at each wedge (scratch)
+  std::vector<uint32_t> rcut(W, kNone);     // retired wedges: the cut node they are drawn at
+  for (uint32_t w : t.retired) rcut[w] = d.wedge_node[w];
   std::vector<uint8_t> app(N, 0);
   std::fill(app.begin(), app.begin() + L, uint8_t(1));
-  std::vector<CT::Run> before;
-  auto encode = [&](uint32_t lo, uint32_t hi) {
-    for (uint32_t i = lo; i < hi;) {
-      const uint32_t w = cur[t.side[i]];
-      uint32_t j = i + 1;
-      while (j < hi && cur[t.side[j]] == w) ++j;
-      t.runs.push_back({j - i, w});
+  std::vector<uint32_t> after, before;  // per range entry: its new / old slot, or kNone (unchanged)
+  auto encode = [&](const std::vector<uint32_t>& v) {
+    for (size_t i = 0; i < v.size();) {
+      size_t j = i + 1;
+      while (j < v.size() && v[j] == v[i]) ++j;
+      t.runs.push_back({uint32_t(j - i), v[i]});
       i = j;
     }
   };
@@ -292,24 +319,50 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
     floor[0] = 0;
     for (uint32_t i = t.seq_offset[c]; i < t.seq_offset[c + 1]; ++i) {
       const uint32_t n = t.seq[i], k = i - t.seq_offset[c];
+      const uint32_t a = d.children[2 * size_t(n)], b = d.children[2 * size_t(n) + 1];
       const uint32_t lo = rank_start[d.node_lo[n]], hi = rank_start[d.node_lo[n] + d.node_span[n]];
-      t.steps[i].side = lo;
-      t.steps[i].end = hi;
-      t.steps[i].collapse = uint32_t(t.runs.size());
-      // Split runs (before) are stored second; encode them first into a scratch position.
-      const size_t before_at = t.runs.size();
-      encode(lo, hi);
-      before.assign(t.runs.begin() + before_at, t.runs.end());
-      t.runs.resize(before_at);
+      CT::Step& st = t.steps[i];
+      st.side = lo;
+      st.end = hi;
+      st.vrec = uint32_t(t.vrecs.size());
+      // Slots: each wedge of n takes its busiest child wedge's.
+      for (uint32_t j = lo; j < hi; ++j) ++wcount[cur[t.side[j]]];
+      for (uint32_t q = nw_offset[n]; q < nw_offset[n + 1]; ++q) {
+        const uint32_t p = nw[q];
+        uint32_t heavy = kNone;
+        for (uint32_t x = d.wchild_offset[p]; x < d.wchild_offset[p + 1]; ++x) {
+          const uint32_t ch = d.wchild[x];
+          if (heavy == kNone || wcount[ch] > wcount[heavy]) heavy = ch;
+        }
+        if (heavy == kNone) continue;  // derive() refuses interior wedges without leaf wedges
+        t.wedge_slot[p] = t.wedge_slot[heavy];
+        t.vrecs.push_back({t.wedge_slot[p], p, n, heavy, d.wedge_node[heavy]});
+      }
+      for (uint32_t j = lo; j < hi; ++j) wcount[cur[t.side[j]]] = 0;
+      for (uint32_t r = t.retired_offset[c]; r < t.retired_offset[c + 1]; ++r) {
+        const uint32_t w = t.retired[r];
+        if (rcut[w] != a && rcut[w] != b) continue;
+        t.vrecs.push_back({t.wedge_slot[w], w, n, w, rcut[w]});
+        rcut[w] = n;
+      }
+      // Index entries: those whose corner moves to a wedge with another slot.
+      after.assign(hi - lo, kNone);
+      before.assign(hi - lo, kNone);
       for (uint32_t j = lo; j < hi; ++j) {
         uint32_t& w = cur[t.side[j]];
         const uint32_t up = d.wedge_parent[w];
-        if (up != kNone && d.wedge_node[up] == n) w = up;
+        if (up == kNone || d.wedge_node[up] != n) continue;
+        if (t.wedge_slot[up] != t.wedge_slot[w]) {
+          after[j - lo] = t.wedge_slot[up];
+          before[j - lo] = t.wedge_slot[w];
+        }
+        w = up;
       }
       app[n] = 1;
-      encode(lo, hi);
-      t.steps[i].split = uint32_t(t.runs.size());
-      t.runs.insert(t.runs.end(), before.begin(), before.end());
+      st.collapse = uint32_t(t.runs.size());
+      encode(after);
+      st.split = uint32_t(t.runs.size());
+      encode(before);
       // Prefix k + 1: the drawn internal faces of the range (alive: slot before alive_at[k + 1]
       // in the cluster's range, or always for those dying above) tested again; the cluster's
       // count of turned ones kept.
@@ -327,7 +380,9 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
     }
   }
   t.runs.shrink_to_fit();
+  t.vrecs.shrink_to_fit();
   t.steps.back().collapse = t.steps.back().split = uint32_t(t.runs.size());
+  t.steps.back().vrec = uint32_t(t.vrecs.size());
   // Each step's first cross entry (the lists are sorted by side position).
   for (uint32_t c = 0; c < K; ++c) {
     const auto b = t.cross.begin() + t.cross_offset[c], e = t.cross.begin() + t.cross_offset[c + 1];
@@ -335,21 +390,6 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
       t.steps[i].cross = uint32_t(
           std::lower_bound(b, e, t.steps[i].side, [](const CT::Cross& y, uint32_t v) { return y.side < v; }) -
           t.cross.begin());
-  }
-  // Retired wedges: no parent wedge, at a node below its cluster's root.
-  t.retired_offset.assign(size_t(K) + 1, 0);
-  for (uint32_t w = 0; w < W; ++w) {
-    const uint32_t x = d.wedge_node[w], c = t.cluster_of[x];
-    if (d.wedge_parent[w] == kNone && c != kNone && x != t.root[c]) ++t.retired_offset[c + 1];
-  }
-  for (uint32_t c = 0; c < K; ++c) t.retired_offset[c + 1] += t.retired_offset[c];
-  t.retired.resize(t.retired_offset[K]);
-  {
-    std::vector<uint32_t> rc(t.retired_offset.begin(), t.retired_offset.end() - 1);
-    for (uint32_t w = 0; w < W; ++w) {
-      const uint32_t x = d.wedge_node[w], c = t.cluster_of[x];
-      if (d.wedge_parent[w] == kNone && c != kNone && x != t.root[c]) t.retired[rc[c]++] = w;
-    }
   }
   t.K = K;
   d.ct = std::move(t);
@@ -360,7 +400,7 @@ size_t cluster_tables_bytes(const HierarchyData& d) {
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return b(t.cluster_of) + b(t.place) + b(t.root) + b(t.leaves) + b(t.sphere) + b(t.seq_offset) + b(t.seq) +
          b(t.bound) + b(t.steps) + b(t.runs) + b(t.side) + b(t.face_lo) + b(t.alive_offset) +
-         b(t.alive) + b(t.slot_face) + b(t.leaf_index) + b(t.retired_offset) + b(t.retired) + b(t.floor_good) +
+         b(t.alive) + b(t.slot_face) + b(t.leaf_index) + b(t.retired_offset) + b(t.retired) + b(t.floor_good) + b(t.vrecs) + b(t.wedge_slot) +
          b(t.cross_offset) + b(t.cross) + b(t.cone);
 }
 

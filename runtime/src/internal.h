@@ -82,19 +82,30 @@ struct HierarchyData {
     std::vector<uint32_t> seq;          // interior nodes, per cluster by effective bound (ascending)
     std::vector<float> bound;           // per seq entry: its effective bound (max over its subtree)
     // Per seq entry (+ 1 sentinel): its node's subtree range [side, end) of `side`, the first
-    // entry of its cluster's cross list at or after `side`, and its runs: the collapse's
-    // [collapse, split), the split's [split, next step's collapse).
+    // entry of its cluster's cross list at or after `side`, its runs (the collapse's
+    // [collapse, split), the split's [split, next step's collapse)) and its vertex records
+    // [vrec, next step's vrec).
     struct Step {
-      uint32_t side, end, cross, collapse, split;
+      uint32_t side, end, cross, collapse, split, vrec;
     };
+    // A vertex slot a step rewrites: after the collapse it shows `wedge` at `node`'s position,
+    // after the split `wedge_before` at `node_before`'s.
+    struct VRec {
+      uint32_t slot, wedge, node, wedge_before, node_before;
+    };
+    std::vector<VRec> vrecs;
     std::vector<Step> steps;
-    std::vector<Run> runs;              // the runs (after / before the step) of every step
+    std::vector<Run> runs;              // the runs (after / before the step) of every step; wedge kNone: skip
     std::vector<uint32_t> side;         // per owned corner: its index-buffer entry (3 · face slot + k)
     std::vector<uint32_t> face_lo;      // per cluster + 1: face slots of the faces dying in it; top after
     std::vector<uint32_t> alive_offset; // per cluster (+1): into alive (size + 1 entries each)
     std::vector<uint32_t> alive;        // faces of the cluster's range alive at prefix p
     std::vector<uint32_t> slot_face;    // per face slot: original face (slots = faces ever alive)
     std::vector<uint32_t> leaf_index;   // per index entry: the wedge at prefix 0 (the corner's leaf wedge)
+    // Vertex slots are chains (as the slider layout's, lod_tables.cpp): slot s starts at leaf
+    // wedge s; at a collapse each wedge of the node takes the slot of its child wedge with the
+    // most corners, so only the other children's corners are rewritten.
+    std::vector<uint32_t> wedge_slot;   // per wedge in a cluster: its vertex slot (kNone otherwise)
     std::vector<uint32_t> retired_offset, retired;  // per cluster: wedges without a parent below its root
     // Fold-overs. A face whose three corners and death lie in one cluster ("internal") is
     // drawn and shaped by that cluster's prefix alone: the prefixes at which one is turned

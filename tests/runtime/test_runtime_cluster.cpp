@@ -36,9 +36,9 @@ std::vector<CutFace> faces_of(const rt::ClusterCut& cut) {
       EXPECT_FALSE(f.alive) << "face " << ids[e / 3] << " drawn twice";
       f.alive = true;
       for (int k = 0; k < 3; ++k) {
-        const uint32_t w = idx[e + k];
-        f.wedge[k] = w;
-        f.vertex[k].assign(v.begin() + size_t(w) * stride, v.begin() + size_t(w + 1) * stride);
+        const uint32_t slot = idx[e + k];
+        f.wedge[k] = cut.vertex_wedges()[slot];
+        f.vertex[k].assign(v.begin() + size_t(slot) * stride, v.begin() + size_t(slot + 1) * stride);
       }
     }
   return out;

@@ -578,10 +578,12 @@ struct ClusterCutData;  // internal
 /// so every visible node of the cut still projects to at most τ, for ~1.1-1.5× the faces;
 /// no per-node culling inside a visible cluster; coarsest cut = the cluster roots.
 ///
-/// Buffers: the vertex buffer has a fixed vertex per hierarchy wedge (vertex_stride()
-/// floats: its cut node's position, its attributes; only the rare wedges retired below their
-/// cluster's root are ever rewritten), the index buffer a fixed slot of three indices per
-/// face ever alive, grouped by cluster. What to draw is draws(): one range per cluster (its
+/// Buffers: the vertex buffer has a slot per leaf wedge (vertex_stride() floats: a wedge's
+/// attributes at its cut node's position); a slot is a chain of wedges, since at a collapse
+/// each wedge of the node takes over the slot of its child wedge with the most corners (so
+/// only the other children's corners are rewritten, and the slot moves to the node's
+/// position). The index buffer has a fixed slot of three indices per face ever alive,
+/// grouped by cluster. What to draw is draws(): one range per cluster (its
 /// alive faces are a prefix of its slots) plus one for the faces above the clusters (a
 /// multi-draw); indices outside the ranges are stale but valid vertex indices. refresh()
 /// reports the index (and vertex) ranges written since the last call.
@@ -617,8 +619,10 @@ class ClusterCut {
   uint32_t face_count() const noexcept;                 ///< faces drawn
   uint32_t front_count() const noexcept;                ///< nodes in the cut
 
-  std::span<const float> vertices() const noexcept;    ///< wedge_count() × stride floats
-  std::span<const uint32_t> indices() const noexcept;  ///< 3 per face slot
+  std::span<const float> vertices() const noexcept;    ///< leaf_wedge_count() slots × stride floats
+  std::span<const uint32_t> indices() const noexcept;  ///< 3 vertex slots per face slot
+  std::span<const uint32_t> vertex_wedges() const noexcept;  ///< per vertex slot: the wedge it shows
+  std::span<const uint32_t> vertex_nodes() const noexcept;   ///< per vertex slot: that wedge's cut node
   std::span<const uint32_t> face_ids() const noexcept; ///< per face slot: original face id
   std::span<const DrawRange> draws() const noexcept;   ///< per cluster, then the faces above
   /// Index and vertex ranges written since the previous refresh() (merged and sorted, in

@@ -24,6 +24,7 @@
 // Built by simulating each cluster's sequence once: O(Σ steps' ranges) = O(corners × depth in
 // the cluster) time, O(corners + runs) memory.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 
@@ -181,9 +182,10 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
   // wedge is one of its chain (its leaf wedge and the parent wedges while their nodes are in
   // its cluster; for a corner in the face's death cluster only below the death node, since
   // the face is drawn only while that is not applied); a face with two corners at one node
-  // is not drawn. If no combination of the three chains turns the face, it is "safe" (a
-  // superset of the reachable combinations, so conservative); a chain that ends at a wedge
-  // without parent below its cluster's root (drawn at an ancestor's position) is never safe.
+  // is not drawn. The corners of one cluster move together (one prefix), those of different
+  // clusters independently: if no such combination turns the face, it is "safe" (a superset
+  // of the reachable combinations, so conservative); a chain that ends at a wedge without
+  // parent below its cluster's root (drawn at an ancestor's position) is never safe.
   std::vector<uint8_t> safe(t.slots, 0);
   // Node x is y or an ancestor of y (leaf intervals: y's inside x's; HierarchyData::node_contains
   // only tests y's first leaf, which an ancestor of x also passes).
@@ -192,7 +194,8 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
     return off < d.node_span[x] && d.node_span[y] <= d.node_span[x] - off;
   };
   {
-    std::vector<uint32_t> chain[3];
+    std::vector<uint32_t> chain[3], events;
+    std::vector<std::array<uint32_t, 3>> states[3];
     for (uint32_t sl = 0; sl < t.slots; ++sl) {
       if (internal[sl]) continue;
       const uint32_t f = t.slot_face[sl], death = d.face_death[f], q = d.face_normal[f];
@@ -217,15 +220,66 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
       }
       if (retired) continue;
       const double o[3] = {double(int8_t(q & 0xff)), double(int8_t((q >> 8) & 0xff)), double(int8_t((q >> 16) & 0xff))};
-      bool ok = true;
-      for (uint32_t a : chain[0])
-        for (uint32_t b : chain[1])
-          for (uint32_t c : chain[2]) {
-            if (!ok || a == b || b == c || a == c) continue;
-            double n[3];
-            triangle_normal(&d.positions[3 * size_t(a)], &d.positions[3 * size_t(b)], &d.positions[3 * size_t(c)], n);
-            if (n[0] * o[0] + n[1] * o[1] + n[2] * o[2] <= 0) ok = false;
+      // Corners owned by one cluster move together: at prefix p each is at its chain's
+      // highest node applied at p (chain nodes are nested, so their places increase). So a
+      // group's joint positions are those at p = 0 and just after each of its chain nodes'
+      // places (while the face is drawn, if the group's cluster is its death's); groups of
+      // different clusters combine freely.
+      uint32_t gc[3], gn = 0;
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t c = t.cluster_of[chain[k][0]];
+        bool seen = false;
+        for (uint32_t g = 0; g < gn; ++g) seen |= gc[g] == c;
+        if (!seen) gc[gn++] = c;
+      }
+      for (uint32_t g = 0; g < gn; ++g) {
+        const uint32_t c = gc[g];
+        uint32_t pmax = t.size(c);
+        if (death != kNone && death >= L && t.cluster_of[death] == c) pmax = t.place[death];
+        events.clear();
+        events.push_back(0);
+        for (int k = 0; k < 3; ++k)
+          if (t.cluster_of[chain[k][0]] == c)
+            for (size_t j = 1; j < chain[k].size(); ++j)
+              if (t.place[chain[k][j]] + 1 <= pmax) events.push_back(t.place[chain[k][j]] + 1);
+        std::sort(events.begin(), events.end());
+        events.erase(std::unique(events.begin(), events.end()), events.end());
+        states[g].clear();
+        for (uint32_t pv : events) {
+          std::array<uint32_t, 3> st{kNone, kNone, kNone};
+          for (int k = 0; k < 3; ++k) {
+            if (t.cluster_of[chain[k][0]] != c) continue;
+            size_t j = 0;
+            while (j + 1 < chain[k].size() && t.place[chain[k][j + 1]] < pv) ++j;
+            st[k] = chain[k][j];
           }
+          states[g].push_back(st);
+        }
+      }
+      bool ok = true;
+      auto test = [&](const std::array<uint32_t, 3>& nodes) {
+        const uint32_t a = nodes[0], b = nodes[1], c = nodes[2];
+        if (a == b || b == c || a == c) return;  // not drawn
+        double n[3];
+        triangle_normal(&d.positions[3 * size_t(a)], &d.positions[3 * size_t(b)], &d.positions[3 * size_t(c)], n);
+        if (n[0] * o[0] + n[1] * o[1] + n[2] * o[2] <= 0) ok = false;
+      };
+      auto merge = [](std::array<uint32_t, 3> x, const std::array<uint32_t, 3>& y) {
+        for (int k = 0; k < 3; ++k)
+          if (y[k] != kNone) x[k] = y[k];
+        return x;
+      };
+      for (const auto& s0 : states[0]) {
+        if (gn == 1) test(s0);
+        else
+          for (const auto& s1 : states[1]) {
+            if (gn == 2) test(merge(s0, s1));
+            else
+              for (const auto& s2 : states[2]) test(merge(merge(s0, s1), s2));
+            if (!ok) break;
+          }
+        if (!ok) break;
+      }
       safe[sl] = ok;
     }
   }

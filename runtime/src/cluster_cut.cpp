@@ -61,6 +61,10 @@ struct ClusterCutData {
   static constexpr size_t kBatch = 2048;
   std::vector<uint32_t> cap, cap_until;
   uint32_t serial = 0;
+  struct Move {
+    uint32_t c, to;
+  };
+  std::vector<Move> moves;  // this select()'s targets, made after choosing them all
   // Per cluster the root's normal cone widened for the hysteresis (cos, sin), for cone_grow.
   std::vector<float> cone_cs;
   float cone_grow = -1;
@@ -112,6 +116,16 @@ void write_slot(ClusterCutData& s, uint32_t slot, uint32_t w, uint32_t n) noexce
   s.vblock[slot >> ClusterCutData::kBlockShift] = 1;
 }
 
+// The lines step i's application reads first: its runs and the start of its side range
+// (both far from the previous step's: the misses a move would otherwise wait for).
+inline void prefetch_step(const ClusterCutData& s, uint32_t i, bool collapse) noexcept {
+  const CT& t = *s.t;
+  const CT::Step& st = t.steps[i];
+  __builtin_prefetch(&t.runs[collapse ? st.collapse : st.split]);
+  __builtin_prefetch(&t.side[st.side]);
+  __builtin_prefetch(&t.side[st.side] + 16);
+}
+
 // Moves cluster c to prefix `to`; returns the steps made.
 uint32_t move_cluster(ClusterCutData& s, uint32_t c, uint32_t to) noexcept {
   const CT& t = *s.t;
@@ -121,6 +135,7 @@ uint32_t move_cluster(ClusterCutData& s, uint32_t c, uint32_t to) noexcept {
   const uint32_t base = t.seq_offset[c], made = at < to ? to - at : at - to;
   for (; at < to; ++at) {  // collapses
     const uint32_t i = base + at;
+    if (at + 1 < to) prefetch_step(s, i + 1, true);
     const CT::Step& st = t.steps[i];
     write_runs(s, st.side, st.collapse, st.split);
     for (uint32_t v = st.vrec; v < t.steps[i + 1].vrec; ++v) write_slot(s, t.vrecs[v].slot, t.vrecs[v].wedge, t.vrecs[v].node);
@@ -128,6 +143,7 @@ uint32_t move_cluster(ClusterCutData& s, uint32_t c, uint32_t to) noexcept {
   }
   for (; at > to; --at) {  // splits
     const uint32_t i = base + at - 1;
+    if (at - 1 > to) prefetch_step(s, i - 1, false);
     const CT::Step& st = t.steps[i];
     write_runs(s, st.side, st.split, t.steps[i + 1].collapse);
     for (uint32_t v = t.steps[i + 1].vrec; v-- > st.vrec;)
@@ -232,6 +248,7 @@ Status ClusterCut::create(std::shared_ptr<const Hierarchy> hierarchy, std::uniqu
     d->iblock.assign(blocks, 0);
     d->from.assign(K, kNone);
     d->moved_list.reserve(K);
+    d->moves.reserve(K);
     d->tasks.reserve(4 * size_t(K) + 64);
     {
       uint32_t longest = 0;
@@ -332,7 +349,10 @@ uint32_t repair_folds(ClusterCutData& s, uint32_t* tests) noexcept {
     const uint32_t c = task.c, base = t.seq_offset[c];
     s.spans.clear();
     for (uint32_t i = base + task.lo; i < base + task.hi; ++i) s.spans.push_back(t.steps[i]);
-    std::sort(s.spans.begin(), s.spans.end(), [](const CT::Step& a, const CT::Step& b) { return a.side < b.side; });
+    // By start, the longer first: a subtree sharing its start with its parent's comes after
+    // it and is skipped whole.
+    std::sort(s.spans.begin(), s.spans.end(),
+              [](const CT::Step& a, const CT::Step& b) { return a.side < b.side || (a.side == b.side && a.end > b.end); });
     // The drawn cross corners inside the spans, from each span's first cross entry (subtree
     // ranges nest or are disjoint, so the sorted spans merge by skipping those inside the
     // previous one).
@@ -340,8 +360,7 @@ uint32_t repair_folds(ClusterCutData& s, uint32_t* tests) noexcept {
     uint32_t done = 0;  // side positions below this are covered
     for (const CT::Step& sp : s.spans) {
       if (sp.end <= done) continue;
-      const CT::Cross* x = t.cross.data() + sp.cross;
-      while (x != list_end && x->side < done) ++x;  // the part of a span an earlier one covered
+      const CT::Cross* x = t.cross.data() + sp.cross;  // (laminar spans: sp.side >= done here)
       done = sp.end;
       for (; x != list_end && x->side < sp.end; ++x)
         if (x->dc == t.K || x->place >= s.prefix[x->dc]) s.cand.push_back(uint32_t(x - t.cross.data()));
@@ -371,8 +390,8 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
   }
   ClusterSelectStats st;
   for (uint32_t c = 0; c < t.K; ++c) {
-    if (c + 4 < t.K) {  // the lines of a cluster's sequence its search reads: far apart, so prefetched
-      const uint32_t f = c + 4, pf = s.prefix[f];
+    if (c + 8 < t.K) {  // the lines of a cluster's sequence its search reads: far apart, so prefetched
+      const uint32_t f = c + 8, pf = s.prefix[f];
       __builtin_prefetch(&t.bound[t.seq_offset[f] + std::min(pf, t.size(f) - (t.size(f) > 0))]);
       __builtin_prefetch(&t.floor_good[t.alive_offset[f] + pf]);
     }
@@ -420,9 +439,21 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
       ++st.clusters_changed;
       if (target < p) st.refined_steps += p - target;
       else st.coarsened_steps += target - p;
-      move_cluster(s, c, target);
+      s.moves.push_back({c, target});
     }
   }
+  // The moves, the first step of a move a few ahead prefetched: its Step record four ahead,
+  // then (once that is in) its runs and side range two ahead.
+  auto first_step = [&](const ClusterCutData::Move& m) {
+    const uint32_t p = s.prefix[m.c];
+    return t.seq_offset[m.c] + (m.to > p ? p : p - 1);
+  };
+  for (size_t k = 0; k < s.moves.size(); ++k) {
+    if (k + 4 < s.moves.size()) __builtin_prefetch(&t.steps[first_step(s.moves[k + 4])]);
+    if (k + 2 < s.moves.size()) prefetch_step(s, first_step(s.moves[k + 2]), s.moves[k + 2].to > s.prefix[s.moves[k + 2].c]);
+    move_cluster(s, s.moves[k].c, s.moves[k].to);
+  }
+  s.moves.clear();
   if (o.prevent_foldovers) {
     st.forced_steps = repair_folds(s, &st.fold_tests);
     st.refined_steps += st.forced_steps;

@@ -24,6 +24,10 @@
 #include <cstring>
 #include <new>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "internal.h"
 #include "view_eval.h"
 
@@ -65,9 +69,12 @@ struct ClusterCutData {
     uint32_t c, to;
   };
   std::vector<Move> moves;  // this select()'s targets, made after choosing them all
-  // Per cluster the root's normal cone widened for the hysteresis (cos, sin), for cone_grow.
+  // Per cluster the root's normal cone widened for the hysteresis (Kp cosines, then Kp sines),
+  // for cone_grow; and the four-lane choice's results (see cull_lanes).
   std::vector<float> cone_cs;
   float cone_grow = -1;
+  std::vector<float> unit;     // per cluster: s(Q), pixels per unit of bound
+  std::vector<uint8_t> cull;   // per cluster: bit 0 culled, bit 1 culled with Q grown by h
   uint32_t faces = 0, front = 0;
   bool all_dirty = true;  // the first refresh() reports both buffers whole
 };
@@ -249,6 +256,8 @@ Status ClusterCut::create(std::shared_ptr<const Hierarchy> hierarchy, std::uniqu
     d->from.assign(K, kNone);
     d->moved_list.reserve(K);
     d->moves.reserve(K);
+    d->unit.assign(t.Kp, 0.0f);
+    d->cull.assign(t.Kp, 0);
     d->tasks.reserve(4 * size_t(K) + 64);
     {
       uint32_t longest = 0;
@@ -260,7 +269,7 @@ Status ClusterCut::create(std::shared_ptr<const Hierarchy> hierarchy, std::uniqu
     }
     d->cap.assign(K, kNone);
     d->cap_until.assign(K, 0);
-    d->cone_cs.assign(2 * size_t(K), 0);
+    d->cone_cs.assign(2 * size_t(t.Kp), 0);
     d->iranges.reserve(blocks / 2 + 1);
     d->vranges.reserve(h.LW / 2 + 1);
     // Start at the cluster roots.
@@ -373,6 +382,95 @@ uint32_t repair_folds(ClusterCutData& s, uint32_t* tests) noexcept {
 
 }  // namespace
 
+namespace {
+
+// For every cluster, four at a time: its culling with and without the hysteresis growth and
+// s(Q), the projected error of a unit bound over its enclosing sphere Q: Eval::sphere_of,
+// the planes of Eval::outside, Eval::cone_away (strict cone and cone widened by the
+// hysteresis) and Eval::error_of with the same operations in the same order, lane by lane
+// (so the same results but for contraction of the scalar code into FMAs, which the
+// conservative bound does not rely on).
+void cull_lanes(ClusterCutData& s, const Eval& ev, float grow) noexcept {
+  const CT& t = *s.t;
+  const size_t Kp = t.Kp;
+  const float* L = t.lanes.data();
+  const float g1 = 1 + grow;
+#if defined(__SSE2__)
+  const __m128 m0 = _mm_set1_ps(ev.mv[0]), m1 = _mm_set1_ps(ev.mv[1]), m2 = _mm_set1_ps(ev.mv[2]);
+  const __m128 m4 = _mm_set1_ps(ev.mv[4]), m5 = _mm_set1_ps(ev.mv[5]), m6 = _mm_set1_ps(ev.mv[6]);
+  const __m128 m8 = _mm_set1_ps(ev.mv[8]), m9 = _mm_set1_ps(ev.mv[9]), m10 = _mm_set1_ps(ev.mv[10]);
+  const __m128 m12 = _mm_set1_ps(ev.mv[12]), m13 = _mm_set1_ps(ev.mv[13]), m14 = _mm_set1_ps(ev.mv[14]);
+  const __m128 scale = _mm_set1_ps(ev.scale), grow1 = _mm_set1_ps(g1), zero = _mm_setzero_ps(), one = _mm_set1_ps(1);
+  const __m128 K = _mm_set1_ps(ev.K), tanx = _mm_set1_ps(ev.tan_x), tany = _mm_set1_ps(ev.tan_y);
+  const __m128 inf = _mm_set1_ps(kInf), eps = _mm_set1_ps(1e-6f);
+  const __m128 absmask = _mm_castsi128_ps(_mm_set1_epi32(0x7fffffff));
+  for (size_t c = 0; c < Kp; c += 4) {
+    const __m128 cx = _mm_loadu_ps(L + CT::kCx * Kp + c), cy = _mm_loadu_ps(L + CT::kCy * Kp + c),
+                 cz = _mm_loadu_ps(L + CT::kCz * Kp + c), cr = _mm_loadu_ps(L + CT::kR * Kp + c);
+    const __m128 qx = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(m0, cx), _mm_mul_ps(m4, cy)), _mm_mul_ps(m8, cz)), m12);
+    const __m128 qy = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(m1, cx), _mm_mul_ps(m5, cy)), _mm_mul_ps(m9, cz)), m13);
+    const __m128 qz = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(m2, cx), _mm_mul_ps(m6, cy)), _mm_mul_ps(m10, cz)), m14);
+    const __m128 r = _mm_mul_ps(cr, scale), rg = _mm_mul_ps(r, grow1);
+    __m128 out = _mm_setzero_ps(), outg = _mm_setzero_ps();
+    if (ev.frustum) {
+      __m128 dmin = inf;
+      for (const auto& pl : ev.planes) {
+        const __m128 d = _mm_add_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_set1_ps(pl[0]), qx), _mm_mul_ps(_mm_set1_ps(pl[1]), qy)),
+                                               _mm_mul_ps(_mm_set1_ps(pl[2]), qz)),
+                                    _mm_set1_ps(pl[3]));
+        dmin = _mm_min_ps(dmin, d);
+      }
+      const __m128 neg = _mm_sub_ps(zero, r), negg = _mm_sub_ps(zero, rg);
+      out = _mm_cmplt_ps(dmin, neg);
+      outg = _mm_cmplt_ps(dmin, negg);
+    }
+    if (ev.backface) {
+      const __m128 axx = _mm_loadu_ps(L + CT::kAx * Kp + c), axy = _mm_loadu_ps(L + CT::kAy * Kp + c),
+                   axz = _mm_loadu_ps(L + CT::kAz * Kp + c);
+      const __m128 ax = _mm_add_ps(_mm_add_ps(_mm_mul_ps(m0, axx), _mm_mul_ps(m4, axy)), _mm_mul_ps(m8, axz));
+      const __m128 ay = _mm_add_ps(_mm_add_ps(_mm_mul_ps(m1, axx), _mm_mul_ps(m5, axy)), _mm_mul_ps(m9, axz));
+      const __m128 az = _mm_add_ps(_mm_add_ps(_mm_mul_ps(m2, axx), _mm_mul_ps(m6, axy)), _mm_mul_ps(m10, axz));
+      const __m128 al = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, ax), _mm_mul_ps(ay, ay)), _mm_mul_ps(az, az)));
+      const __m128 dist = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(qx, qx), _mm_mul_ps(qy, qy)), _mm_mul_ps(qz, qz)));
+      const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, qx), _mm_mul_ps(ay, qy)), _mm_mul_ps(az, qz));
+      const __m128 alive = _mm_cmpgt_ps(al, zero);
+      auto away = [&](__m128 cs, __m128 sn, __m128 rr) {
+        const __m128 rhs = _mm_mul_ps(al, _mm_add_ps(_mm_mul_ps(sn, dist), _mm_mul_ps(rr, _mm_add_ps(one, sn))));
+        return _mm_and_ps(_mm_and_ps(_mm_cmpgt_ps(cs, eps), alive), _mm_cmpge_ps(dot, rhs));
+      };
+      out = _mm_or_ps(out, away(_mm_loadu_ps(L + CT::kCos * Kp + c), _mm_loadu_ps(L + CT::kSin * Kp + c), r));
+      outg = _mm_or_ps(outg, away(_mm_loadu_ps(&s.cone_cs[c]), _mm_loadu_ps(&s.cone_cs[Kp + c]), rg));
+    }
+    // error_of(1, q): scale · K / zmin · sqrt(1 + tx² + ty²), infinite where zmin <= 0.
+    const __m128 zmin = _mm_sub_ps(_mm_sub_ps(zero, qz), r);
+    const __m128 inv = _mm_div_ps(one, zmin);
+    const __m128 tx = _mm_min_ps(tanx, _mm_mul_ps(_mm_add_ps(_mm_and_ps(qx, absmask), r), inv));
+    const __m128 ty = _mm_min_ps(tany, _mm_mul_ps(_mm_add_ps(_mm_and_ps(qy, absmask), r), inv));
+    const __m128 e = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(scale, K), inv),
+                                _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(one, _mm_mul_ps(tx, tx)), _mm_mul_ps(ty, ty))));
+    const __m128 behind = _mm_cmple_ps(zmin, zero);
+    const __m128 unit = _mm_or_ps(_mm_and_ps(behind, inf), _mm_andnot_ps(behind, e));
+    _mm_storeu_ps(&s.unit[c], unit);
+    const int mo = _mm_movemask_ps(out), mg = _mm_movemask_ps(outg);
+    for (int k = 0; k < 4; ++k) s.cull[c + k] = uint8_t(((mo >> k) & 1) | (((mg >> k) & 1) << 1));
+  }
+#else
+  for (uint32_t c = 0; c < t.K; ++c) {
+    const Eval::Sphere q = ev.sphere_of(&t.sphere[4 * size_t(c)]);
+    const float* cone = &t.cone[4 * size_t(c)];
+    bool out = ev.outside(q, 0), outg = ev.outside(q, grow);
+    if (ev.backface) {
+      out = out || ev.cone_away(cone, cone[3], L[CT::kSin * Kp + c], q.c, q.r);
+      outg = outg || ev.cone_away(cone, s.cone_cs[c], s.cone_cs[Kp + c], q.c, q.r * g1);
+    }
+    s.unit[c] = ev.error_of(1.0f, q);
+    s.cull[c] = uint8_t(out | (outg << 1));
+  }
+#endif
+}
+
+}  // namespace
+
 ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions& o) noexcept {
   ClusterCutData& s = *d_;
   const CT& t = *s.t;
@@ -384,11 +482,12 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
     for (uint32_t c = 0; c < t.K; ++c) {
       float cs = t.cone[4 * size_t(c) + 3];
       if (grow > 0 && cs > 0) cs = std::cos(std::min(1.5707964f, s.h->cone_angle[t.root[c]] + 0.5f * grow));
-      s.cone_cs[2 * size_t(c)] = cs;
-      s.cone_cs[2 * size_t(c) + 1] = std::sqrt(std::max(0.0f, 1 - cs * cs));
+      s.cone_cs[c] = cs;
+      s.cone_cs[t.Kp + c] = std::sqrt(std::max(0.0f, 1 - cs * cs));
     }
   }
   ClusterSelectStats st;
+  cull_lanes(s, ev, grow);
   for (uint32_t c = 0; c < t.K; ++c) {
     if (c + 8 < t.K) {  // the lines of a cluster's sequence its search reads: far apart, so prefetched
       const uint32_t f = c + 8, pf = s.prefix[f];
@@ -397,29 +496,17 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
     }
     const uint32_t size = t.size(c);
     if (!size) continue;
-    const Eval::Sphere q = ev.sphere_of(&t.sphere[4 * size_t(c)]);
-    const float* cone = &t.cone[4 * size_t(c)];
     const uint32_t p = s.prefix[c];
-    // Plane distances once for both culling tests (Eval::outside with and without growth).
-    float dmin = kInf;
-    if (ev.frustum)
-      for (const auto& pl : ev.planes) dmin = std::min(dmin, pl[0] * q.c[0] + pl[1] * q.c[1] + pl[2] * q.c[2] + pl[3]);
-    bool out_grown = dmin < -q.r * (1 + grow), out = dmin < -q.r;
     // Culled with growth implies culled without it (a grown sphere and a widened cone are
     // harder to cull).
-    if (ev.backface) {
-      if (!out_grown)
-        out_grown = ev.cone_away(cone, s.cone_cs[2 * size_t(c)], s.cone_cs[2 * size_t(c) + 1], q.c, q.r * (1 + grow));
-      if (out_grown) out = true;
-      else if (!out) out = ev.cone_away(cone, cone[3], std::sqrt(std::max(0.0f, 1 - cone[3] * cone[3])), q.c, q.r);
-    }
+    const bool out_grown = s.cull[c] & 2, out = s.cull[c] != 0;
     s.culled[c] = out;
     st.clusters_culled += out;
     uint32_t target;
     if (out_grown) {
       target = size;
     } else {
-      const float unit = ev.error_of(1.0f, q);  // s(Q): pixels per unit of bound
+      const float unit = s.unit[c];  // s(Q): pixels per unit of bound
       const float* b = &t.bound[t.seq_offset[c]];
       // The number of sequence entries whose bound projects to at most `limit`.
       auto count = [&](float limit) -> uint32_t { return count_from(b, size, unit < kInf ? limit / unit : 0.0f, p); };

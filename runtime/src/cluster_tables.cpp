@@ -301,6 +301,15 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
   }
   t.cone.resize(4 * size_t(K));
   for (uint32_t c = 0; c < K; ++c) std::copy_n(&d.cones[4 * size_t(t.root[c])], 4, &t.cone[4 * size_t(c)]);
+  t.Kp = (K + 3) & ~3u;
+  t.lanes.assign(size_t(CT::kLanes) * t.Kp, 0.0f);
+  for (uint32_t c = 0; c < K; ++c) {
+    float* l = t.lanes.data();
+    for (int k = 0; k < 4; ++k) l[(CT::kCx + k) * size_t(t.Kp) + c] = t.sphere[4 * size_t(c) + k];
+    for (int k = 0; k < 4; ++k) l[(CT::kAx + k) * size_t(t.Kp) + c] = t.cone[4 * size_t(c) + k];
+    const float cs = t.cone[4 * size_t(c) + 3];
+    l[CT::kSin * size_t(t.Kp) + c] = std::sqrt(std::max(0.0f, 1 - cs * cs));
+  }
   // Retired wedges: no parent wedge, at a node below its cluster's root.
   t.retired_offset.assign(size_t(K) + 1, 0);
   for (uint32_t w = 0; w < W; ++w) {
@@ -455,7 +464,7 @@ size_t cluster_tables_bytes(const HierarchyData& d) {
   return b(t.cluster_of) + b(t.place) + b(t.root) + b(t.leaves) + b(t.sphere) + b(t.seq_offset) + b(t.seq) +
          b(t.bound) + b(t.steps) + b(t.runs) + b(t.side) + b(t.face_lo) + b(t.alive_offset) +
          b(t.alive) + b(t.slot_face) + b(t.leaf_index) + b(t.retired_offset) + b(t.retired) + b(t.floor_good) + b(t.vrecs) + b(t.wedge_slot) +
-         b(t.cross_offset) + b(t.cross) + b(t.cone);
+         b(t.cross_offset) + b(t.cross) + b(t.cone) + b(t.lanes);
 }
 
 }  // namespace semisimp::runtime

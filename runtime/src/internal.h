@@ -123,6 +123,11 @@ struct HierarchyData {
     std::vector<uint32_t> cross_offset; // per cluster + 1
     std::vector<Cross> cross;           // by cluster, then side position
     std::vector<float> cone;            // per cluster, 4: the root's normal cone (axis, cos)
+    // The same, structure of arrays for the four-lane choice: kLanes fields of Kp floats (K
+    // rounded up to 4; padding lanes zero): sphere x, y, z, r, cone axis x, y, z, cos, sin.
+    enum LaneField { kCx, kCy, kCz, kR, kAx, kAy, kAz, kCos, kSin, kLanes };
+    std::vector<float> lanes;
+    uint32_t Kp = 0;
     uint32_t slots = 0;                 // face slots
     bool built() const { return K != 0; }
     uint32_t size(uint32_t c) const { return seq_offset[c + 1] - seq_offset[c]; }

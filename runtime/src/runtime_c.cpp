@@ -5,7 +5,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -20,8 +22,34 @@ struct ssr_hierarchy {
 struct ssr_instance {
   std::unique_ptr<Instance> instance;
 };
+struct ssr_cluster_cut {
+  std::unique_ptr<ClusterCut> cut;
+};
 
 static_assert(sizeof(ssr_range) == sizeof(Range), "ssr_range mirrors Range");
+static_assert(sizeof(ssr_draw_range) == sizeof(DrawRange) && offsetof(ssr_draw_range, count) == offsetof(DrawRange, count),
+              "ssr_draw_range mirrors DrawRange");
+// A field appended to ClusterSelectStats must be mirrored in ssr_cluster_select_stats (and to_cluster_stats).
+static_assert(sizeof(ssr_cluster_select_stats) == sizeof(ClusterSelectStats),
+              "ssr_cluster_select_stats mirrors ClusterSelectStats field for field");
+// ABI: cluster_max_leaves was appended to ssr_load_options; the older fields keep the offsets
+// of the previous layout (on LP64 the size is unchanged too: the new field takes what was
+// tail padding).
+namespace {
+struct ssr_load_options_before_clusters {
+  int verify_checksums;
+  uint64_t max_decoded_bytes;
+  int lod_position_tables;
+};
+using LoadV1 = ssr_load_options_before_clusters;
+static_assert(offsetof(ssr_load_options, verify_checksums) == offsetof(LoadV1, verify_checksums) &&
+                  offsetof(ssr_load_options, max_decoded_bytes) == offsetof(LoadV1, max_decoded_bytes) &&
+                  offsetof(ssr_load_options, lod_position_tables) == offsetof(LoadV1, lod_position_tables) &&
+                  offsetof(ssr_load_options, cluster_max_leaves) >= offsetof(LoadV1, lod_position_tables) + sizeof(int),
+              "ssr_load_options: the fields before cluster_max_leaves keep their offsets");
+static_assert(sizeof(void*) != 8 || sizeof(ssr_load_options) == sizeof(LoadV1),
+              "ssr_load_options: same size as before on LP64");
+}  // namespace
 
 namespace {
 
@@ -85,6 +113,7 @@ LoadOptions to_load_options(const ssr_load_options* o) {
   l.verify_checksums = o->verify_checksums != 0;
   l.max_decoded_bytes = o->max_decoded_bytes;
   l.lod_position_tables = o->lod_position_tables != 0;
+  l.cluster_max_leaves = o->cluster_max_leaves;
   return l;
 }
 
@@ -99,6 +128,19 @@ void to_stats(const SelectStats& s, ssr_select_stats* out) {
   if (out)
     *out = ssr_select_stats{s.splits, s.collapses, s.refused_foldovers, s.front_nodes, s.faces, s.skipped, s.screened,
                            s.unresolved_splits, s.forced_splits};
+}
+
+void to_cluster_stats(const ClusterSelectStats& s, ssr_cluster_select_stats* out) {
+  if (out)
+    *out = ssr_cluster_select_stats{s.refined_steps, s.coarsened_steps, s.clusters_changed, s.clusters_culled,
+                                    s.front_nodes,   s.faces,           s.forced_steps,     s.fold_tests};
+}
+
+// A span's data and size through a C getter (null and 0 for a null handle's empty span).
+template <class T, class U>
+const U* span_out(std::span<const T> s, uint32_t* count) {
+  if (count) *count = uint32_t(s.size());
+  return reinterpret_cast<const U*>(s.data());
 }
 
 ssr_pick_hit to_hit(const PickHit& h) { return ssr_pick_hit{h.hit ? 1 : 0, h.face, h.face_slot, h.t, h.u, h.v}; }
@@ -137,7 +179,7 @@ const char* ssr_last_error_message(void) { return g_last_error.c_str(); }
 void ssr_load_options_default(ssr_load_options* o) {
   if (!o) return;
   LoadOptions d;
-  *o = ssr_load_options{d.verify_checksums, d.max_decoded_bytes, d.lod_position_tables};
+  *o = ssr_load_options{d.verify_checksums, d.max_decoded_bytes, d.lod_position_tables, d.cluster_max_leaves};
 }
 
 ssr_result ssr_hierarchy_load_file_ex(const char* path, const ssr_load_options* o, ssr_hierarchy** out) {
@@ -432,5 +474,92 @@ ssr_result ssr_instance_pick_stats(const ssr_instance* i, ssr_pick_stats* o) {
                       p.brute_force_rays};
   return report(Status());
 }
+
+// ---- ClusterCut ---------------------------------------------------------------------
+
+ssr_result ssr_cluster_cut_create(ssr_hierarchy* h, ssr_cluster_cut** out) {
+  return guard("ssr_cluster_cut_create", [&] {
+    if (!h || !out) return bad("ssr_cluster_cut_create");
+    std::unique_ptr<ClusterCut> cut;
+    Status s = ClusterCut::create(h->h, &cut);
+    if (!s.ok()) return report(Status(s.code(), "ssr_cluster_cut_create: " + s.message()));
+    *out = new ssr_cluster_cut{std::move(cut)};
+    return report(Status());
+  });
+}
+void ssr_cluster_cut_release(ssr_cluster_cut* c) { delete c; }
+
+ssr_result ssr_cluster_cut_set_transform(ssr_cluster_cut* c, const float m[16]) {
+  if (!c || !m) return bad("ssr_cluster_cut_set_transform");
+  c->cut->set_transform(m);
+  return report(Status());
+}
+ssr_result ssr_cluster_cut_select(ssr_cluster_cut* c, const ssr_camera* cam, const ssr_select_options* o,
+                                  ssr_cluster_select_stats* stats) {
+  if (!c || !cam) return bad("ssr_cluster_cut_select");
+  SelectOptions opt = to_options(o);
+  if (Status s = check_options(opt); !s.ok())
+    return report(Status(s.code(), "ssr_cluster_cut_select: " + s.message()));
+  to_cluster_stats(c->cut->select(to_camera(*cam), opt), stats);
+  return report(Status());
+}
+uint32_t ssr_cluster_cut_cluster_count(const ssr_cluster_cut* c) { return c ? c->cut->cluster_count() : 0; }
+uint32_t ssr_cluster_cut_face_count(const ssr_cluster_cut* c) { return c ? c->cut->face_count() : 0; }
+uint32_t ssr_cluster_cut_front_count(const ssr_cluster_cut* c) { return c ? c->cut->front_count() : 0; }
+
+const uint32_t* ssr_cluster_cut_prefixes(const ssr_cluster_cut* c, uint32_t* count) {
+  if (!c) return span_out<uint32_t, uint32_t>({}, count);
+  return span_out<uint32_t, uint32_t>(c->cut->prefixes(), count);
+}
+const uint8_t* ssr_cluster_cut_applied(const ssr_cluster_cut* c, uint32_t* count) {
+  if (!c) return span_out<uint8_t, uint8_t>({}, count);
+  return span_out<uint8_t, uint8_t>(c->cut->applied(), count);
+}
+const uint32_t* ssr_cluster_cut_node_clusters(const ssr_cluster_cut* c, uint32_t* count) {
+  if (!c) return span_out<uint32_t, uint32_t>({}, count);
+  return span_out<uint32_t, uint32_t>(c->cut->node_clusters(), count);
+}
+const uint8_t* ssr_cluster_cut_culled(const ssr_cluster_cut* c, uint32_t* count) {
+  if (!c) return span_out<uint8_t, uint8_t>({}, count);
+  return span_out<uint8_t, uint8_t>(c->cut->culled(), count);
+}
+const float* ssr_cluster_cut_vertices(const ssr_cluster_cut* c, uint32_t* count) {
+  if (count) *count = 0;
+  if (!c) return nullptr;
+  const std::span<const float> v = c->cut->vertices();
+  if (count) *count = uint32_t(v.size() / c->cut->hierarchy().vertex_stride());
+  return v.data();
+}
+const uint32_t* ssr_cluster_cut_indices(const ssr_cluster_cut* c, uint32_t* count) {
+  if (!c) return span_out<uint32_t, uint32_t>({}, count);
+  return span_out<uint32_t, uint32_t>(c->cut->indices(), count);
+}
+const uint32_t* ssr_cluster_cut_vertex_wedges(const ssr_cluster_cut* c, uint32_t* count) {
+  if (!c) return span_out<uint32_t, uint32_t>({}, count);
+  return span_out<uint32_t, uint32_t>(c->cut->vertex_wedges(), count);
+}
+const uint32_t* ssr_cluster_cut_vertex_nodes(const ssr_cluster_cut* c, uint32_t* count) {
+  if (!c) return span_out<uint32_t, uint32_t>({}, count);
+  return span_out<uint32_t, uint32_t>(c->cut->vertex_nodes(), count);
+}
+const uint32_t* ssr_cluster_cut_face_ids(const ssr_cluster_cut* c, uint32_t* count) {
+  if (!c) return span_out<uint32_t, uint32_t>({}, count);
+  return span_out<uint32_t, uint32_t>(c->cut->face_ids(), count);
+}
+const ssr_draw_range* ssr_cluster_cut_draws(const ssr_cluster_cut* c, uint32_t* count) {
+  if (!c) return span_out<DrawRange, ssr_draw_range>({}, count);
+  return span_out<DrawRange, ssr_draw_range>(c->cut->draws(), count);
+}
+ssr_result ssr_cluster_cut_refresh(ssr_cluster_cut* c, const ssr_range** vr, uint32_t* vn, const ssr_range** ir,
+                                   uint32_t* in) {
+  if (!c || !vr || !vn || !ir || !in) return bad("ssr_cluster_cut_refresh");
+  const BufferUpdate u = c->cut->refresh();
+  *vr = reinterpret_cast<const ssr_range*>(u.vertex_ranges.data());
+  *vn = uint32_t(u.vertex_ranges.size());
+  *ir = reinterpret_cast<const ssr_range*>(u.index_ranges.data());
+  *in = uint32_t(u.index_ranges.size());
+  return report(Status());
+}
+uint32_t ssr_cluster_cut_count_turned_faces(const ssr_cluster_cut* c) { return c ? c->cut->count_turned_faces() : 0; }
 
 }  // extern "C"

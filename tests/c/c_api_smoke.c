@@ -1,8 +1,8 @@
 /* The C API used from C (C99): semisimp/runtime_c.h must be a valid C header and the
  * runtime must link into a C program. Loads the .lodh given as argv[1], walks the slider,
- * a batch of splits, a view-dependent selection and a pick, and checks what each returns
- * against what the others imply (face counts, fronts, hits). Exit 0 on success, 1 with a
- * message naming the failed check otherwise. */
+ * a batch of splits, a view-dependent selection, a pick and a ClusterCut, and checks what
+ * each returns against what the others imply (face counts, fronts, hits, draw ranges). Exit
+ * 0 on success, 1 with a message naming the failed check otherwise. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,6 +31,53 @@ static void look_down_z(ssr_camera* c, float distance) {
   c->projection[14] = -0.02f;
   c->viewport_width = 1920;
   c->viewport_height = 1080;
+}
+
+/* ClusterCut from C: refused on a hierarchy without cluster tables; on one loaded with
+ * them, a selection whose draw ranges add up to its face count, with no face turned. */
+static void cluster_cut_smoke(const char* path, ssr_hierarchy* without_tables) {
+  ssr_load_options lo;
+  ssr_hierarchy* h = NULL;
+  ssr_cluster_cut* cut = NULL;
+  ssr_select_options o;
+  ssr_cluster_select_stats st;
+  ssr_camera cam;
+  const ssr_draw_range* draws;
+  const ssr_range *vr, *ir;
+  uint32_t draw_count = 0, vn = 0, in = 0, drawn = 0, index_count = 0, i;
+  CHECK(ssr_cluster_cut_create(without_tables, &cut) == SSR_ERROR_INVALID_ARGUMENT);
+  CHECK(strstr(ssr_last_error_message(), "ssr_cluster_cut_create") != NULL && cut == NULL);
+  ssr_load_options_default(&lo);
+  CHECK(lo.cluster_max_leaves == 0);
+  lo.cluster_max_leaves = 64;
+  if (ssr_hierarchy_load_file_ex(path, &lo, &h) != SSR_OK) {
+    fprintf(stderr, "c_api_smoke: %s\n", ssr_last_error_message());
+    ++failures;
+    return;
+  }
+  CHECK(ssr_cluster_cut_create(h, &cut) == SSR_OK);
+  ssr_hierarchy_release(h); /* the cut keeps the hierarchy alive */
+  if (!cut) return;
+  CHECK(ssr_cluster_cut_cluster_count(cut) > 1);
+  ssr_select_options_default(&o);
+  look_down_z(&cam, 10);
+  CHECK(ssr_cluster_cut_select(cut, &cam, &o, &st) == SSR_OK);
+  CHECK(st.faces == ssr_cluster_cut_face_count(cut) && st.faces > 0);
+  CHECK(st.front_nodes == ssr_cluster_cut_front_count(cut));
+  draws = ssr_cluster_cut_draws(cut, &draw_count);
+  CHECK(draws != NULL && draw_count == ssr_cluster_cut_cluster_count(cut) + 1);
+  (void)ssr_cluster_cut_indices(cut, &index_count);
+  for (i = 0; i < draw_count; ++i) {
+    CHECK(draws[i].first + draws[i].count <= index_count);
+    drawn += draws[i].count / 3;
+  }
+  CHECK(drawn == st.faces);
+  CHECK(ssr_cluster_cut_count_turned_faces(cut) == 0);
+  CHECK(ssr_cluster_cut_refresh(cut, &vr, &vn, &ir, &in) == SSR_OK && in > 0);
+  o.tau_pixels = 0;
+  CHECK(ssr_cluster_cut_select(cut, &cam, &o, &st) == SSR_ERROR_INVALID_ARGUMENT);
+  CHECK(strstr(ssr_last_error_message(), "ssr_cluster_cut_select") != NULL);
+  ssr_cluster_cut_release(cut);
 }
 
 int main(int argc, char** argv) {
@@ -109,6 +156,7 @@ int main(int argc, char** argv) {
   CHECK(ssr_instance_pick(inst, origin, direction, 1e30f, &hit) == SSR_OK);
   CHECK(hit.hit == 1 && hit.face < faces_leaves && hit.t > 0);
   ssr_instance_release(inst);
+  cluster_cut_smoke(argv[1], h);
   ssr_hierarchy_release(h);
   if (failures) return 1;
   printf("c_api_smoke: ok (%u nodes in the order list, %u faces at the roots)\n", order_count, faces_roots);

@@ -1,6 +1,8 @@
 // End-to-end tests of `semisimp render`: PNG size (read from the IHDR chunk), side-by-side
-// panels, every cut selector, and refusals (usage errors exit 2, bad input exits 1; neither
-// leaves a file).
+// panels, every cut selector (the per-node τ-cut and the cluster cut of --clusters), and
+// refusals (usage errors exit 2, bad input exits 1; neither leaves a file).
+#include <cstdlib>
+
 #include "cli_test.h"
 
 namespace semisimp::test {
@@ -89,6 +91,72 @@ TEST(CliRender, RefusesBadArgumentsAndMissingInput) {
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("missing.obj"), std::string::npos) << r.err;
   EXPECT_FALSE(file_exists(out));
+  EXPECT_TRUE(list_dir(dir).empty());
+}
+
+// The face count `render` prints for a single panel of the given size ("... WxH, N faces").
+long printed_faces(const std::string& out, const std::string& size) {
+  const size_t at = out.find(size + ", ");
+  if (at == std::string::npos) return -1;
+  return std::strtol(out.c_str() + at + size.size() + 2, nullptr, 10);
+}
+
+TEST(CliRender, ClustersDrawTheClusterCut) {
+  const std::string dir = temp_dir();
+  const std::string lodh = dir + "/cow.lodh";
+  ASSERT_EQ(run(cli() + " build " + q(data_path("cow.obj")) + " -o " + q(lodh)).exit_code, 0);
+  const std::string view = " --size 96x64 --tau 2 --camera 0.6,0.3,0.9,0,0,0,40";
+
+  // The per-node τ-cut, then the cluster cut on the same camera: a picture of the asked size
+  // and another face count (clusters refine per cluster, conservatively).
+  CommandResult node = run(cli() + " render " + q(lodh) + " -o " + q(dir + "/node.png") + view);
+  ASSERT_EQ(node.exit_code, 0) << node.err;
+  const long node_faces = printed_faces(node.out, "96x64");
+  EXPECT_GT(node_faces, 0) << node.out;
+  for (const std::string& extra : {std::string(""), std::string(" --patches --wireframe")}) {
+    const std::string out = dir + "/clusters.png";
+    CommandResult r = run(cli() + " render " + q(lodh) + " -o " + q(out) + view + " --clusters 64" + extra);
+    ASSERT_EQ(r.exit_code, 0) << extra << ": " << r.err;
+    EXPECT_NE(r.out.find("clusters of at most 64 leaves"), std::string::npos) << r.out;
+    const long faces = printed_faces(r.out, "96x64");
+    EXPECT_GT(faces, 0) << r.out;
+    EXPECT_NE(faces, node_faces) << r.out;
+    const PngHeader h = png_header(out);
+    ASSERT_TRUE(h.ok) << extra;
+    EXPECT_EQ(h.width, 96u);
+    EXPECT_EQ(h.height, 64u);
+    EXPECT_FALSE(read_text(out) == read_text(dir + "/node.png")) << extra;
+  }
+  // Per-cluster patch colours differ from the per-node ones of the same cut's picture.
+  ASSERT_EQ(run(cli() + " render " + q(lodh) + " -o " + q(dir + "/p16.png") + view + " --clusters 16 --patches")
+                .exit_code,
+            0);
+  ASSERT_EQ(run(cli() + " render " + q(lodh) + " -o " + q(dir + "/p64.png") + view + " --clusters 64 --patches")
+                .exit_code,
+            0);
+  EXPECT_FALSE(read_text(dir + "/p16.png") == read_text(dir + "/p64.png"));
+  // A mesh input (the hierarchy built now) works too, and the command is deterministic.
+  CommandResult m = run(cli() + " render " + q(data_path("cow.obj")) + " -o " + q(dir + "/m.png") + view +
+                        " --clusters 64 --patches");
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_GT(printed_faces(m.out, "96x64"), 0) << m.out;
+  ASSERT_EQ(run(cli() + " render " + q(lodh) + " -o " + q(dir + "/again.png") + view + " --clusters 64 --patches")
+                .exit_code,
+            0);
+  EXPECT_TRUE(read_text(dir + "/again.png") == read_text(dir + "/p64.png"));
+}
+
+TEST(CliRender, ClustersRefusesBadValuesByName) {
+  const std::string dir = temp_dir();
+  const std::string out = dir + "/x.png";
+  const std::string cow = q(data_path("cow.obj"));
+  for (const char* bad : {"--clusters 0 --tau 1", "--clusters 64", "--clusters 64 --faces 100", "--clusters -4 --tau 1",
+                          "--clusters abc --tau 1", "--clusters 64 --compare 100,50"}) {
+    CommandResult r = run(cli() + " render " + cow + " -o " + q(out) + " --size 32x32 " + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--clusters"), std::string::npos) << bad << ": " << r.err;
+    EXPECT_FALSE(file_exists(out)) << bad;
+  }
   EXPECT_TRUE(list_dir(dir).empty());
 }
 

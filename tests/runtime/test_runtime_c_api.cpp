@@ -1,12 +1,14 @@
 // The C API's entry points beyond load/select/buffers (those are in test_runtime_cut.cpp):
 // each C call must give what its C++ twin gives on a second instance driven the same way
 // (single and batch operations, view_of, counters, front, geomorph, the three picks, the
-// newer select options), and refuse bad arguments with a message instead of crashing.
+// newer select options, ClusterCut), and refuse bad arguments with a message instead of
+// crashing.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <span>
 #include <string>
 
 #include "runtime_test_support.h"
@@ -364,6 +366,243 @@ TEST(RuntimeCApi, PickOptionsAndStatsMatchCpp) {
   EXPECT_EQ(st.up_to_date, 0);
   ASSERT_EQ(ssr_instance_pick_options(c.inst, &got), SSR_OK);
   EXPECT_EQ(got.brute_force_rays, cd.brute_force_rays);
+}
+
+// ---- ClusterCut -------------------------------------------------------------------------
+
+struct CCluster {
+  ssr_hierarchy* h = nullptr;
+  ssr_cluster_cut* cut = nullptr;
+  ~CCluster() {
+    ssr_cluster_cut_release(cut);
+    ssr_hierarchy_release(h);
+  }
+};
+
+template <class T>
+std::vector<T> c_array(const T* p, uint32_t n) {
+  return p ? std::vector<T>(p, p + n) : std::vector<T>();
+}
+template <class T>
+std::vector<T> cpp_array(std::span<const T> s) {
+  return std::vector<T>(s.begin(), s.end());
+}
+
+/// The C cut's state, buffers and the ranges of a refresh() equal the C++ twin's.
+void expect_same_cluster_cut(ssr_cluster_cut* c, rt::ClusterCut& ref, const std::string& where) {
+  EXPECT_EQ(ssr_cluster_cut_cluster_count(c), ref.cluster_count()) << where;
+  EXPECT_EQ(ssr_cluster_cut_face_count(c), ref.face_count()) << where;
+  EXPECT_EQ(ssr_cluster_cut_front_count(c), ref.front_count()) << where;
+  uint32_t n = 0;
+  const uint32_t* prefixes = ssr_cluster_cut_prefixes(c, &n);
+  EXPECT_EQ(c_array(prefixes, n), cpp_array(ref.prefixes())) << where;
+  const uint8_t* applied = ssr_cluster_cut_applied(c, &n);
+  EXPECT_EQ(c_array(applied, n), cpp_array(ref.applied())) << where;
+  const uint32_t* clusters = ssr_cluster_cut_node_clusters(c, &n);
+  EXPECT_EQ(c_array(clusters, n), cpp_array(ref.node_clusters())) << where;
+  const uint8_t* culled = ssr_cluster_cut_culled(c, &n);
+  EXPECT_EQ(c_array(culled, n), cpp_array(ref.culled())) << where;
+  const float* v = ssr_cluster_cut_vertices(c, &n);
+  EXPECT_EQ(size_t(n) * ref.hierarchy().vertex_stride(), ref.vertices().size()) << where;
+  EXPECT_EQ(c_array(v, uint32_t(ref.vertices().size())), cpp_array(ref.vertices())) << where;
+  const uint32_t* idx = ssr_cluster_cut_indices(c, &n);
+  EXPECT_EQ(c_array(idx, n), cpp_array(ref.indices())) << where;
+  const uint32_t* slot_wedges = ssr_cluster_cut_vertex_wedges(c, &n);
+  EXPECT_EQ(c_array(slot_wedges, n), cpp_array(ref.vertex_wedges())) << where;
+  const uint32_t* slot_nodes = ssr_cluster_cut_vertex_nodes(c, &n);
+  EXPECT_EQ(c_array(slot_nodes, n), cpp_array(ref.vertex_nodes())) << where;
+  const uint32_t* ids = ssr_cluster_cut_face_ids(c, &n);
+  EXPECT_EQ(c_array(ids, n), cpp_array(ref.face_ids())) << where;
+  const ssr_draw_range* draws = ssr_cluster_cut_draws(c, &n);
+  ASSERT_EQ(n, ref.draws().size()) << where;
+  uint32_t drawn = 0;
+  for (uint32_t k = 0; k < n; ++k) {
+    EXPECT_EQ(draws[k].first, ref.draws()[k].first) << where << " draw " << k;
+    EXPECT_EQ(draws[k].count, ref.draws()[k].count) << where << " draw " << k;
+    drawn += draws[k].count / 3;
+  }
+  EXPECT_EQ(drawn, ssr_cluster_cut_face_count(c)) << where;
+  EXPECT_EQ(ssr_cluster_cut_count_turned_faces(c), ref.count_turned_faces()) << where;
+  const ssr_range *vr = nullptr, *ir = nullptr;
+  uint32_t vn = 0, in = 0;
+  ASSERT_EQ(ssr_cluster_cut_refresh(c, &vr, &vn, &ir, &in), SSR_OK) << where;
+  const rt::BufferUpdate u = ref.refresh();
+  ASSERT_EQ(vn, u.vertex_ranges.size()) << where;
+  ASSERT_EQ(in, u.index_ranges.size()) << where;
+  for (uint32_t k = 0; k < vn; ++k) {
+    EXPECT_EQ(vr[k].first, u.vertex_ranges[k].first) << where;
+    EXPECT_EQ(vr[k].count, u.vertex_ranges[k].count) << where;
+  }
+  for (uint32_t k = 0; k < in; ++k) {
+    EXPECT_EQ(ir[k].first, u.index_ranges[k].first) << where;
+    EXPECT_EQ(ir[k].count, u.index_ranges[k].count) << where;
+  }
+}
+
+void expect_same_stats(const ssr_cluster_select_stats& c, const rt::ClusterSelectStats& r, const std::string& where) {
+  EXPECT_EQ(c.refined_steps, r.refined_steps) << where;
+  EXPECT_EQ(c.coarsened_steps, r.coarsened_steps) << where;
+  EXPECT_EQ(c.clusters_changed, r.clusters_changed) << where;
+  EXPECT_EQ(c.clusters_culled, r.clusters_culled) << where;
+  EXPECT_EQ(c.front_nodes, r.front_nodes) << where;
+  EXPECT_EQ(c.faces, r.faces) << where;
+  EXPECT_EQ(c.forced_steps, r.forced_steps) << where;
+  EXPECT_EQ(c.fold_tests, r.fold_tests) << where;
+}
+
+TEST(RuntimeCApi, ClusterCutMatchesCppAlongACameraPath) {
+  const Built& b = built("cow.obj", false, false, 64);
+  ssr_load_options lo;
+  ssr_load_options_default(&lo);
+  EXPECT_EQ(lo.cluster_max_leaves, rt::LoadOptions{}.cluster_max_leaves);
+  lo.cluster_max_leaves = 64;
+  CCluster c;
+  ASSERT_EQ(ssr_hierarchy_load_file_ex(b.path.c_str(), &lo, &c.h), SSR_OK) << ssr_last_error_message();
+  ASSERT_EQ(ssr_cluster_cut_create(c.h, &c.cut), SSR_OK) << ssr_last_error_message();
+  std::unique_ptr<rt::ClusterCut> ref;
+  ASSERT_TRUE(rt::ClusterCut::create(b.rh, &ref).ok());
+  ASSERT_GT(ssr_cluster_cut_cluster_count(c.cut), 1u);
+  expect_same_cluster_cut(c.cut, *ref, "at the cluster roots");
+
+  // The approach and half orbit with the default options, then the path back with other
+  // options (coarser τ, no hysteresis, no culling, no fold-over prevention) and a transform.
+  ssr_select_options o;
+  ssr_select_options_default(&o);
+  rt::SelectOptions ro;
+  uint64_t steps = 0, culled = 0;
+  const int frames = 40;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      o.tau_pixels = ro.tau_pixels = 3;
+      o.hysteresis = ro.hysteresis = 0;
+      o.frustum_cull = o.backface_cull = 0, ro.frustum_cull = ro.backface_cull = false;
+      o.prevent_foldovers = 0, ro.prevent_foldovers = false;
+      const float m[16] = {1.5f, 0, 0, 0, 0, 1.5f, 0, 0, 0, 0, 1.5f, 0, 0.1f * b.radius, 0, 0, 1};
+      ASSERT_EQ(ssr_cluster_cut_set_transform(c.cut, m), SSR_OK);
+      ref->set_transform(m);
+    }
+    for (int i = 0; i < frames; ++i) {
+      const int frame = pass == 0 ? i : frames - 1 - i;
+      const rt::Camera cam = approach_camera(b, frame, frames);
+      const ssr_camera cc = to_c(cam);
+      ssr_cluster_select_stats st{};
+      ASSERT_EQ(ssr_cluster_cut_select(c.cut, &cc, &o, &st), SSR_OK) << ssr_last_error_message();
+      const rt::ClusterSelectStats rs = ref->select(cam, ro);
+      const std::string where = "pass " + std::to_string(pass) + " frame " + std::to_string(frame);
+      expect_same_stats(st, rs, where);
+      EXPECT_EQ(st.faces, ssr_cluster_cut_face_count(c.cut)) << where;
+      if (pass == 0) {
+        EXPECT_EQ(ssr_cluster_cut_count_turned_faces(c.cut), 0u) << where;
+      }
+      steps += st.refined_steps + st.coarsened_steps;
+      culled += st.clusters_culled;
+      if (i % 8 == 0 || i == frames - 1) expect_same_cluster_cut(c.cut, *ref, where);
+    }
+  }
+  EXPECT_GT(steps, 100u);  // the path moved the cut
+  EXPECT_GT(culled, 0u);   // and culled some clusters (pass 0)
+  // Null options are the defaults and a null stats pointer is allowed.
+  const rt::Camera cam = approach_camera(b, 5, frames);
+  const ssr_camera cc = to_c(cam);
+  ASSERT_EQ(ssr_cluster_cut_select(c.cut, &cc, nullptr, nullptr), SSR_OK);
+  (void)ref->select(cam, rt::SelectOptions{});
+  expect_same_cluster_cut(c.cut, *ref, "null options");
+
+  // The hierarchy handle may go first: the cut keeps its own reference.
+  ssr_hierarchy_release(c.h);
+  c.h = nullptr;
+  ASSERT_EQ(ssr_cluster_cut_select(c.cut, &cc, &o, nullptr), SSR_OK);
+  EXPECT_GT(ssr_cluster_cut_face_count(c.cut), 0u);
+}
+
+TEST(RuntimeCApi, ClusterCutRefusesBadArgumentsByName) {
+  const Built& b = built("cow.obj", false, false, 64);
+  auto names = [](const char* what) { return std::string(ssr_last_error_message()).find(what) != std::string::npos; };
+  // A hierarchy loaded without cluster tables: refused, *out untouched.
+  CCluster plain;
+  ASSERT_EQ(ssr_hierarchy_load_file(b.path.c_str(), &plain.h), SSR_OK) << ssr_last_error_message();
+  ssr_cluster_cut* none = nullptr;
+  EXPECT_EQ(ssr_cluster_cut_create(plain.h, &none), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_create")) << ssr_last_error_message();
+  EXPECT_TRUE(names("cluster tables")) << ssr_last_error_message();
+  EXPECT_EQ(none, nullptr);
+
+  ssr_load_options lo;
+  ssr_load_options_default(&lo);
+  lo.cluster_max_leaves = 64;
+  CCluster c;
+  ASSERT_EQ(ssr_hierarchy_load_file_ex(b.path.c_str(), &lo, &c.h), SSR_OK) << ssr_last_error_message();
+  EXPECT_EQ(ssr_cluster_cut_create(nullptr, &none), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_create"));
+  EXPECT_EQ(ssr_cluster_cut_create(c.h, nullptr), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_create"));
+  ASSERT_EQ(ssr_cluster_cut_create(c.h, &c.cut), SSR_OK) << ssr_last_error_message();
+  EXPECT_STREQ(ssr_last_error_message(), "");
+
+  const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  EXPECT_EQ(ssr_cluster_cut_set_transform(nullptr, m), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_set_transform"));
+  EXPECT_EQ(ssr_cluster_cut_set_transform(c.cut, nullptr), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_set_transform"));
+
+  const ssr_camera cc = to_c(camera_at(b, 2));
+  ssr_select_options o;
+  ssr_select_options_default(&o);
+  ssr_cluster_select_stats st{};
+  EXPECT_EQ(ssr_cluster_cut_select(nullptr, &cc, &o, &st), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_select"));
+  EXPECT_EQ(ssr_cluster_cut_select(c.cut, nullptr, &o, &st), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_select"));
+  const uint32_t faces = ssr_cluster_cut_face_count(c.cut);
+  o.tau_pixels = 0;
+  EXPECT_EQ(ssr_cluster_cut_select(c.cut, &cc, &o, &st), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_select") && names("tau_pixels")) << ssr_last_error_message();
+  o.tau_pixels = std::nanf("");
+  EXPECT_EQ(ssr_cluster_cut_select(c.cut, &cc, &o, &st), SSR_ERROR_INVALID_ARGUMENT);
+  ssr_select_options_default(&o);
+  o.hysteresis = 1;
+  EXPECT_EQ(ssr_cluster_cut_select(c.cut, &cc, &o, &st), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_select") && names("hysteresis")) << ssr_last_error_message();
+  EXPECT_EQ(ssr_cluster_cut_face_count(c.cut), faces);  // refused calls change nothing
+
+  const ssr_range *vr = nullptr, *ir = nullptr;
+  uint32_t vn = 0, in = 0;
+  EXPECT_EQ(ssr_cluster_cut_refresh(nullptr, &vr, &vn, &ir, &in), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_refresh"));
+  EXPECT_EQ(ssr_cluster_cut_refresh(c.cut, &vr, nullptr, &ir, &in), SSR_ERROR_INVALID_ARGUMENT);
+  EXPECT_TRUE(names("ssr_cluster_cut_refresh"));
+  ASSERT_EQ(ssr_cluster_cut_refresh(c.cut, &vr, &vn, &ir, &in), SSR_OK);
+  EXPECT_GT(in, 0u);  // the first refresh reports the buffers whole
+  EXPECT_STREQ(ssr_last_error_message(), "");
+
+  // Getters on a null cut: null and a zero count, never a crash.
+  uint32_t n = 7;
+  EXPECT_EQ(ssr_cluster_cut_vertices(nullptr, &n), nullptr);
+  EXPECT_EQ(n, 0u);
+  n = 7;
+  EXPECT_EQ(ssr_cluster_cut_indices(nullptr, &n), nullptr);
+  EXPECT_EQ(n, 0u);
+  n = 7;
+  EXPECT_EQ(ssr_cluster_cut_vertex_wedges(nullptr, &n), nullptr);
+  EXPECT_EQ(n, 0u);
+  EXPECT_EQ(ssr_cluster_cut_vertex_nodes(nullptr, nullptr), nullptr);
+  n = 7;
+  EXPECT_EQ(ssr_cluster_cut_face_ids(nullptr, &n), nullptr);
+  EXPECT_EQ(n, 0u);
+  n = 7;
+  EXPECT_EQ(ssr_cluster_cut_draws(nullptr, &n), nullptr);
+  EXPECT_EQ(n, 0u);
+  n = 7;
+  EXPECT_EQ(ssr_cluster_cut_prefixes(nullptr, &n), nullptr);
+  EXPECT_EQ(n, 0u);
+  EXPECT_EQ(ssr_cluster_cut_applied(nullptr, nullptr), nullptr);
+  EXPECT_EQ(ssr_cluster_cut_node_clusters(nullptr, nullptr), nullptr);
+  EXPECT_EQ(ssr_cluster_cut_culled(nullptr, nullptr), nullptr);
+  EXPECT_EQ(ssr_cluster_cut_cluster_count(nullptr), 0u);
+  EXPECT_EQ(ssr_cluster_cut_face_count(nullptr), 0u);
+  EXPECT_EQ(ssr_cluster_cut_front_count(nullptr), 0u);
+  EXPECT_EQ(ssr_cluster_cut_count_turned_faces(nullptr), 0u);
+  ssr_cluster_cut_release(nullptr);
 }
 
 }  // namespace

@@ -2,7 +2,9 @@
 // F1,F2,...]`: a picture of a cut, ray-cast by the runtime (semisimp::runtime::render).
 // The hierarchy (stored, or built now and handed to the runtime through a temporary flat
 // .lodh) is loaded into a runtime Instance; the cut is a position of the automatic order
-// list, or a view-dependent selection for --tau. The default camera frames the
+// list, or a view-dependent selection for --tau; with --clusters S the view-dependent cut is
+// a runtime ClusterCut over clusters of at most S leaves (its drawn faces; --patches colours
+// each face by the cluster of its first corner's cut node). The default camera frames the
 // model from a three-quarter view; the PNG is encoded by stb_image_write.
 #include <algorithm>
 #include <cmath>
@@ -130,10 +132,10 @@ bool parse_size(const std::string& s, uint32_t* w, uint32_t* h) {
 
 // Hands an authoring hierarchy to the runtime: a flat (exact) .lodh in the temp directory,
 // loaded and removed at once.
-std::shared_ptr<const rt::Hierarchy> to_runtime(const Input& input) {
+std::shared_ptr<const rt::Hierarchy> to_runtime(const Input& input, const rt::LoadOptions& options) {
   std::shared_ptr<const rt::Hierarchy> out;
   if (is_lodh_path(input.path)) {
-    rt::Status s = rt::load_file(input.path, &out);
+    rt::Status s = rt::load_file(input.path, &out, options);
     if (!s.ok()) throw Error(ErrorCode::kInvalidData, s.message());
     return out;
   }
@@ -151,7 +153,7 @@ std::shared_ptr<const rt::Hierarchy> to_runtime(const Input& input) {
   LodhWriteOptions wo;
   wo.flat = true;
   write_lodh(tmpl, input.mesh, *input.hierarchy, wo);
-  rt::Status s = rt::load_file(tmpl, &out);
+  rt::Status s = rt::load_file(tmpl, &out, options);
   if (!s.ok()) throw Error(ErrorCode::kInvalidData, s.message());
   return out;
 }
@@ -173,12 +175,50 @@ void check(const rt::Status& s) {
   if (!s.ok()) throw Error(ErrorCode::kInvalidData, s.message());
 }
 
+// The drawn faces of a ClusterCut as a RenderMesh. Plain: its own vertex buffer and the
+// dense list of drawn indices. With patches, render colours a sample by the vertex_nodes
+// entry of the hit face's nearest corner; to colour whole faces by the cluster of their
+// first corner's cut node (ClusterCut::vertex_nodes, then node_clusters; kNone above the
+// clusters), each face gets three vertices of its own (the positions only) whose entries
+// are that cluster.
+struct ClusterPicture {
+  std::vector<float> vertices;
+  std::vector<uint32_t> indices, vertex_nodes;
+  rt::RenderMesh mesh;
+};
+
+void cluster_picture(const rt::ClusterCut& cut, bool patches, ClusterPicture* out) {
+  cut.drawn_indices(&out->indices);
+  const uint32_t stride = cut.hierarchy().vertex_stride();
+  if (!patches) {
+    out->mesh.vertices = cut.vertices();
+    out->mesh.stride = stride;
+    out->mesh.indices = out->indices;
+    return;
+  }
+  const auto slot_nodes = cut.vertex_nodes();
+  const auto clusters = cut.node_clusters();
+  const auto v = cut.vertices();
+  std::vector<uint32_t>& idx = out->indices;
+  out->vertices.resize(3 * idx.size());
+  out->vertex_nodes.resize(idx.size());
+  for (size_t e = 0; e < idx.size(); ++e) {
+    std::copy_n(&v[size_t(idx[e]) * stride], 3, &out->vertices[3 * e]);
+    out->vertex_nodes[e] = clusters[slot_nodes[idx[e - e % 3]]];
+  }
+  for (size_t e = 0; e < idx.size(); ++e) idx[e] = uint32_t(e);  // each face its own vertices
+  out->mesh.vertices = out->vertices;
+  out->mesh.stride = 3;
+  out->mesh.indices = out->indices;
+  out->mesh.vertex_nodes = out->vertex_nodes;
+}
+
 }  // namespace
 
 void add_render_command(CLI::App& app, Globals& g, Action& action) {
   struct Args {
     std::string in, out, size = "800x800";
-    uint32_t faces = 0, supersample = 2;
+    uint32_t faces = 0, supersample = 2, clusters = 0;
     double ratio = 0, error = -1, tau = 1;
     std::vector<double> camera;
     std::vector<uint32_t> compare;
@@ -206,8 +246,12 @@ void add_render_command(CLI::App& app, Globals& g, Action& action) {
   sub->add_option("--size", args->size, "Image size WxH in pixels (per panel with --compare)");
   sub->add_option("--supersample", args->supersample, "Rays per pixel along each axis, 1..4");
   sub->add_flag("--wireframe", args->wireframe, "Draw the cut's edges");
-  sub->add_flag("--patches", args->patches, "Colour each cut node's patch (around its vertex)");
-  sub->callback([&g, &action, args, f, r, e, t, c] {
+  sub->add_flag("--patches", args->patches,
+                "Colour each cut node's patch (around its vertex); with --clusters each face by its cluster");
+  auto* cl = sub->add_option("--clusters", args->clusters,
+                             "With --tau: a cluster-granular cut (runtime ClusterCut) over clusters of at most "
+                             "this many leaves (>= 1; 256 is the runtime's measured choice)");
+  sub->callback([&g, &action, args, f, r, e, t, c, cl] {
     if (f->count() + r->count() + e->count() + t->count() + (c->count() > 0) > 1)
       throw CLI::ValidationError("render", "give at most one of --faces, --ratio, --error, --tau, --compare");
     if (!parse_size(args->size, &args->width, &args->height))
@@ -223,6 +267,10 @@ void add_render_command(CLI::App& app, Globals& g, Action& action) {
       throw CLI::ValidationError("--camera", "the eye and the target must differ");
     if (t->count() && !(args->tau > 0 && std::isfinite(args->tau)))
       throw CLI::ValidationError("--tau", "must be a finite number > 0");
+    if (cl->count() && !t->count())
+      throw CLI::ValidationError("--clusters", "needs --tau (it selects a view-dependent cut)");
+    if (cl->count() && args->clusters < 1)
+      throw CLI::ValidationError("--clusters", "must be at least 1 (leaves per cluster), got 0");
     if (r->count() && !(args->ratio > 0 && args->ratio <= 1))
       throw CLI::ValidationError("--ratio", "must be in (0, 1]");
     if (e->count() && !(args->error >= 0 && std::isfinite(args->error)))
@@ -235,9 +283,16 @@ void add_render_command(CLI::App& app, Globals& g, Action& action) {
       Input input = load_input(g, args->in);
       const Mesh& mesh = input.mesh;
       const Hierarchy& h = hierarchy_of(g, input);
-      std::shared_ptr<const rt::Hierarchy> rh = to_runtime(input);
+      rt::LoadOptions load;
+      load.cluster_max_leaves = args->clusters;
+      std::shared_ptr<const rt::Hierarchy> rh = to_runtime(input, load);
       std::unique_ptr<rt::Instance> inst;
       check(rt::Instance::create(rh, &inst));
+      std::unique_ptr<rt::ClusterCut> cluster_cut;
+      if (args->clusters > 0) {
+        const rt::Status s = rt::ClusterCut::create(rh, &cluster_cut);
+        if (!s.ok()) throw Error(ErrorCode::kInvalidData, args->in + ": render --clusters: " + s.message());
+      }
 
       const Sphere sph = bounding_sphere(mesh);
       const uint32_t W = args->width, H = args->height;
@@ -279,8 +334,21 @@ void add_render_command(CLI::App& app, Globals& g, Action& action) {
       sheet.height = H;
       sheet.rgb.assign(size_t(3) * sheet.width * H, 0);
       std::string summary;
+      uint32_t last_faces = 0;
       for (size_t i = 0; i < positions.size(); ++i) {
-        if (positions[i] == rt::kNone) {
+        rt::Image panel;
+        if (cluster_cut) {
+          rt::SelectOptions so;
+          so.tau_pixels = float(args->tau);
+          for (int pass = 0; pass < 16; ++pass) {  // until no prefix moves
+            const rt::ClusterSelectStats st = cluster_cut->select(camera, so);
+            if (st.refined_steps + st.coarsened_steps == 0) break;
+          }
+          ClusterPicture pic;
+          cluster_picture(*cluster_cut, args->patches, &pic);
+          check(rt::render(pic.mesh, camera, ro, &panel));
+          last_faces = cluster_cut->face_count();
+        } else if (positions[i] == rt::kNone) {
           rt::SelectOptions so;
           so.tau_pixels = float(args->tau);
           for (int pass = 0; pass < 16; ++pass) {  // until nothing changes (a refused collapse may lift a pass later)
@@ -290,15 +358,22 @@ void add_render_command(CLI::App& app, Globals& g, Action& action) {
         } else {
           (void)inst->set_lod_position(positions[i]);
         }
-        rt::Image panel;
-        check(rt::render(*inst, camera, ro, &panel));
+        if (!cluster_cut) {
+          check(rt::render(*inst, camera, ro, &panel));
+          last_faces = inst->face_count();
+        }
         for (uint32_t y = 0; y < H; ++y)
           std::copy_n(&panel.rgb[size_t(3) * y * W], size_t(3) * W, &sheet.rgb[3 * (size_t(y) * sheet.width + i * W)]);
-        summary += (i ? ", " : "") + std::to_string(inst->face_count());
+        summary += (i ? ", " : "") + std::to_string(last_faces);
       }
       write_png(sheet, args->out);
-      std::printf("wrote %s: %ux%u, %s face%s (from %u faces)\n", args->out.c_str(), sheet.width, sheet.height,
-                  summary.c_str(), positions.size() == 1 && inst->face_count() == 1 ? "" : "s", mesh.face_count());
+      std::string clusters;
+      if (cluster_cut)
+        clusters = "; " + std::to_string(cluster_cut->cluster_count()) + " clusters of at most " +
+                   std::to_string(args->clusters) + " leaves";
+      std::printf("wrote %s: %ux%u, %s face%s (from %u faces%s)\n", args->out.c_str(), sheet.width, sheet.height,
+                  summary.c_str(), positions.size() == 1 && last_faces == 1 ? "" : "s", mesh.face_count(),
+                  clusters.c_str());
       return int(kExitOk);
     };
   });

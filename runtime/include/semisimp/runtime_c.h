@@ -9,6 +9,7 @@
  * Lifetime: ssr_hierarchy handles are reference counted (retain / release); an instance
  * holds a reference to its hierarchy, so the hierarchy may be released first. Pointers
  * returned by the buffer getters stay valid until the next non-const call on the instance.
+ * An ssr_cluster_cut (the cluster-granular cut, at the end of this header) works the same way.
  */
 #ifndef SEMISIMP_RUNTIME_C_H
 #define SEMISIMP_RUNTIME_C_H
@@ -76,6 +77,10 @@ typedef struct ssr_load_options {
   int verify_checksums;       /* bool: verify every section's CRC-32C (default 1) */
   uint64_t max_decoded_bytes; /* refuse files that would decode to more (default 4 GiB) */
   int lod_position_tables;    /* bool: build the LOD-position (slider) tables at load (default 0) */
+  /* Appended (the fields above keep their offsets; on 64-bit targets the struct's size is
+   * unchanged, the field takes what was tail padding): build ClusterCut's tables for clusters
+   * of at most this many leaves (LoadOptions::cluster_max_leaves); 0 (default) builds none. */
+  uint32_t cluster_max_leaves;
 } ssr_load_options;
 
 typedef struct ssr_range {
@@ -95,7 +100,7 @@ ssr_result ssr_hierarchy_load_file(const char* path, ssr_hierarchy** out);
 ssr_result ssr_hierarchy_load_memory(const void* data, size_t size, ssr_hierarchy** out);
 ssr_result ssr_hierarchy_map_file(const char* path, ssr_hierarchy** out);
 /* The same with LoadOptions (options may be null: the defaults), e.g. lod_position_tables
- * for an editor's slider. */
+ * for an editor's slider, cluster_max_leaves for ssr_cluster_cut. */
 ssr_result ssr_hierarchy_load_file_ex(const char* path, const ssr_load_options* options, ssr_hierarchy** out);
 ssr_result ssr_hierarchy_load_memory_ex(const void* data, size_t size, const ssr_load_options* options,
                                         ssr_hierarchy** out);
@@ -214,6 +219,71 @@ typedef struct ssr_pick_stats {
   uint64_t brute_force_rays; /* rays tested against every face (lifetime) */
 } ssr_pick_stats;
 ssr_result ssr_instance_pick_stats(const ssr_instance* instance, ssr_pick_stats* stats);
+
+/* ---------------------------------------------------------------------------------------
+ * ClusterCut (runtime.h, "ClusterCut"): the view-dependent cut that moves by per-cluster
+ * prefix steps. Needs a hierarchy loaded with ssr_load_options.cluster_max_leaves > 0.
+ * Buffers: one vertex slot per leaf wedge (stride floats: the wedge the slot shows, at its
+ * cut node's position), three indices per face slot, grouped by cluster; draw the ranges of
+ * ssr_cluster_cut_draws (one per cluster, then one for the faces above the clusters):
+ * indices outside them are stale but valid. Pointers returned by the getters stay valid
+ * until the next non-const call on the cut. A cut holds a reference to its hierarchy, so the
+ * hierarchy may be released first.
+ * ------------------------------------------------------------------------------------- */
+typedef struct ssr_cluster_cut ssr_cluster_cut;
+
+/* Indices [first, first + count) of the index buffer (DrawRange). */
+typedef struct ssr_draw_range {
+  uint32_t first, count;
+} ssr_draw_range;
+
+/* What one ssr_cluster_cut_select did (ClusterSelectStats in runtime.h). */
+typedef struct ssr_cluster_select_stats {
+  uint32_t refined_steps, coarsened_steps; /* prefix steps (splits, collapses) */
+  uint32_t clusters_changed;               /* clusters whose prefix moved */
+  uint32_t clusters_culled;                /* clusters outside the frustum or back-facing */
+  uint32_t front_nodes;                    /* nodes in the cut afterwards */
+  uint32_t faces;                          /* faces drawn afterwards */
+  uint32_t forced_steps; /* steps refined so that no drawn face turns against its original (in refined_steps) */
+  uint32_t fold_tests;   /* drawn faces tested for a turn */
+} ssr_cluster_select_stats;
+
+/* A cut at the cluster roots. SSR_ERROR_INVALID_ARGUMENT for a null argument or a hierarchy
+ * loaded without cluster tables (the message says which). */
+ssr_result ssr_cluster_cut_create(ssr_hierarchy* h, ssr_cluster_cut** out);
+void ssr_cluster_cut_release(ssr_cluster_cut* cut); /* destroys the cut; null is ignored */
+ssr_result ssr_cluster_cut_set_transform(ssr_cluster_cut* cut, const float model_to_world[16]);
+/* ClusterCut::select: options may be null (defaults; skip_settled, screen_full_pass,
+ * visit_fraction and auto_skip do not apply), stats may be null. */
+ssr_result ssr_cluster_cut_select(ssr_cluster_cut* cut, const ssr_camera* camera, const ssr_select_options* options,
+                                  ssr_cluster_select_stats* stats);
+/* 0 for a null cut. */
+uint32_t ssr_cluster_cut_cluster_count(const ssr_cluster_cut* cut);
+uint32_t ssr_cluster_cut_face_count(const ssr_cluster_cut* cut);  /* faces drawn */
+uint32_t ssr_cluster_cut_front_count(const ssr_cluster_cut* cut); /* nodes in the cut */
+/* Per cluster: collapses applied (cluster_count entries); per node: 1 if applied and its
+ * cluster (0xFFFFFFFF above the clusters) (node_count entries); per cluster: 1 if culled by
+ * the last select. Null (and *count 0) for a null cut. */
+const uint32_t* ssr_cluster_cut_prefixes(const ssr_cluster_cut* cut, uint32_t* count);
+const uint8_t* ssr_cluster_cut_applied(const ssr_cluster_cut* cut, uint32_t* count);
+const uint32_t* ssr_cluster_cut_node_clusters(const ssr_cluster_cut* cut, uint32_t* count);
+const uint8_t* ssr_cluster_cut_culled(const ssr_cluster_cut* cut, uint32_t* count);
+/* The buffers: vertex_count (= leaf wedges) vertex slots of stride floats; index_count = 3
+ * per face slot; per vertex slot the wedge it shows and that wedge's cut node; one original
+ * face id per face slot; the draw ranges. Null (*count 0) for a null cut. */
+const float* ssr_cluster_cut_vertices(const ssr_cluster_cut* cut, uint32_t* vertex_count);
+const uint32_t* ssr_cluster_cut_indices(const ssr_cluster_cut* cut, uint32_t* index_count);
+const uint32_t* ssr_cluster_cut_vertex_wedges(const ssr_cluster_cut* cut, uint32_t* vertex_count);
+const uint32_t* ssr_cluster_cut_vertex_nodes(const ssr_cluster_cut* cut, uint32_t* vertex_count);
+const uint32_t* ssr_cluster_cut_face_ids(const ssr_cluster_cut* cut, uint32_t* slot_count);
+const ssr_draw_range* ssr_cluster_cut_draws(const ssr_cluster_cut* cut, uint32_t* draw_count);
+/* Index and vertex ranges written since the previous refresh (ClusterCut::refresh; the
+ * first call reports both buffers whole). */
+ssr_result ssr_cluster_cut_refresh(ssr_cluster_cut* cut, const ssr_range** vertex_ranges, uint32_t* vertex_range_count,
+                                   const ssr_range** index_ranges, uint32_t* index_range_count);
+/* Drawn faces turned against their original faces (for tests and tools; O(face slots));
+ * 0 for a null cut. */
+uint32_t ssr_cluster_cut_count_turned_faces(const ssr_cluster_cut* cut);
 
 #ifdef __cplusplus
 }

@@ -510,11 +510,16 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
       const float* b = &t.bound[t.seq_offset[c]];
       // The number of sequence entries whose bound projects to at most `limit`.
       auto count = [&](float limit) -> uint32_t { return count_from(b, size, unit < kInf ? limit / unit : 0.0f, p); };
-      const uint32_t coarse = std::max(p, count(low));
-      if (out) target = coarse;
-      else {
-        const uint32_t fine = count(tau);
-        target = p > fine ? fine : coarse;
+      const float xt = unit < kInf ? tau / unit : 0.0f, xl = unit < kInf ? low / unit : 0.0f;
+      if ((p == size || b[p] > xl) && (out || p == 0 || b[p - 1] <= xt)) {
+        target = p;  // the usual case: neither finer (τ) nor coarser (τ(1 − h)) is due
+      } else {
+        const uint32_t coarse = std::max(p, count(low));
+        if (out) target = coarse;
+        else {
+          const uint32_t fine = count(tau);
+          target = p > fine ? fine : coarse;
+        }
       }
     }
     if (s.cap[c] != kNone) {  // a repair's cap: until it expires or the cut goes finer anyway

@@ -8,6 +8,8 @@
 // projects to at most τ.
 //
 //   semisimp_bench_cluster_cut [--frames=N] [--benchmark_filter=...]
+// Environment, for experiments: NOFOLD=1 turns SelectOptions::prevent_foldovers off (the
+// validation then fails on turned faces), NOBACK=1 / NOFRUSTUM=1 the back-face / frustum culling.
 #include <benchmark/benchmark.h>
 #include <time.h>
 

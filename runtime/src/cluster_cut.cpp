@@ -109,15 +109,7 @@ void write_slot(ClusterCutData& s, uint32_t slot, uint32_t w, uint32_t n) noexce
   const HierarchyData& h = *s.h;
   float* v = &s.vertices[size_t(slot) * h.stride];
   std::memcpy(v, &h.positions[3 * size_t(n)], 3 * sizeof(float));
-  if (h.attributes && w != s.slot_wedge[slot]) {
-    if (h.attr_offset[0] != kNone) std::memcpy(v + h.attr_offset[0], &h.normals[3 * size_t(w)], 3 * sizeof(float));
-    if (h.attr_offset[1] != kNone) std::memcpy(v + h.attr_offset[1], &h.uv0[2 * size_t(w)], 2 * sizeof(float));
-    if (h.attr_offset[2] != kNone) std::memcpy(v + h.attr_offset[2], &h.uv1[2 * size_t(w)], 2 * sizeof(float));
-    if (h.attr_offset[3] != kNone) std::memcpy(v + h.attr_offset[3], &h.colors[4 * size_t(w)], 4 * sizeof(float));
-    if (h.attr_offset[4] != kNone)
-      for (int i = 0; i < 4; ++i) v[h.attr_offset[4] + i] = float(h.joints[4 * size_t(w) + i]);
-    if (h.attr_offset[5] != kNone) std::memcpy(v + h.attr_offset[5], &h.weights[4 * size_t(w)], 4 * sizeof(float));
-  }
+  if (h.attributes && w != s.slot_wedge[slot]) copy_wedge_attributes(h, w, v);
   s.slot_wedge[slot] = w;
   s.slot_node[slot] = n;
   s.vblock[slot >> ClusterCutData::kBlockShift] = 1;

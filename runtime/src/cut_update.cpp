@@ -92,16 +92,7 @@ void write_vertex(InstanceData& s, uint32_t slot) noexcept {
 }
 
 void write_vertex_attributes(InstanceData& s, uint32_t slot) noexcept {
-  const HierarchyData& h = *s.h;
-  const uint32_t w = s.slot_wedge[slot];
-  float* v = &s.vertices[size_t(slot) * h.stride];
-  if (h.attr_offset[0] != kNone) std::memcpy(v + h.attr_offset[0], &h.normals[3 * size_t(w)], 3 * sizeof(float));
-  if (h.attr_offset[1] != kNone) std::memcpy(v + h.attr_offset[1], &h.uv0[2 * size_t(w)], 2 * sizeof(float));
-  if (h.attr_offset[2] != kNone) std::memcpy(v + h.attr_offset[2], &h.uv1[2 * size_t(w)], 2 * sizeof(float));
-  if (h.attr_offset[3] != kNone) std::memcpy(v + h.attr_offset[3], &h.colors[4 * size_t(w)], 4 * sizeof(float));
-  if (h.attr_offset[4] != kNone)
-    for (int i = 0; i < 4; ++i) v[h.attr_offset[4] + i] = float(h.joints[4 * size_t(w) + i]);
-  if (h.attr_offset[5] != kNone) std::memcpy(v + h.attr_offset[5], &h.weights[4 * size_t(w)], 4 * sizeof(float));
+  copy_wedge_attributes(*s.h, s.slot_wedge[slot], &s.vertices[size_t(slot) * s.h->stride]);
 }
 
 namespace {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <span>
 #include <string>
@@ -167,6 +168,18 @@ inline uint32_t pack_normal(const float* p0, const float* p1, const float* p2) n
   uint32_t q = 0;
   for (int i = 0; i < 3; ++i) q |= uint32_t(uint8_t(int8_t(std::lround(127 * n[i] / len)))) << (8 * i);
   return q;
+}
+
+/// Writes wedge w's attributes (all but the position) into vertex v (stride floats, the
+/// layout of vertex_stride()).
+inline void copy_wedge_attributes(const HierarchyData& h, uint32_t w, float* v) noexcept {
+  if (h.attr_offset[0] != kNone) std::memcpy(v + h.attr_offset[0], &h.normals[3 * size_t(w)], 3 * sizeof(float));
+  if (h.attr_offset[1] != kNone) std::memcpy(v + h.attr_offset[1], &h.uv0[2 * size_t(w)], 2 * sizeof(float));
+  if (h.attr_offset[2] != kNone) std::memcpy(v + h.attr_offset[2], &h.uv1[2 * size_t(w)], 2 * sizeof(float));
+  if (h.attr_offset[3] != kNone) std::memcpy(v + h.attr_offset[3], &h.colors[4 * size_t(w)], 4 * sizeof(float));
+  if (h.attr_offset[4] != kNone)
+    for (int i = 0; i < 4; ++i) v[h.attr_offset[4] + i] = float(h.joints[4 * size_t(w) + i]);
+  if (h.attr_offset[5] != kNone) std::memcpy(v + h.attr_offset[5], &h.weights[4 * size_t(w)], 4 * sizeof(float));
 }
 
 /// Fills the derived arrays; returns "" or a message (out of memory is thrown).

@@ -175,12 +175,14 @@ inline int check_instance(const Built& b, const rt::Instance& inst) {
   return failures;
 }
 
-/// A GPU-side copy kept up to date only through refresh()'s ranges.
+/// A GPU-side copy kept up to date only through refresh()'s ranges (of an Instance or a
+/// ClusterCut).
 struct Shadow {
   std::vector<float> v;
   std::vector<uint32_t> i;
   /// Applies the ranges; returns false when the copy then differs from the buffers.
-  bool update(rt::Instance& inst) {
+  template <class Cut>
+  bool update(Cut& inst) {
     const uint32_t stride = inst.hierarchy().vertex_stride();
     rt::BufferUpdate u = inst.refresh();
     v.resize(size_t(u.vertex_count) * stride);

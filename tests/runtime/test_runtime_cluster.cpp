@@ -44,29 +44,6 @@ std::vector<CutFace> faces_of(const rt::ClusterCut& cut) {
   return out;
 }
 
-struct ShadowCut {  // a GPU-side copy kept up to date only through refresh()'s ranges
-  std::vector<float> v;
-  std::vector<uint32_t> i;
-  bool update(rt::ClusterCut& cut) {
-    const uint32_t stride = cut.hierarchy().vertex_stride();
-    const rt::BufferUpdate u = cut.refresh();
-    v.resize(size_t(u.vertex_count) * stride);
-    i.resize(u.index_count);
-    const auto vs = cut.vertices();
-    const auto is = cut.indices();
-    for (rt::Range r : u.vertex_ranges) {
-      if (r.first + r.count > u.vertex_count) return false;
-      std::copy(vs.begin() + size_t(r.first) * stride, vs.begin() + size_t(r.first + r.count) * stride,
-                v.begin() + size_t(r.first) * stride);
-    }
-    for (rt::Range r : u.index_ranges) {
-      if (r.first + r.count > u.index_count) return false;
-      std::copy(is.begin() + r.first, is.begin() + r.first + r.count, i.begin() + r.first);
-    }
-    return std::ranges::equal(v, vs) && std::ranges::equal(i, is);
-  }
-};
-
 struct Audit {
   int failures = 0;
   uint32_t above_tau = 0;
@@ -120,7 +97,7 @@ TEST(RuntimeClusterCut, EveryCutOnAPathEqualsAFromScratchExtractionMeetsTauAndTu
       auto cut = make_cluster_cut(b);
       auto probe = make_instance(b);
       ASSERT_TRUE(cut && probe);
-      ShadowCut shadow;
+      Shadow shadow;
       EXPECT_TRUE(shadow.update(*cut));  // the first refresh reports both buffers whole
       const rt::SelectOptions o;
       Audit a;

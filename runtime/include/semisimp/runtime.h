@@ -589,9 +589,12 @@ struct ClusterCutData;  // internal
 /// reports the index (and vertex) ranges written since the last call.
 class ClusterCut {
  public:
-  /// Creates a cut at the cluster roots. kInvalidArgument when the hierarchy was loaded
-  /// without cluster tables (LoadOptions::cluster_max_leaves) or has a shape they cannot
-  /// describe. Allocates ~12 bytes per face slot, 4 × stride per wedge and 12 per cluster.
+  /// Creates a cut at the cluster roots (or, where a root would turn a face, the finest
+  /// prefix below that does not). kInvalidArgument when the hierarchy was loaded without
+  /// cluster tables (LoadOptions::cluster_max_leaves) or has a shape they cannot describe.
+  /// Allocates ~12 bytes per face slot, 4 × stride + 8 per leaf wedge, 1 per node and ~60 per
+  /// cluster; select() allocates only when one call's fold repairs add more than ~3 tasks
+  /// per cluster to its reserved list.
   static Status create(std::shared_ptr<const Hierarchy> hierarchy, std::unique_ptr<ClusterCut>* out);
   ~ClusterCut();
   ClusterCut(const ClusterCut&) = delete;

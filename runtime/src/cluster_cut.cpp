@@ -1,5 +1,5 @@
 // The cluster-granular view-dependent cut (ClusterCut): per-cluster prefixes of an
-// error-ordered node sequence, moved by the precomputed runs of cluster_tables.cpp.
+// error-ordered node sequence, moved by the precomputed writes of cluster_tables.cpp.
 //
 // Method: clustered progressive meshes (Yoon et al. 2004, "Quick-VDR"; Sander & Mitchell
 // 2005, "Progressive Buffers"), with the τ test of Instance::select (view_eval.h) made
@@ -9,10 +9,9 @@
 // bounds are all ≤ τ / s(Q) leaves every node of the cluster within τ. Hysteresis as in
 // select(): a visible cluster coarsens only to τ(1 − h) / s(Q), a cluster culled with Q grown
 // by h collapses to its root, one culled only without the growth keeps its prefix or
-// coarsens. A step is one collapse (or its split) of the cluster's sequence: a sequential run
-// of index writes through the side array (only the corners whose vertex slot changes: those
-// of the child wedges whose slot the node's wedges do not take over), the vertex slots the
-// node's wedges (and retired wedges below them) now show, and the applied flag.
+// coarsens. A step is one collapse (or its split) of the cluster's sequence: its list of index
+// writes (the corners whose vertex slot changes, of the faces drawn after it), the vertex
+// slots the node's wedges (and retired wedges below them) now show, and the applied flag.
 //
 // Fold-overs (SelectOptions::prevent_foldovers): the invariant is Instance::select's, every
 // drawn face faces the way its original face does. After the moves, the drawn faces with a
@@ -83,24 +82,14 @@ namespace {
 
 using CT = HierarchyData::ClusterTables;
 
-// Writes the runs [r0, r1) over side[lo ...].
-inline void write_runs(ClusterCutData& s, uint32_t lo, uint32_t r0, uint32_t r1) noexcept {
-  const CT& t = *s.t;
-  const uint32_t* side = &t.side[lo];
+// Makes the index writes [w0, w1).
+inline void write_list(ClusterCutData& s, uint32_t w0, uint32_t w1) noexcept {
+  const CT::Write* w = s.t->writes.data();
   uint32_t* index = s.indices.data();
   uint8_t* mark = s.iblock.data();
-  for (uint32_t r = r0; r < r1; ++r) {
-    const CT::Run run = t.runs[r];
-    if (run.wedge == kNone) {  // entries this step leaves alone
-      side += run.count;
-      continue;
-    }
-    for (uint32_t j = 0; j < run.count; ++j) {
-      const uint32_t e = side[j];
-      index[e] = run.wedge;
-      mark[e >> ClusterCutData::kBlockShift] = 1;
-    }
-    side += run.count;
+  for (uint32_t i = w0; i < w1; ++i) {
+    index[w[i].entry] = w[i].slot;
+    mark[w[i].entry >> ClusterCutData::kBlockShift] = 1;
   }
 }
 
@@ -115,14 +104,13 @@ void write_slot(ClusterCutData& s, uint32_t slot, uint32_t w, uint32_t n) noexce
   s.vblock[slot >> ClusterCutData::kBlockShift] = 1;
 }
 
-// The lines step i's application reads first: its runs and the start of its side range
-// (both far from the previous step's: the misses a move would otherwise wait for).
+// The lines step i's application reads first: its writes and vertex records (far from the
+// previous step's: the misses a move would otherwise wait for).
 inline void prefetch_step(const ClusterCutData& s, uint32_t i, bool collapse) noexcept {
   const CT& t = *s.t;
   const CT::Step& st = t.steps[i];
-  __builtin_prefetch(&t.runs[collapse ? st.collapse : st.split]);
-  __builtin_prefetch(&t.side[st.side]);
-  __builtin_prefetch(&t.side[st.side] + 16);
+  __builtin_prefetch(&t.writes[collapse ? st.collapse : st.split]);
+  __builtin_prefetch(&t.vrecs[st.vrec]);
 }
 
 // Moves cluster c to prefix `to`; returns the steps made.
@@ -136,7 +124,7 @@ uint32_t move_cluster(ClusterCutData& s, uint32_t c, uint32_t to) noexcept {
     const uint32_t i = base + at;
     if (at + 1 < to) prefetch_step(s, i + 1, true);
     const CT::Step& st = t.steps[i];
-    write_runs(s, st.side, st.collapse, st.split);
+    write_list(s, st.collapse, st.split);
     for (uint32_t v = st.vrec; v < t.steps[i + 1].vrec; ++v) write_slot(s, t.vrecs[v].slot, t.vrecs[v].wedge, t.vrecs[v].node);
     s.applied[t.seq[i]] = 1;
   }
@@ -144,7 +132,7 @@ uint32_t move_cluster(ClusterCutData& s, uint32_t c, uint32_t to) noexcept {
     const uint32_t i = base + at - 1;
     if (at - 1 > to) prefetch_step(s, i - 1, false);
     const CT::Step& st = t.steps[i];
-    write_runs(s, st.side, st.split, t.steps[i + 1].collapse);
+    write_list(s, st.split, t.steps[i + 1].collapse);
     for (uint32_t v = t.steps[i + 1].vrec; v-- > st.vrec;)
       write_slot(s, t.vrecs[v].slot, t.vrecs[v].wedge_before, t.vrecs[v].node_before);
     s.applied[t.seq[i]] = 0;
@@ -527,7 +515,7 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
     }
   }
   // The moves, the first step of a move a few ahead prefetched: its Step record four ahead,
-  // then (once that is in) its runs and side range two ahead.
+  // then (once that is in) its writes and vertex records two ahead.
   auto first_step = [&](const ClusterCutData::Move& m) {
     const uint32_t p = s.prefix[m.c];
     return t.seq_offset[m.c] + (m.to > p ? p : p - 1);

@@ -7,22 +7,25 @@
 // The clusters are the maximal subtrees of at most S leaves; the nodes above them stay split.
 // Within a cluster the cut is a prefix of its interior nodes sorted by effective error bound
 // (a node's bound raised to its descendants', so the order is monotone and every prefix is
-// downward closed: a valid cut of the cluster). Three layouts make a prefix step a sequential
-// run of writes:
+// downward closed: a valid cut of the cluster). Four layouts make a prefix step a short list
+// of writes:
 //  * face slots: the faces whose death node is in cluster c get the slots [face_lo[c],
 //    face_lo[c + 1]), latest death first, so the faces alive at prefix p are the first
 //    alive(c, p) of the range; faces dying above the clusters (always alive) come last;
-//  * the side array: every index-buffer entry (3 · slot + corner) of every face ever alive,
+//  * the side order: every index-buffer entry (3 · slot + corner) of every face ever alive,
 //    sorted by its leaf's depth-first rank and then by the leaf wedge's depth-first rank in
-//    the wedge forest, so the entries under any node form one contiguous range and, within a
-//    leaf, the entries that share a wedge at any level are adjacent;
-//  * per step (seq entry = one collapse) the start of its node's range and two run lists
-//    over it: the wedges after the collapse and before it (its split), run-length coded. With
-//    one wedge per node a collapse is one run and a split two; seams add a run per leaf they
-//    cross. Each entry's cut wedge depends on its own cluster's prefix only, so the entries of
-//    dead faces are written too and every entry stays current.
+//    the wedge forest, so the entries under any node form one contiguous range [side, end);
+//  * vertex slots are chains of wedges (as the slider layout's): slot s starts at leaf wedge
+//    s, and at a collapse each wedge of the node takes over the slot of its child wedge with
+//    the most corners; a step's vertex records say which slots show which wedge at which node;
+//  * per step (seq entry = one collapse) the index writes of the collapse and of its split:
+//    the entries in its range whose slot changes (the corners of the other child wedges), of
+//    faces drawn after the step or dying outside the cluster. A face dying in the cluster is
+//    not written while dead: the entries it owns then hold the values of the prefix it died
+//    at, which is the prefix it comes back at, and those owned by other clusters are written
+//    by theirs (for them it dies outside), so every drawn face's entries are current.
 // Built by simulating each cluster's sequence once: O(Σ steps' ranges) = O(corners × depth in
-// the cluster) time, O(corners + runs) memory.
+// the cluster) time, O(corners + writes) memory.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -346,13 +349,9 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
   std::vector<uint8_t> app(N, 0);
   std::fill(app.begin(), app.begin() + L, uint8_t(1));
   std::vector<uint32_t> after, before;  // per range entry: its new / old slot, or kNone (unchanged)
-  auto encode = [&](const std::vector<uint32_t>& v) {
-    for (size_t i = 0; i < v.size();) {
-      size_t j = i + 1;
-      while (j < v.size() && v[j] == v[i]) ++j;
-      t.runs.push_back({uint32_t(j - i), v[i]});
-      i = j;
-    }
+  auto encode = [&](const std::vector<uint32_t>& v, uint32_t lo) {
+    for (size_t i = 0; i < v.size(); ++i)
+      if (v[i] != kNone) t.writes.push_back({t.side[lo + i], v[i]});
   };
   // Where wedge w is drawn: its node, or for a wedge without a parent the node's highest
   // applied ancestor in its cluster.
@@ -408,7 +407,12 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
         t.vrecs.push_back({t.wedge_slot[w], w, n, w, rcut[w]});
         rcut[w] = n;
       }
-      // Index entries: those whose corner moves to a wedge with another slot.
+      // Index entries: those whose corner moves to a wedge with another slot, and of those
+      // only the faces drawn after the step (after the collapse, at prefix k + 1; after the
+      // split, at k) or dying outside this cluster. A face dying here is skipped while dead:
+      // its entries owned by this cluster then keep the values of the prefix it died at,
+      // which is the prefix it comes back at (its death's split), and the entries owned by
+      // other clusters are always written by theirs (for them it dies outside).
       after.assign(hi - lo, kNone);
       before.assign(hi - lo, kNone);
       for (uint32_t j = lo; j < hi; ++j) {
@@ -416,16 +420,19 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
         const uint32_t up = d.wedge_parent[w];
         if (up == kNone || d.wedge_node[up] != n) continue;
         if (t.wedge_slot[up] != t.wedge_slot[w]) {
-          after[j - lo] = t.wedge_slot[up];
-          before[j - lo] = t.wedge_slot[w];
+          const uint32_t f = t.slot_face[t.side[j] / 3];
+          const bool here = face_cluster[f] == c;
+          const uint32_t dp = here ? t.place[d.face_death[f]] : kNone;
+          if (!here || dp >= k + 1) after[j - lo] = t.wedge_slot[up];
+          if (!here || dp >= k) before[j - lo] = t.wedge_slot[w];
         }
         w = up;
       }
       app[n] = 1;
-      st.collapse = uint32_t(t.runs.size());
-      encode(after);
-      st.split = uint32_t(t.runs.size());
-      encode(before);
+      st.collapse = uint32_t(t.writes.size());
+      encode(after, lo);
+      st.split = uint32_t(t.writes.size());
+      encode(before, lo);
       // Prefix k + 1: the drawn internal faces of the range (alive: slot before alive_at[k + 1]
       // in the cluster's range, or always for those dying above) tested again; the cluster's
       // count of turned ones kept.
@@ -442,9 +449,9 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
       floor[k + 1] = good ? k + 1 : floor[k];
     }
   }
-  t.runs.shrink_to_fit();
+  t.writes.shrink_to_fit();
   t.vrecs.shrink_to_fit();
-  t.steps.back().collapse = t.steps.back().split = uint32_t(t.runs.size());
+  t.steps.back().collapse = t.steps.back().split = uint32_t(t.writes.size());
   t.steps.back().vrec = uint32_t(t.vrecs.size());
   // Each step's first cross entry (the lists are sorted by side position).
   for (uint32_t c = 0; c < K; ++c) {
@@ -454,6 +461,7 @@ void build_cluster_tables(HierarchyData& d, uint32_t S) {
           std::lower_bound(b, e, t.steps[i].side, [](const CT::Cross& y, uint32_t v) { return y.side < v; }) -
           t.cross.begin());
   }
+  std::vector<uint32_t>().swap(t.side);  // positions in it are kept (steps, cross lists); the array is not needed
   t.K = K;
   d.ct = std::move(t);
 }
@@ -462,7 +470,7 @@ size_t cluster_tables_bytes(const HierarchyData& d) {
   const auto& t = d.ct;
   auto b = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
   return b(t.cluster_of) + b(t.place) + b(t.root) + b(t.leaves) + b(t.sphere) + b(t.seq_offset) + b(t.seq) +
-         b(t.bound) + b(t.steps) + b(t.runs) + b(t.side) + b(t.face_lo) + b(t.alive_offset) +
+         b(t.bound) + b(t.steps) + b(t.writes) + b(t.side) + b(t.face_lo) + b(t.alive_offset) +
          b(t.alive) + b(t.slot_face) + b(t.leaf_index) + b(t.retired_offset) + b(t.retired) + b(t.floor_good) + b(t.vrecs) + b(t.wedge_slot) +
          b(t.cross_offset) + b(t.cross) + b(t.cone) + b(t.lanes);
 }

@@ -67,11 +67,12 @@ struct HierarchyData {
   // clusters are the maximal subtrees of at most `max_leaves` leaves; nodes above them are
   // always split. Within cluster c the cut is a prefix of seq (its interior nodes by
   // effective error bound, ascending: a prefix is downward closed) and a step of that prefix
-  // rewrites a contiguous range of `side` (the index-buffer entries of the corners whose
-  // leaf is in the node's subtree) by runs of equal wedges. Empty when not built.
+  // is a list of index writes (within the entries of the corners whose leaf is in the node's
+  // subtree: a contiguous range [side, end) of the side order) and of vertex-slot records.
+  // Empty when not built.
   struct ClusterTables {
-    struct Run {
-      uint32_t count, wedge;
+    struct Write {
+      uint32_t entry, slot;  // index-buffer entry, the vertex slot it gets
     };
     uint32_t max_leaves = 0, K = 0;
     std::vector<uint32_t> cluster_of;   // per node: its cluster, kNone above the clusters
@@ -83,7 +84,7 @@ struct HierarchyData {
     std::vector<uint32_t> seq;          // interior nodes, per cluster by effective bound (ascending)
     std::vector<float> bound;           // per seq entry: its effective bound (max over its subtree)
     // Per seq entry (+ 1 sentinel): its node's subtree range [side, end) of `side`, the first
-    // entry of its cluster's cross list at or after `side`, its runs (the collapse's
+    // entry of its cluster's cross list at or after `side`, its index writes (the collapse's
     // [collapse, split), the split's [split, next step's collapse)) and its vertex records
     // [vrec, next step's vrec).
     struct Step {
@@ -96,8 +97,8 @@ struct HierarchyData {
     };
     std::vector<VRec> vrecs;
     std::vector<Step> steps;
-    std::vector<Run> runs;              // the runs (after / before the step) of every step; wedge kNone: skip
-    std::vector<uint32_t> side;         // per owned corner: its index-buffer entry (3 · face slot + k)
+    std::vector<Write> writes;          // every step's index writes: the collapse's, then the split's
+    std::vector<uint32_t> side;         // the side order: index-buffer entries (3 · face slot + k); build only
     std::vector<uint32_t> face_lo;      // per cluster + 1: face slots of the faces dying in it; top after
     std::vector<uint32_t> alive_offset; // per cluster (+1): into alive (size + 1 entries each)
     std::vector<uint32_t> alive;        // faces of the cluster's range alive at prefix p

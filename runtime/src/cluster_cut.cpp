@@ -289,8 +289,9 @@ uint32_t refine_below(ClusterCutData& s, uint32_t c, uint32_t node) noexcept {
 // steps it made) the drawn cross faces with a corner in those steps' subtree ranges (their
 // corners were rewritten; internal faces are kept by floor_good). A turned one refines the
 // cluster of its coarsest corner (the interior cut node of largest effective bound), which
-// becomes a task, and caps that cluster there for kCapCalls calls; the face is tested again.
-constexpr uint32_t kCapCalls = 32;
+// becomes a task, and caps that cluster there (no coarser) for kCapCalls calls; the face is
+// tested again.
+constexpr uint32_t kCapCalls = 128;
 
 uint32_t repair_folds(ClusterCutData& s, uint32_t* tests) noexcept {
   const CT& t = *s.t;
@@ -502,9 +503,9 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
         }
       }
     }
-    if (s.cap[c] != kNone) {  // a repair's cap: until it expires or the cut goes finer anyway
-      if (target <= s.cap[c] || int32_t(call - s.cap_until[c]) >= 0) s.cap[c] = kNone;
-      else target = s.cap[c];
+    if (s.cap[c] != kNone) {  // a repair's cap: no coarser than it until it expires
+      if (int32_t(call - s.cap_until[c]) >= 0) s.cap[c] = kNone;
+      else target = std::min(target, s.cap[c]);
     }
     target = t.floor_good[t.alive_offset[c] + target];
     if (target != p) {

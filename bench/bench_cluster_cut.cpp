@@ -1,6 +1,6 @@
 // The cluster-granular cut (runtime ClusterCut, issue 5 item 6(b)) on the fly-through of
 // bench_runtime (both cuts first brought to frame 0's, untimed): per-frame select() cost, faces, steps, clusters changed and forced steps
-// for clusters of 64, 256 and 1024 leaves, beside Instance::select (the per-node cut) on the
+// for clusters of 64, 256, 512 and 1024 leaves, beside Instance::select (the per-node cut) on the
 // same cameras in the same process; table build time and bytes. Every 25th frame and the
 // last, the cut is validated and the benchmark fails on any mismatch: each drawn index is
 // the corner's cut wedge (its leaf wedge climbed while the parent wedge's node is applied),
@@ -206,6 +206,7 @@ int main(int argc, char** argv) {
     benchmark::RegisterBenchmark((std::string("cluster_cut/") + mesh).c_str(), bm_cluster_cut, std::string(mesh))
         ->Arg(64)
         ->Arg(256)
+        ->Arg(512)
         ->Arg(1024)
         ->Iterations(1)
         ->UseManualTime()

@@ -515,15 +515,20 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
       s.moves.push_back({c, target});
     }
   }
-  // The moves, the first step of a move a few ahead prefetched: its Step record four ahead,
-  // then (once that is in) its writes and vertex records two ahead.
+  // The moves, the first step of a move a few ahead prefetched: its Step record (and the
+  // cluster's new face count) eight ahead, then (once that is in) its writes and vertex
+  // records four ahead.
   auto first_step = [&](const ClusterCutData::Move& m) {
     const uint32_t p = s.prefix[m.c];
     return t.seq_offset[m.c] + (m.to > p ? p : p - 1);
   };
   for (size_t k = 0; k < s.moves.size(); ++k) {
-    if (k + 4 < s.moves.size()) __builtin_prefetch(&t.steps[first_step(s.moves[k + 4])]);
-    if (k + 2 < s.moves.size()) prefetch_step(s, first_step(s.moves[k + 2]), s.moves[k + 2].to > s.prefix[s.moves[k + 2].c]);
+    if (k + 8 < s.moves.size()) {
+      const ClusterCutData::Move& m = s.moves[k + 8];
+      __builtin_prefetch(&t.steps[first_step(m)]);
+      __builtin_prefetch(&t.alive[t.alive_offset[m.c] + m.to]);
+    }
+    if (k + 4 < s.moves.size()) prefetch_step(s, first_step(s.moves[k + 4]), s.moves[k + 4].to > s.prefix[s.moves[k + 4].c]);
     move_cluster(s, s.moves[k].c, s.moves[k].to);
   }
   s.moves.clear();

@@ -14,10 +14,14 @@
 // slots the node's wedges (and retired wedges below them) now show, and the applied flag.
 //
 // Fold-overs (SelectOptions::prevent_foldovers): the invariant is Instance::select's, every
-// drawn face faces the way its original face does. After the moves, the drawn faces with a
-// corner written in this call are tested (their slots are gathered by 64-entry block); a
-// turned face refines the cluster owning its coarsest corner to just below that corner's
-// node, and the faces that wrote are tested again, until none is turned.
+// drawn face faces the way its original face does. Faces internal to a cluster are kept by
+// its good prefixes (floor_good, found at load); cross faces the load proved safe are never
+// tested; the others, after the moves, when drawn and with a corner in a moved cluster's
+// step ranges (repair_folds). A turned face refines the cluster of its coarsest corner to
+// just below that corner's node, whose new steps are tested in turn, until none is turned;
+// the cluster then may not coarsen past that prefix for a while (kCapCalls). The choice is
+// made for every cluster first (four at a time for culling and scale, cull_lanes), then
+// the moves, with their first records prefetched a few moves ahead.
 #include <algorithm>
 #include <cmath>
 #include <cstring>

@@ -572,11 +572,14 @@ struct ClusterCutData;  // internal
 /// than the upload: the hierarchy is split into clusters (the maximal subtrees of at most
 /// LoadOptions::cluster_max_leaves leaves; the nodes above them stay split), and within each
 /// cluster the cut is a prefix of its nodes ordered by error bound, moved a step at a time by
-/// precomputed runs of index writes (the design, its figures and its limits are in
+/// precomputed lists of index writes (the design, its figures and its limits are in
 /// docs/runtime.md, "Cluster-granular cuts"). Against Instance::select: the same τ test, made
 /// conservatively per cluster (one scale for all its nodes, from a sphere enclosing theirs),
-/// so every visible node of the cut still projects to at most τ, for ~1.1-1.5× the faces;
-/// no per-node culling inside a visible cluster; coarsest cut = the cluster roots.
+/// so every visible node of the cut still projects to at most τ, for ~1.1-1.6× the faces
+/// (1.14× / 1.30× / 1.60× at 64 / 256 / 1024 leaves on the 1.11M mesh's fly-through, where it
+/// costs 1/13-1/18 of Instance::select); no per-node culling inside a visible cluster;
+/// coarsest cut = the cluster roots, or finer where a root would turn a face (on small
+/// models with large clusters that can be many times the per-node coarsest cut).
 ///
 /// Buffers: the vertex buffer has a slot per leaf wedge (vertex_stride() floats: a wedge's
 /// attributes at its cut node's position); a slot is a chain of wedges, since at a collapse
@@ -585,7 +588,7 @@ struct ClusterCutData;  // internal
 /// position). The index buffer has a fixed slot of three indices per face ever alive,
 /// grouped by cluster. What to draw is draws(): one range per cluster (its
 /// alive faces are a prefix of its slots) plus one for the faces above the clusters (a
-/// multi-draw); indices outside the ranges are stale but valid vertex indices. refresh()
+/// multi-draw); indices outside the ranges may be stale but are valid vertex indices. refresh()
 /// reports the index (and vertex) ranges written since the last call.
 class ClusterCut {
  public:

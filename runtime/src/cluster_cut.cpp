@@ -369,18 +369,38 @@ uint32_t repair_folds(ClusterCutData& s, uint32_t* tests) noexcept {
 
 namespace {
 
+// For every cluster, one at a time (no SSE2, or SelectOptions::screen_full_pass off for
+// comparisons): its culling with and without the hysteresis growth and s(Q), with Eval's own
+// tests.
+void cull_scalar(ClusterCutData& s, const Eval& ev, float grow) noexcept {
+  const CT& t = *s.t;
+  const size_t Kp = t.Kp;
+  const float* L = t.lanes.data();
+  for (uint32_t c = 0; c < t.K; ++c) {
+    const Eval::Sphere q = ev.sphere_of(&t.sphere[4 * size_t(c)]);
+    const float* cone = &t.cone[4 * size_t(c)];
+    bool out = ev.outside(q, 0), outg = ev.outside(q, grow);
+    if (ev.backface) {
+      out = out || ev.cone_away(cone, cone[3], L[CT::kSin * Kp + c], q.c, q.r);
+      outg = outg || ev.cone_away(cone, s.cone_cs[c], s.cone_cs[Kp + c], q.c, q.r * (1 + grow));
+    }
+    s.unit[c] = ev.error_of(1.0f, q);
+    s.cull[c] = uint8_t(out | (outg << 1));
+  }
+}
+
 // For every cluster, four at a time: its culling with and without the hysteresis growth and
 // s(Q), the projected error of a unit bound over its enclosing sphere Q: Eval::sphere_of,
 // the planes of Eval::outside, Eval::cone_away (strict cone and cone widened by the
 // hysteresis) and Eval::error_of with the same operations in the same order, lane by lane
 // (so the same results but for contraction of the scalar code into FMAs, which the
-// conservative bound does not rely on).
+// conservative bound does not rely on; RuntimeClusterCut.FourLaneChoiceEqualsTheScalarOne).
 void cull_lanes(ClusterCutData& s, const Eval& ev, float grow) noexcept {
+#if defined(__SSE2__)
   const CT& t = *s.t;
   const size_t Kp = t.Kp;
   const float* L = t.lanes.data();
   const float g1 = 1 + grow;
-#if defined(__SSE2__)
   const __m128 m0 = _mm_set1_ps(ev.mv[0]), m1 = _mm_set1_ps(ev.mv[1]), m2 = _mm_set1_ps(ev.mv[2]);
   const __m128 m4 = _mm_set1_ps(ev.mv[4]), m5 = _mm_set1_ps(ev.mv[5]), m6 = _mm_set1_ps(ev.mv[6]);
   const __m128 m8 = _mm_set1_ps(ev.mv[8]), m9 = _mm_set1_ps(ev.mv[9]), m10 = _mm_set1_ps(ev.mv[10]);
@@ -440,17 +460,7 @@ void cull_lanes(ClusterCutData& s, const Eval& ev, float grow) noexcept {
     for (int k = 0; k < 4; ++k) s.cull[c + k] = uint8_t(((mo >> k) & 1) | (((mg >> k) & 1) << 1));
   }
 #else
-  for (uint32_t c = 0; c < t.K; ++c) {
-    const Eval::Sphere q = ev.sphere_of(&t.sphere[4 * size_t(c)]);
-    const float* cone = &t.cone[4 * size_t(c)];
-    bool out = ev.outside(q, 0), outg = ev.outside(q, grow);
-    if (ev.backface) {
-      out = out || ev.cone_away(cone, cone[3], L[CT::kSin * Kp + c], q.c, q.r);
-      outg = outg || ev.cone_away(cone, s.cone_cs[c], s.cone_cs[Kp + c], q.c, q.r * g1);
-    }
-    s.unit[c] = ev.error_of(1.0f, q);
-    s.cull[c] = uint8_t(out | (outg << 1));
-  }
+  cull_scalar(s, ev, grow);
 #endif
 }
 
@@ -472,7 +482,8 @@ ClusterSelectStats ClusterCut::select(const Camera& camera, const SelectOptions&
     }
   }
   ClusterSelectStats st;
-  cull_lanes(s, ev, grow);
+  if (o.screen_full_pass) cull_lanes(s, ev, grow);
+  else cull_scalar(s, ev, grow);
   for (uint32_t c = 0; c < t.K; ++c) {
     if (c + 8 < t.K) {  // the lines of a cluster's sequence its search reads: far apart, so prefetched
       const uint32_t f = c + 8, pf = s.prefix[f];

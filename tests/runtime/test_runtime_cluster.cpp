@@ -149,6 +149,39 @@ TEST(RuntimeClusterCut, HysteresisHoldsTheCutForAStandingCamera) {
   }
 }
 
+TEST(RuntimeClusterCut, FourLaneChoiceEqualsTheScalarOne) {
+  // The clusters' culling and scale computed four at a time (SSE2) and one at a time with
+  // Eval's own tests (SelectOptions::screen_full_pass off) give the same cuts along a path
+  // that culls, turns, approaches and changes the transform.
+  for (const char* model : {"stanford-bunny.obj", "fandisk.obj"}) {
+    SCOPED_TRACE(model);
+    const Built& b = built(model, false, false, 16);
+    auto lanes = make_cluster_cut(b), scalar = make_cluster_cut(b);
+    ASSERT_TRUE(lanes && scalar);
+    rt::SelectOptions on, off;
+    off.screen_full_pass = false;
+    uint64_t steps = 0, culled = 0;
+    for (int i = 0; i < 40; ++i) {
+      if (i == 30) {
+        const float m[16] = {1.5f, 0, 0, 0, 0, 1.5f, 0, 0, 0, 0, 1.5f, 0, 0.1f * b.radius, 0, 0, 1};
+        lanes->set_transform(m);
+        scalar->set_transform(m);
+      }
+      const rt::Camera cam = approach_camera(b, i, 40);
+      const rt::ClusterSelectStats a = lanes->select(cam, on), c = scalar->select(cam, off);
+      ASSERT_TRUE(std::ranges::equal(lanes->prefixes(), scalar->prefixes())) << "frame " << i;
+      ASSERT_TRUE(std::ranges::equal(lanes->culled(), scalar->culled())) << "frame " << i;
+      EXPECT_EQ(a.refined_steps, c.refined_steps);
+      EXPECT_EQ(a.coarsened_steps, c.coarsened_steps);
+      EXPECT_EQ(a.clusters_culled, c.clusters_culled);
+      steps += a.refined_steps + a.coarsened_steps;
+      culled += a.clusters_culled;
+    }
+    EXPECT_GT(steps, 100u);
+    EXPECT_GT(culled, 0u);
+  }
+}
+
 TEST(RuntimeClusterCut, FoldOverPreventionRepairsFacesThatWouldTurn) {
   // Without prevention some drawn faces turn against their originals on these paths; with
   // it none does, and the repairs are counted.

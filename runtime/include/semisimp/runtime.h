@@ -607,8 +607,9 @@ class ClusterCut {
   void set_transform(const float model_to_world[16]) noexcept;  ///< as Instance::set_transform
 
   /// Chooses every cluster's prefix for the camera (SelectOptions' τ, hysteresis, culling
-  /// and fold-over prevention; skip_settled, screen_full_pass, visit_fraction and auto_skip
-  /// do not apply) and moves to it. A visible cluster (its enclosing sphere not outside the
+  /// and fold-over prevention; screen_full_pass false tests the clusters one at a time instead
+  /// of four, for comparisons; skip_settled, visit_fraction and auto_skip do not apply) and
+  /// moves to it. A visible cluster (its enclosing sphere not outside the
   /// frustum, its root's normal cone not facing away) gets the coarsest prefix whose nodes
   /// all project to at most τ at that sphere, and coarsens only to what projects to at most
   /// τ(1 − h); a cluster culled with its sphere grown by h collapses to its root. With

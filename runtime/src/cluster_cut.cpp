@@ -49,7 +49,7 @@ struct ClusterCutData {
   std::vector<uint32_t> slot_wedge, slot_node;  // per vertex slot: the wedge it shows, at that node
   std::vector<uint8_t> vblock;  // per 64 vertex slots: written since refresh() (scanned by it)
   std::vector<DrawRange> draws;    // per cluster + top
-  // Dirty tracking: 64-entry index blocks and single vertices written since refresh().
+  // Dirty tracking: 64-entry blocks of index entries (and of vertex slots, vblock) written since refresh().
   static constexpr uint32_t kBlockShift = 6;
   std::vector<uint8_t> iblock;  // per block: written since refresh() (refresh scans them: ~100 KB at 1M faces)
   std::vector<Range> iranges, vranges;

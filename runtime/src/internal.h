@@ -74,7 +74,7 @@ struct HierarchyData {
     struct Write {
       uint32_t entry, slot;  // index-buffer entry, the vertex slot it gets
     };
-    uint32_t max_leaves = 0, K = 0;
+    uint32_t max_leaves = 0, K = 0;  // the S the tables were built for (kept for inspection), clusters
     std::vector<uint32_t> cluster_of;   // per node: its cluster, kNone above the clusters
     std::vector<uint32_t> place;        // per node in a cluster: its index in the cluster's seq
     std::vector<uint32_t> root;         // per cluster
@@ -116,7 +116,7 @@ struct HierarchyData {
     // faces) are listed with the cluster that owns them, by side position, so a move of the
     // cluster tests the cross faces with a corner in the subtree ranges of the steps it made.
     struct Cross {
-      uint32_t side;        // the corner's position in `side`
+      uint32_t side;        // the corner's position in the side order (the array itself is freed after the build)
       uint32_t slot;        // the face's slot
       uint32_t dc, place;   // death cluster (K: always drawn) and the death's place in it
       uint32_t normal;      // the original face's normal (HierarchyData::face_normal)
